@@ -15,15 +15,13 @@ const char *const fz_avoidance_output_names[3] = { "Vxob", "Vyob", "Omegaob" };
 const char *const fz_avoidance_output_units[3] = { "m/s", "m/s", "rad/s" };
 
 
-/* The engine's trapezoid (a triangle is b = c): clip(min((x - b)*ib, (c - x)*ic) + 1, 0, 1) with
- * ib = 1/(b - a), ic = 1/(d - c), or a huge slope for a vertical side. */
-static double fz_trap(double x, double b, double c, double ib, double ic)
+/* The engine's trapezoid (a triangle is b = c): clip(min(rising side, falling side), 0, 1), the
+ * sides (x - a)/(b - a) and (d - x)/(d - c) (membership.sides): exactly 0 beyond the feet, 1 on
+ * the plateau. */
+static double fz_trap(double up, double down)
 {
-    double up = (x - b) * ib;
-    const double down = (c - x) * ic;
-    if (down < up) up = down;
-    up += 1.0;
-    return up < 0.0 ? 0.0 : (up > 1.0 ? 1.0 : up);
+    const double v = down < up ? down : up;
+    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
 }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
@@ -217,26 +215,26 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
     if (x4 > 3.1) x4 = 3.1;
 
     /* membership degrees the rules read */
-    const double m0_0 = fz_trap(x0, 0.0, 0.5, 1e300, 2.5); /* IR1 is Far */
-    const double m0_1 = fz_trap(x0, 0.9, 0.9, 2.5, 2.5); /* IR1 is Middle */
-    const double m0_2 = fz_trap(x0, 1.3, 3.1, 2.5, 1e300); /* IR1 is Close */
-    const double m1_0 = fz_trap(x1, 0.0, 0.5, 1e300, 2.5); /* IR2 is Far */
-    const double m1_1 = fz_trap(x1, 0.9, 0.9, 2.5, 2.5); /* IR2 is Middle */
-    const double m1_2 = fz_trap(x1, 1.3, 3.1, 2.5, 1e300); /* IR2 is Close */
+    const double m0_0 = fz_trap((x0 >= 0.0 ? 1.0 : 0.0), ((0.9 - x0) / 0.4)); /* IR1 is Far */
+    const double m0_1 = fz_trap(((x0 - 0.5) / 0.4), ((1.3 - x0) / 0.4)); /* IR1 is Middle */
+    const double m0_2 = fz_trap(((x0 - 0.9) / 0.4), (x0 <= 3.1 ? 1.0 : 0.0)); /* IR1 is Close */
+    const double m1_0 = fz_trap((x1 >= 0.0 ? 1.0 : 0.0), ((0.9 - x1) / 0.4)); /* IR2 is Far */
+    const double m1_1 = fz_trap(((x1 - 0.5) / 0.4), ((1.3 - x1) / 0.4)); /* IR2 is Middle */
+    const double m1_2 = fz_trap(((x1 - 0.9) / 0.4), (x1 <= 3.1 ? 1.0 : 0.0)); /* IR2 is Close */
     const double m1_0_c1 = (1.0 - m1_0);
     const double m1_2_c1 = (1.0 - m1_2);
-    const double m2_0 = fz_trap(x2, 0.0, 0.5, 1e300, 2.5); /* IR3 is Far */
-    const double m2_1 = fz_trap(x2, 0.9, 0.9, 2.5, 2.5); /* IR3 is Middle */
-    const double m2_2 = fz_trap(x2, 1.3, 3.1, 2.5, 1e300); /* IR3 is Close */
+    const double m2_0 = fz_trap((x2 >= 0.0 ? 1.0 : 0.0), ((0.9 - x2) / 0.4)); /* IR3 is Far */
+    const double m2_1 = fz_trap(((x2 - 0.5) / 0.4), ((1.3 - x2) / 0.4)); /* IR3 is Middle */
+    const double m2_2 = fz_trap(((x2 - 0.9) / 0.4), (x2 <= 3.1 ? 1.0 : 0.0)); /* IR3 is Close */
     const double m2_1_c1 = (1.0 - m2_1);
     const double m2_2_c1 = (1.0 - m2_2);
-    const double m3_0 = fz_trap(x3, 0.0, 0.5, 1e300, 2.5); /* IR8 is Far */
-    const double m3_1 = fz_trap(x3, 0.9, 0.9, 2.5, 2.5); /* IR8 is Middle */
-    const double m3_2 = fz_trap(x3, 1.3, 3.1, 2.5, 1e300); /* IR8 is Close */
+    const double m3_0 = fz_trap((x3 >= 0.0 ? 1.0 : 0.0), ((0.9 - x3) / 0.4)); /* IR8 is Far */
+    const double m3_1 = fz_trap(((x3 - 0.5) / 0.4), ((1.3 - x3) / 0.4)); /* IR8 is Middle */
+    const double m3_2 = fz_trap(((x3 - 0.9) / 0.4), (x3 <= 3.1 ? 1.0 : 0.0)); /* IR8 is Close */
     const double m3_2_c1 = (1.0 - m3_2);
-    const double m4_0 = fz_trap(x4, 0.0, 0.5, 1e300, 2.5); /* IR9 is Far */
-    const double m4_1 = fz_trap(x4, 0.9, 0.9, 2.5, 2.5); /* IR9 is Middle */
-    const double m4_2 = fz_trap(x4, 1.3, 3.1, 2.5, 1e300); /* IR9 is Close */
+    const double m4_0 = fz_trap((x4 >= 0.0 ? 1.0 : 0.0), ((0.9 - x4) / 0.4)); /* IR9 is Far */
+    const double m4_1 = fz_trap(((x4 - 0.5) / 0.4), ((1.3 - x4) / 0.4)); /* IR9 is Middle */
+    const double m4_2 = fz_trap(((x4 - 0.9) / 0.4), (x4 <= 3.1 ? 1.0 : 0.0)); /* IR9 is Close */
     const double m4_0_c1 = (1.0 - m4_0);
     const double m4_2_c1 = (1.0 - m4_2);
     /* firing strength of every rule (weight included) */

@@ -15,15 +15,13 @@ const char *const fz_fuzzy_pi_output_names[2] = { "dKp", "dKi" };
 const char *const fz_fuzzy_pi_output_units[2] = { "", "" };
 
 
-/* The engine's trapezoid (a triangle is b = c): clip(min((x - b)*ib, (c - x)*ic) + 1, 0, 1) with
- * ib = 1/(b - a), ic = 1/(d - c), or a huge slope for a vertical side. */
-static double fz_trap(double x, double b, double c, double ib, double ic)
+/* The engine's trapezoid (a triangle is b = c): clip(min(rising side, falling side), 0, 1), the
+ * sides (x - a)/(b - a) and (d - x)/(d - c) (membership.sides): exactly 0 beyond the feet, 1 on
+ * the plateau. */
+static double fz_trap(double up, double down)
 {
-    double up = (x - b) * ib;
-    const double down = (c - x) * ic;
-    if (down < up) up = down;
-    up += 1.0;
-    return up < 0.0 ? 0.0 : (up > 1.0 ? 1.0 : up);
+    const double v = down < up ? down : up;
+    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
 }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
@@ -182,20 +180,20 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
     if (x1 > 1.0) x1 = 1.0;
 
     /* membership degrees the rules read */
-    const double m0_0 = fz_trap(x0, -1.0, -1.0, 1e300, 3.000000000000001); /* e is NB */
-    const double m0_1 = fz_trap(x0, -0.6666666666666667, -0.6666666666666667, 3.000000000000001, 2.9999999999999996); /* e is NM */
-    const double m0_2 = fz_trap(x0, -0.33333333333333337, -0.33333333333333337, 2.9999999999999996, 2.9999999999999996); /* e is NS */
-    const double m0_3 = fz_trap(x0, 0.0, 0.0, 2.9999999999999996, 3.000000000000001); /* e is Z */
-    const double m0_4 = fz_trap(x0, 0.33333333333333326, 0.33333333333333326, 3.000000000000001, 2.9999999999999987); /* e is PS */
-    const double m0_5 = fz_trap(x0, 0.6666666666666667, 0.6666666666666667, 2.9999999999999987, 3.000000000000001); /* e is PM */
-    const double m0_6 = fz_trap(x0, 1.0, 1.0, 3.000000000000001, 1e300); /* e is PB */
-    const double m1_0 = fz_trap(x1, -1.0, -1.0, 1e300, 3.000000000000001); /* ed is NB */
-    const double m1_1 = fz_trap(x1, -0.6666666666666667, -0.6666666666666667, 3.000000000000001, 2.9999999999999996); /* ed is NM */
-    const double m1_2 = fz_trap(x1, -0.33333333333333337, -0.33333333333333337, 2.9999999999999996, 2.9999999999999996); /* ed is NS */
-    const double m1_3 = fz_trap(x1, 0.0, 0.0, 2.9999999999999996, 3.000000000000001); /* ed is Z */
-    const double m1_4 = fz_trap(x1, 0.33333333333333326, 0.33333333333333326, 3.000000000000001, 2.9999999999999987); /* ed is PS */
-    const double m1_5 = fz_trap(x1, 0.6666666666666667, 0.6666666666666667, 2.9999999999999987, 3.000000000000001); /* ed is PM */
-    const double m1_6 = fz_trap(x1, 1.0, 1.0, 3.000000000000001, 1e300); /* ed is PB */
+    const double m0_0 = fz_trap((x0 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x0) / 0.33333333333333326)); /* e is NB */
+    const double m0_1 = fz_trap(((x0 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x0) / 0.33333333333333337)); /* e is NM */
+    const double m0_2 = fz_trap(((x0 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x0) / 0.33333333333333337)); /* e is NS */
+    const double m0_3 = fz_trap(((x0 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x0) / 0.33333333333333326)); /* e is Z */
+    const double m0_4 = fz_trap(((x0 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x0) / 0.3333333333333335)); /* e is PS */
+    const double m0_5 = fz_trap(((x0 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x0) / 0.33333333333333326)); /* e is PM */
+    const double m0_6 = fz_trap(((x0 - 0.6666666666666667) / 0.33333333333333326), (x0 <= 1.0 ? 1.0 : 0.0)); /* e is PB */
+    const double m1_0 = fz_trap((x1 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x1) / 0.33333333333333326)); /* ed is NB */
+    const double m1_1 = fz_trap(((x1 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x1) / 0.33333333333333337)); /* ed is NM */
+    const double m1_2 = fz_trap(((x1 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x1) / 0.33333333333333337)); /* ed is NS */
+    const double m1_3 = fz_trap(((x1 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x1) / 0.33333333333333326)); /* ed is Z */
+    const double m1_4 = fz_trap(((x1 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x1) / 0.3333333333333335)); /* ed is PS */
+    const double m1_5 = fz_trap(((x1 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x1) / 0.33333333333333326)); /* ed is PM */
+    const double m1_6 = fz_trap(((x1 - 0.6666666666666667) / 0.33333333333333326), (x1 <= 1.0 ? 1.0 : 0.0)); /* ed is PB */
     /* firing strength of every rule (weight included) */
     const double w0 = fz_t_min(m0_0, m1_0); /* rule 1, line 42:17 */
     const double w1 = fz_t_min(m0_0, m1_1); /* rule 2, line 42:25 */

@@ -31,7 +31,7 @@ from .membership import evaluate as membership
 
 Array = np.ndarray
 
-_BIG = 1e300  # stands in for 1/0 where a slope is zero (see _above)
+_BIG = 1e300  # stands in for 1/0 where a slope is zero (see _Layer.band)
 
 
 def sample_grid(lo: float, hi: float, n: int, rule: str = "linspace") -> Array:
@@ -204,57 +204,93 @@ def _snap(xs: Array, eps: float) -> Array:
 
 
 class _Layer:
-    """One line per piece (a rank of ``ExactMaxMin``) with what ``_above`` needs, precomputed.
+    """One line per piece (a rank of ``ExactMaxMin``, or the (rule, piece) slots of ``ExactSum``)
+    with what ``band`` needs, precomputed.
 
-    For a line from (x0, y0) to (x0 + w, y1), the part above a level c is a trapezoid that starts
-    at the higher end xm and extends b = w·min(1, (ymax − c)₊/Δ) towards the lower end, with
-    heights d = (ymax − c)₊ and e = (ymin − c)₊ at its two ends (Δ = ymax − ymin):
-        F(c) = ∫ (l − c)₊ dx = b (d + e) / 2
-        G(c) = ∫ x (l − c)₊ dx = xm F + σ b² (d + 2e) / 6,   σ = +1 if xm = x0 else −1.
+    A line runs from its top q (at x_top) down to its bottom p over a piece of width w; with s the
+    fraction from the top end (0) to the bottom end (1) it is l(s) = q − (q − p)s. The band of it
+    between the levels lo ≤ hi, v(s) = clamp(l(s) − lo, 0, hi − lo), is hi − lo up to
+    sb = clamp((q − hi)/(q − p)), then linear from gb = clamp(q − lo, 0, hi − lo) at sb to
+    ga = clamp(p − lo, 0, hi − lo) at sa = clamp((q − lo)/(q − p)), and 0 beyond:
+
+        ∫v ds  = sb·(hi − lo) + (sa − sb)(gb + ga)/2
+        ∫s v ds = (hi − lo)·sb²/2 + (sa − sb)(gb(2sb + sa) + ga(sb + 2sa))/6
+
+    a sum of non-negative terms each proportional to the band's height: no F(0) − F(h)
+    difference, so a weak rule's area keeps its relative accuracy (the C backend's ``fz_band``).
     """
 
     def __init__(self, term: Array, y0: Array, y1: Array, x0: Array, w: Array, mid: float) -> None:
         self.term = term.astype(np.intp)
         up = y1 > y0
-        self.ymax = np.maximum(y0, y1)[:, None]
-        self.ymin = np.minimum(y0, y1)[:, None]
-        self.has_e = bool(np.any(self.ymin > 0))  # lines that reach 0 have e = 0 for all c ≥ 0
-        delta = (self.ymax - self.ymin)[:, 0]
+        self.q = np.maximum(y0, y1)[:, None]
+        self.p = np.minimum(y0, y1)[:, None]
+        delta = (self.q - self.p)[:, 0]
         self.inv = np.where(delta > 0, 1.0 / np.where(delta > 0, delta, 1.0), _BIG)[:, None]
-        xm = np.where(up, x0 + w, x0) - mid  # moments about the universe middle (precision)
-        # ΣF = Σ (w/2)·r(d + e) and ΣG = Σ xm(w/2)·r(d + e) + Σ σw²/6·r²(d + 2e): the sums over
-        # pieces are matrix-vector products with these weights.
-        self.kF = (w / 2.0)[None, :]
-        self.kG = (xm * w / 2.0)[None, :]
-        self.kG2 = (np.where(up, -1.0, 1.0) * w * w / 6.0)[None, :]
+        xh = np.where(up, x0 + w, x0) - mid  # the top end, about the universe middle (precision)
+        self.w = w[:, None]
+        self.wxh = (w * xh)[:, None]
+        self.wsw = (w * np.where(up, -w, w))[:, None]  # s runs towards the bottom end
 
-    def above(self, c: Array, ws: "Workspace | None" = None) -> tuple[Array, Array]:
-        """Σ over pieces of F(c) and G(c) (see the class docstring), c of shape (n_pieces, N)."""
+    def band(self, lo: Array, hi: Array, ws: "Workspace | None" = None,
+             scale: Array | None = None) -> tuple[Array, Array]:
+        """Σ over pieces of ∫ v dx and ∫ (x − mid) v dx (see the class docstring); lo, hi of
+        shape (n_pieces, N). ``scale`` (N,) multiplies the heights (a power of two: exact), for
+        levels so small that the products would lose precision in subnormals.
+
+        The sums over pieces add the rows in order, so a point's result does not depend on how
+        many other points are in the batch."""
         ws = Workspace() if ws is None else ws
-        d = ws(self, "d", c.shape)
-        np.subtract(self.ymax, c, out=d)
-        np.maximum(d, 0.0, out=d)
-        r = ws(self, "r", c.shape)
-        np.multiply(d, self.inv, out=r)
-        np.minimum(r, 1.0, out=r)  # b = w·r
-        e = ws(self, "e", c.shape)
-        if self.has_e:
-            np.subtract(self.ymin, c, out=e)
-            np.maximum(e, 0.0, out=e)
-            q = ws(self, "q", c.shape)
-            np.add(d, e, out=q)
-            e += e
-            e += d  # d + 2e
-        else:
-            q = d
-            e[...] = d
-        q *= r  # r(d + e)
-        e *= r
-        e *= r  # r²(d + 2e)
-        F = (self.kF @ q)[0]
-        G = (self.kG @ q)[0]
-        G += (self.kG2 @ e)[0]
-        return F, G
+        shape = lo.shape
+        hgt = np.subtract(hi, lo, out=ws(self, "hgt", shape))
+        sb = np.subtract(self.q, hi, out=ws(self, "sb", shape))
+        sb *= self.inv
+        np.clip(sb, 0.0, 1.0, out=sb)
+        sa = np.subtract(self.q, lo, out=ws(self, "sa", shape))
+        gb = np.minimum(np.maximum(sa, 0.0, out=ws(self, "gb", shape)), hgt, out=ws(self, "gb", shape))
+        sa *= self.inv
+        np.clip(sa, 0.0, 1.0, out=sa)
+        ga = np.subtract(self.p, lo, out=ws(self, "ga", shape))
+        np.maximum(ga, 0.0, out=ga)
+        np.minimum(ga, hgt, out=ga)
+        if scale is not None:
+            hgt *= scale
+            gb *= scale
+            ga *= scale
+        d = np.subtract(sa, sb, out=ws(self, "d", shape))
+        t = ws(self, "t", shape)
+        A = ws(self, "A", shape)
+        np.add(gb, ga, out=A)
+        A *= d
+        A *= 0.5
+        np.multiply(sb, hgt, out=t)
+        A += t  # ∫v ds
+        M = ws(self, "M", shape)
+        np.multiply(sb, 2.0, out=M)
+        M += sa
+        M *= gb  # gb(2sb + sa)
+        np.multiply(sa, 2.0, out=t)
+        t += sb
+        t *= ga  # ga(sb + 2sa)
+        M += t
+        M *= d
+        M *= 1.0 / 6.0
+        np.multiply(sb, sb, out=t)
+        t *= hgt
+        t *= 0.5
+        M += t  # ∫s v ds
+        np.multiply(M, self.wsw, out=M)
+        np.multiply(A, self.wxh, out=t)
+        M += t
+        A *= self.w
+        return np.add.reduce(A, axis=0), np.add.reduce(M, axis=0)
+
+
+def level_scale(h: Array) -> Array:
+    """(N,) powers of two that bring each column's largest level of h (k, N) into [½, 1)."""
+    top = np.max(h, axis=0) if h.shape[0] else np.zeros(h.shape[1])
+    _, e = np.frexp(np.where(top > 0, top, 1.0))
+    return np.ldexp(1.0, -e)
 
 
 class Workspace:
@@ -286,10 +322,10 @@ class ExactMaxMin:
     On a piece where the lines are ordered l₁ ≥ l₂ ≥ … ≥ l_A, with M₁ = 0 and
     M_{k+1} = max(M_k, h_k) (the running maximum of the levels in that order),
 
-        μ(x) = Σ_k (min(l_k, h_k) − M_k)₊ = Σ_k [(l_k − M_k)₊ − (l_k − M_{k+1})₊],
+        μ(x) = Σ_k clamp(l_k − M_k, 0, M_{k+1} − M_k)
 
-    (each term adds what line k shows above everything higher-ranked can reach), so
-    ∫μ = Σ_k F_k(M_k) − F_k(M_{k+1}) with F the closed form of ``_Layer``; same for ∫xμ.
+    (each term adds what line k shows above everything higher-ranked can reach), so ∫μ and ∫xμ
+    are sums of the closed-form bands of ``_Layer.band``.
     No sorting per point and no per-point breakpoints: a handful of array operations per piece.
     """
 
@@ -315,35 +351,28 @@ class ExactMaxMin:
             ly1 = np.where(on, y1[t, cols], 0.0)
             self.layers.append(_Layer(t, ly0, ly1, x0, w, mid))
         self.mid = mid
-        if self.layers:
-            top = self.layers[0]
-            zero = np.zeros((n_pieces, 1))
-            f, g = top.above(zero)
-            self.F0, self.G0 = float(f[0]), float(g[0])
 
-    def area_moment(self, h: Array, ws: Workspace | None = None) -> tuple[Array, Array]:
-        """(∫μ, ∫(x − mid)μ) for levels h (n_terms, N)."""
+    def area_moment(self, h: Array, ws: Workspace | None = None,
+                    scale: Array | None = None) -> tuple[Array, Array]:
+        """(∫μ, ∫(x − mid)μ) for levels h (n_terms, N): per rank k the band of line k between
+        M_k and M_{k+1} = max(M_k, h_k) (``_Layer.band``)."""
         n = h.shape[1]
         if not self.layers:
             return np.zeros(n), np.zeros(n)
         ws = Workspace() if ws is None else ws
-        first = self.layers[0]
-        shape = (len(first.term), n)
+        shape = (len(self.layers[0].term), n)
         M = ws(self, "M", shape)
-        np.take(h, first.term, axis=0, out=M, mode="clip")
-        f, g = first.above(M, ws)
-        area = self.F0 - f
-        moment = self.G0 - g
+        M[...] = 0.0
         H = ws(self, "H", shape)
-        for layer in self.layers[1:]:
+        area = np.zeros(n)
+        moment = np.zeros(n)
+        for layer in self.layers:
             np.take(h, layer.term, axis=0, out=H, mode="clip")
-            f, g = layer.above(M, ws)
+            np.maximum(M, H, out=H)
+            f, g = layer.band(M, H, ws, scale)
             area += f
             moment += g
-            np.maximum(M, H, out=M)
-            f, g = layer.above(M, ws)
-            area -= f
-            moment -= g
+            M, H = H, M
         return area, moment
 
 
@@ -375,10 +404,13 @@ class ExactMaxProd:
         self.s = np.where(on, y1[order, cols] - y0[order, cols], 0.0)[:, :, None]
         self.pairs = [(i, j) for i in range(depth) for j in range(i + 1, depth)]
 
-    def area_moment(self, h: Array, ws: Workspace | None = None) -> tuple[Array, Array]:
+    def area_moment(self, h: Array, ws: Workspace | None = None,
+                    scale: Array | None = None) -> tuple[Array, Array]:
         n = h.shape[1]
         if self.term.size == 0:
             return np.zeros(n), np.zeros(n)
+        if scale is not None:
+            h = h * scale  # the envelope of h_t·l_t is linear in the levels
         H = h[self.term]  # (A, P, N)
         A0, S = H * self.a, H * self.s  # scaled lines: A0 + S·u
         cands = [np.zeros_like(A0[0]), np.ones_like(A0[0])]
@@ -401,8 +433,8 @@ class ExactSum:
     """Exact ∫μ and ∫xμ of μ(x) = Σ_r I(w_r, μ_{t_r}(x)) (aggregation sum: MATLAB's unbounded sum).
 
     The integrals are linear in the rules. Prod implication: Σ_t W_t·(∫μ_t, ∫xμ_t) with W_t the
-    summed firing of the rules concluding t. Min implication: ∫ min(w, l) = F(0) − F(w) per piece
-    of the rule's term (F from ``_Layer``), summed over the rules.
+    summed firing of the rules concluding t. Min implication: ∫ min(w, l), the band of l between 0
+    and w (``_Layer.band``) per piece of the rule's term, summed over the rules.
     """
 
     def __init__(self, pieces: Pieces, mid: float, implication: str,
@@ -428,15 +460,17 @@ class ExactSum:
             tt = np.asarray(rule_terms, dtype=np.intp)[rr] if len(rr) else rr
             self.rule = rr
             self.layer = _Layer(tt, y0[tt, jj], y1[tt, jj], x0[jj], w[jj], mid) if len(rr) else None
-            # ∫ min(w, l) = ∫ l − F(w): the first part, summed over the (rule, piece) slots
-            self.full_area = float(self.area_j[tt, jj].sum())
-            self.full_moment = float(self.moment_j[tt, jj].sum())
 
-    def area_moment(self, v: Array, ws: Workspace | None = None) -> tuple[Array, Array]:
+    def area_moment(self, v: Array, ws: Workspace | None = None,
+                    scale: Array | None = None) -> tuple[Array, Array]:
         """v: summed firing per term (prod) or firing per rule of this output (min)."""
         if self.implication == "prod":
-            return self.area_t @ v, self.moment_t @ v
+            if scale is not None:
+                v = v * scale
+            # row by row in a fixed order (not a BLAS product): independent of the batch size
+            return (np.add.reduce(self.area_t[:, None] * v, axis=0),
+                    np.add.reduce(self.moment_t[:, None] * v, axis=0))
         if self.layer is None:
             return np.zeros(v.shape[1]), np.zeros(v.shape[1])
-        f, g = self.layer.above(v[self.rule], ws)
-        return self.full_area - f, self.full_moment - g
+        hi = v[self.rule]
+        return self.layer.band(np.zeros_like(hi), hi, ws, scale)

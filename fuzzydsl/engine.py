@@ -24,6 +24,10 @@ Semantics, in evaluation order:
 6. No rule fires for an output (every w_r = 0, or the aggregate has zero area): the output's
    ``default``; without one, the middle of its range (MATLAB's choice). Never NaN. With
    ``firing=True`` the result's ``fallback`` flags where that happened.
+
+Every degree, firing strength and norm result lies in [0, 1] by construction (``fuzzydsl.norms``);
+a non-finite firing strength or output value is a bug, never turned into the default:
+``NumericalError`` (the CLI reports it as an internal error).
 """
 
 from __future__ import annotations
@@ -41,16 +45,23 @@ from .inputs import InputSpec, check_names, read_arrays, read_point
 from .ir import (AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM, OutputIR,
                  exact_obstacle, lower)
 from .membership import evaluate as membership
+from .membership import sides
 from .model import System
 
 Array = np.ndarray
 CHUNK = 2048  # points per block: keeps every (rows × points) array inside the CPU caches
 SAMPLED_BLOCK = 1 << 17  # samples × points per block on the sampled path (~1 MB per buffer)
+TINY_AREA = 2.0 ** -800  # exact centroids with a smaller area are recomputed with scaled levels
 SMALL = 16  # up to this many points, fewer and larger numpy calls (one-point calls are overhead)
 
 _TRAPEZOIDS = ("triangle", "trapezoid")
 _UFUNCS: dict[Any, np.ufunc] = {norms.t_min: np.minimum, norms.t_prod: np.multiply,
                                 norms.s_max: np.maximum}
+
+
+class NumericalError(ArithmeticError):
+    """A firing strength or an output came out non-finite: an engine bug (or a number overflowing
+    double precision), reported rather than hidden behind the output's default."""
 
 
 @dataclass
@@ -88,11 +99,7 @@ class _InputPlan:
         self.trap = [t for t in range(v.n_terms) if v.shape(t) in _TRAPEZOIDS]
         self.other = [t for t in range(v.n_terms) if v.shape(t) not in _TRAPEZOIDS]
         if self.trap:
-            p = np.array([_as_trapezoid(v.shape(t), v.term_params(t)) for t in self.trap])
-            a, b, c, d = p.T
-            self.b, self.c = b[:, None], c[:, None]
-            self.ib = np.where(b > a, 1.0 / np.where(b > a, b - a, 1.0), 1e300)[:, None]
-            self.ic = np.where(d > c, 1.0 / np.where(d > c, d - c, 1.0), 1e300)[:, None]
+            self._init_sides([_as_trapezoid(v.shape(t), v.term_params(t)) for t in self.trap])
         self.trap_prefix = self.trap == list(range(len(self.trap)))
         self.derived: dict[tuple[int, int], int] = {}
         used = {(int(t), int(ch)) for t, ch in zip(ir.terms[:, i], ir.chains[:, i]) if t >= 0}
@@ -108,6 +115,26 @@ class _InputPlan:
         self.zero = self.one + 1
         self.n_rows = self.zero + 1
 
+    def _init_sides(self, params: list[tuple[float, float, float, float]]) -> None:
+        """(A, WA, D, WD) of each trapezoid term as columns (``membership.sides``)."""
+        A, WA, D, WD = np.array([sides(*p) for p in params]).T
+        self.A, self.WA = A[:, None], WA[:, None]
+        self.D, self.WD = D[:, None], WD[:, None]
+
+    def _trapezoids(self, x: Array, out: Array, ws: defuzz.Workspace) -> None:
+        """out (k, N) = the trapezoid terms' degrees, clip(min((x − A)/WA, (D − x)/WD), 0, 1): the
+        formula of ``membership.trapezoid`` (bit for bit), exactly 0 outside the support and 1 on
+        the plateau."""
+        down = ws(self, "down", out.shape)
+        with np.errstate(over="ignore"):  # a vertical side divides by a subnormal: ±inf is fine
+            np.subtract(x, self.A, out=out)
+            np.divide(out, self.WA, out=out)
+            np.subtract(self.D, x, out=down)
+            np.divide(down, self.WD, out=down)
+        np.minimum(out, down, out=out)
+        np.maximum(out, 0.0, out=out)  # = np.clip(out, 0, 1) (no NaN here), without its
+        np.minimum(out, 1.0, out=out)  # wrapper's overhead
+
     def row(self, t: int, ch: int) -> int:
         return t if ch == 0 else self.derived[(t, ch)]
 
@@ -116,19 +143,9 @@ class _InputPlan:
         n = x.shape[0]
         out = ws(self, "rows", (self.n_rows, n))
         if self.trap:
-            # trapezoid(a, b, c, d) = clip(min((x − b)/(b − a), (c − x)/(d − c)) + 1, 0, 1);
-            # a vertical side (a = b or c = d) gets a huge slope, which gives the step exactly.
             k = len(self.trap)
             up = out[:k] if self.trap_prefix else ws(self, "up", (k, n))
-            down = ws(self, "down", (k, n))
-            np.subtract(x, self.b, out=up)
-            up *= self.ib
-            np.subtract(self.c, x, out=down)
-            down *= self.ic
-            np.minimum(up, down, out=up)
-            up += 1.0
-            np.maximum(up, 0.0, out=up)  # = np.clip(up, 0, 1) (no NaN here), without its
-            np.minimum(up, 1.0, out=up)  # wrapper's overhead
+            self._trapezoids(x, up, ws)
             if not self.trap_prefix:
                 out[self.trap] = up
         for t in self.other:
@@ -266,9 +283,14 @@ class _OutputPlan:
             v = (self.levels(firing, form.needs, ws) if form.needs in ("max", "sum")
                  else firing[self.rules])
             area, moment = form.area_moment(v, ws)
-            # Where nothing fired the area is F(0) − F(0), which the batched products need not
-            # round to exactly 0 (it depends on the batch size): fall back there by the levels.
             ok = (area > 0) & np.any(v > 0, axis=0)
+            tiny = ok & (area < TINY_AREA)
+            if tiny.any():
+                # levels so weak that the products reach subnormals: again with the heights
+                # scaled by a power of two (exact; the centroid does not depend on it)
+                cols = np.flatnonzero(tiny)
+                vt = np.ascontiguousarray(v[:, cols])
+                area[cols], moment[cols] = form.area_moment(vt, None, defuzz.level_scale(vt))
             return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
         return self.sampled(firing, ws)
 
@@ -422,6 +444,7 @@ class Engine:
                 break
             Xb = X[:, s:e]
             w = self._firing(Xb, ws)
+            self._check_finite(w, Xb)
             if fire_all is not None:
                 fire_all[s:e] = w.T
             for plan in self.outputs:
@@ -431,7 +454,11 @@ class Engine:
         result: dict[str, Any] = {}
         fallback: dict[str, Any] = {}
         for plan in self.outputs:
-            ok = valid[plan.name] & np.isfinite(values[plan.name])
+            ok = valid[plan.name]
+            bad = ok & ~np.isfinite(values[plan.name])
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise self._numerical(f"output '{plan.name}' is {values[plan.name][k]!r}", X[:, k])
             v = np.where(ok, values[plan.name], plan.out.fallback)
             result[plan.name] = float(v[0]) if scalar else v.reshape(shape)
             fallback[plan.name] = bool(~ok[0]) if scalar else (~ok).reshape(shape)
@@ -451,17 +478,32 @@ class Engine:
         """``evaluate`` for one point (all-scalar input), without the batch bookkeeping."""
         ws = self._workspace()
         w = self._firing(X, ws)
+        self._check_finite(w, X)
         result: dict[str, Any] = {}
         fallback: dict[str, Any] = {}
         for plan in self.outputs:
             v, ok = plan.evaluate(w, X, ws)
             value = float(v[0])
-            good = bool(ok[0]) and math.isfinite(value)
+            good = bool(ok[0])
+            if good and not math.isfinite(value):
+                raise self._numerical(f"output '{plan.name}' is {value!r}", X[:, 0])
             result[plan.name] = value if good else float(plan.out.fallback)
             fallback[plan.name] = not good
         if not firing:
             return result
         return Evaluation(result, w[:, 0].copy(), fallback)
+
+    def _check_finite(self, w: Array, X: Array) -> None:
+        """Raise ``NumericalError`` if a firing strength is not finite (one sum: NaN and inf
+        propagate into it, and strengths in [0, 1] cannot overflow it)."""
+        if math.isfinite(float(np.sum(w))):
+            return
+        r, k = np.argwhere(~np.isfinite(w))[0]
+        raise self._numerical(f"rule {int(r) + 1}'s firing strength is {w[r, k]!r}", X[:, k])
+
+    def _numerical(self, what: str, x: Array) -> NumericalError:
+        at = ", ".join(f"{n}={float(v)!r}" for n, v in zip(self.input_names, x))
+        return NumericalError(f"{self.system.name}: {what} at {at}")
 
     def _workspace(self) -> defuzz.Workspace:
         # one per thread, kept between calls: repeated small evaluations skip the allocations
@@ -543,4 +585,4 @@ def evaluate(system: System, inputs: Mapping[str, Any], **options: Any) -> Any:
     return system.evaluate(inputs, **options)
 
 
-__all__ = ["Engine", "Evaluation", "evaluate"]
+__all__ = ["Engine", "Evaluation", "NumericalError", "evaluate"]

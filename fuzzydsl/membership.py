@@ -86,30 +86,44 @@ def _not_point(p: Sequence[float]) -> str | None:
 # --- evaluators --------------------------------------------------------------------------------
 
 
-def triangle(x: Array, a: float, b: float, c: float) -> Array:
-    """μ = (x−a)/(b−a) on [a, b], (c−x)/(c−b) on [b, c], 0 elsewhere (MATLAB trimf)."""
-    y = np.zeros_like(x, dtype=float)
+VERTICAL = 5e-324  # the divisor of a vertical side: the smallest subnormal (see ``sides``)
+
+
+def sides(a: float, b: float, c: float, d: float) -> tuple[float, float, float, float]:
+    """(A, WA, D, WD) such that trapezoid(a, b, c, d) = clip(min((x − A)/WA, (D − x)/WD), 0, 1).
+
+    A sloped side is fuzzylite's formula, (x − a)/(b − a) and (d − x)/(d − c): exactly 0 at and
+    beyond the foot and, division being monotone, exactly 1 from b to c; a small degree is one
+    correctly rounded quotient (no 1 − (…) near a foot, which is what gave 1e-16 there). A vertical
+    side (a = b) is a step at b: A is the float just below b and WA the smallest subnormal, so
+    (x − A)/WA is 0 up to A and ≥ 1 (or +inf) from b on; the same for c = d."""
     if b > a:
-        m = (x > a) & (x < b)
-        y[m] = (x[m] - a) / (b - a)
-    if c > b:
-        m = (x > b) & (x < c)
-        y[m] = (c - x[m]) / (c - b)
-    y[x == b] = 1.0
-    return y
+        A, WA = a, b - a
+    else:
+        A, WA = float(np.nextafter(b, -np.inf)), VERTICAL
+    if d > c:
+        D, WD = d, d - c
+    else:
+        D, WD = float(np.nextafter(c, np.inf)), VERTICAL
+    return A, WA, D, WD
 
 
 def trapezoid(x: Array, a: float, b: float, c: float, d: float) -> Array:
-    """Rises on [a, b], 1 on [b, c], falls on [c, d] (MATLAB trapmf). a == b is a left shoulder."""
-    y = np.zeros_like(x, dtype=float)
-    if b > a:
-        m = (x > a) & (x < b)
-        y[m] = (x[m] - a) / (b - a)
-    y[(x >= b) & (x <= c)] = 1.0
-    if d > c:
-        m = (x > c) & (x < d)
-        y[m] = (d - x[m]) / (d - c)
-    return y
+    """Rises on [a, b], 1 on [b, c], falls on [c, d] (MATLAB trapmf). a == b is a left shoulder.
+
+    Exactly 0 outside (a, d), exactly 1 on [b, c] (see ``sides``). Two terms that share a side (a
+    partition) have degrees that sum to 1 within 4 units of rounding (2⁻⁵⁰), not exactly: exact
+    complements would need 1 − μ for one of them, which costs it its correct rounding."""
+    A, WA, D, WD = sides(a, b, c, d)
+    x = np.asarray(x, dtype=float)
+    with np.errstate(over="ignore"):
+        return np.clip(np.minimum((x - A) / WA, (D - x) / WD), 0.0, 1.0)
+
+
+def triangle(x: Array, a: float, b: float, c: float) -> Array:
+    """μ = (x−a)/(b−a) on [a, b], (c−x)/(c−b) on [b, c], 0 elsewhere (MATLAB trimf):
+    ``trapezoid(a, b, b, c)``."""
+    return trapezoid(x, a, b, b, c)
 
 
 def rectangle(x: Array, start: float, end: float) -> Array:
@@ -163,16 +177,28 @@ def sigmoid_product(x: Array, left: float, rising: float, falling: float, right:
     return _logistic(rising * (x - left)) * _logistic(falling * (x - right))
 
 
+def _spline_halves(x: Array, start: float, end: float) -> tuple[Array, Array, Array]:
+    """(lower, upper, first) of the smooth spline on [start, end]: lower = 2t², upper = 2u² with
+    t = (x − start)/w, u = (end − x)/w clipped to [0, 1], each computed directly (no 1 − (1 − …)),
+    and ``first`` where t ≤ ½ (x in the first half)."""
+    w = end - start
+    t = np.clip((x - start) / w, 0.0, 1.0)
+    u = np.clip((end - x) / w, 0.0, 1.0)
+    return 2.0 * t * t, 2.0 * u * u, t <= 0.5
+
+
 def s_shape(x: Array, start: float, end: float) -> Array:
-    """Smooth 0→1 spline: 2t² up to the midpoint, 1−2(1−t)² after, t = (x−start)/(end−start)
-    (MATLAB smf)."""
-    t = np.clip((x - start) / (end - start), 0.0, 1.0)
-    return np.where(t <= 0.5, 2.0 * t * t, 1.0 - 2.0 * (1.0 - t) ** 2)
+    """Smooth 0→1 spline: 2t² up to the midpoint, 1−2u² after, t = (x−start)/(end−start),
+    u = (end−x)/(end−start) (MATLAB smf, fuzzylite SShape)."""
+    lower, upper, first = _spline_halves(np.asarray(x, dtype=float), start, end)
+    return np.where(first, lower, 1.0 - upper)
 
 
 def z_shape(x: Array, start: float, end: float) -> Array:
-    """1 − s_shape(start, end) (MATLAB zmf)."""
-    return 1.0 - s_shape(x, start, end)
+    """Smooth 1→0 spline, 1 − s_shape(start, end), computed directly so that its tail keeps its
+    relative accuracy: 1−2t² up to the midpoint, 2u² after (MATLAB zmf, fuzzylite ZShape)."""
+    lower, upper, first = _spline_halves(np.asarray(x, dtype=float), start, end)
+    return np.where(first, 1.0 - lower, upper)
 
 
 def pi_shape(x: Array, bottom_left: float, top_left: float, top_right: float, bottom_right: float) -> Array:
@@ -181,9 +207,14 @@ def pi_shape(x: Array, bottom_left: float, top_left: float, top_right: float, bo
 
 
 def cosine(x: Array, center: float, width: float) -> Array:
-    """μ = ½(1 + cos(2π(x−center)/width)) on [center − width/2, center + width/2], 0 elsewhere."""
-    inside = np.abs(x - center) <= width / 2.0
-    return np.where(inside, 0.5 * (1.0 + np.cos(2.0 * np.pi * (x - center) / width)), 0.0)
+    """μ = ½(1 + cos(2π(x−center)/width)) on [center − width/2, center + width/2], 0 elsewhere.
+
+    Computed as sin²(π·d/width), d = width/2 − |x − center| the distance to the nearer end of the
+    support (the same value): exactly 0 at and beyond the ends, and no 1 + cos cancellation near
+    them, so a small μ keeps its relative accuracy."""
+    x = np.asarray(x, dtype=float)
+    d = width / 2.0 - np.abs(x - center)
+    return np.where(d > 0.0, np.square(np.sin(np.maximum(d, 0.0) * (np.pi / width))), 0.0)
 
 
 def spike(x: Array, center: float, width: float) -> Array:
@@ -197,9 +228,28 @@ def singleton(x: Array, value: float) -> Array:
 
 
 def points(x: Array, *xy: float) -> Array:
-    """Piecewise-linear through (x₁, y₁), (x₂, y₂), …; constant beyond the end points."""
+    """Piecewise-linear through (x₁, y₁), (x₂, y₂), …; constant beyond the end points; at a
+    repeated x (a vertical edge) the last of its y (as np.interp).
+
+    Inside a segment the value is interpolated from its nearer end (y₀ + (y₁ − y₀)·t or
+    y₁ + (y₀ − y₁)·u, t and u the fractions from each end): exactly y at a vertex, exactly 0 or 1
+    on a flat segment, and a small μ near a foot keeps its relative accuracy."""
     xs, ys = np.asarray(xy[0::2], dtype=float), np.asarray(xy[1::2], dtype=float)
-    return np.interp(x, xs, ys)
+    x = np.asarray(x, dtype=float)
+    n = len(xs)
+    j = np.searchsorted(xs, x, side="right") - 1  # last vertex at or left of x
+    jc = np.clip(j, 0, n - 2) if n > 1 else np.zeros_like(j)
+    x0, x1 = xs[jc], xs[np.minimum(jc + 1, n - 1)]
+    y0, y1 = ys[jc], ys[np.minimum(jc + 1, n - 1)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = x1 - x0
+        t = (x - x0) / w
+        u = (x1 - x) / w
+        inner = np.where(t <= u, y0 + (y1 - y0) * t, y1 + (y0 - y1) * u)
+    inner = np.clip(inner, np.minimum(y0, y1), np.maximum(y0, y1))
+    at_vertex = ys[np.clip(j, 0, n - 1)]
+    inside = (j >= 0) & (j < n - 1) & (x != xs[np.clip(j, 0, n - 1)])
+    return np.where(j < 0, ys[0], np.where(inside, inner, at_vertex))
 
 
 def constant(x: Array, value: float) -> Array:

@@ -43,23 +43,44 @@ def t_drastic_product(a: Array, b: Array) -> Array:
 
 
 def t_einstein_product(a: Array, b: Array) -> Array:
-    """a·b / (2 − (a + b − a·b))."""
+    """a·b / (2 − (a + b − a·b)) (the denominator is in [1, 2]; at most 1, whatever the rounding)."""
     ab = np.multiply(a, b)
-    return ab / (2.0 - (np.add(a, b) - ab))
+    return np.minimum(ab / (2.0 - (np.add(a, b) - ab)), 1.0)
 
 
 def t_hamacher_product(a: Array, b: Array) -> Array:
-    """a·b / (a + b − a·b), and 0 when a + b = 0."""
-    ab = np.multiply(a, b)
+    """a·b / (a + b − a·b), and 0 when a + b = 0; computed as a·(b / (a + b − a·b)), so that tiny
+    degrees do not underflow in a·b, and capped at 1."""
     s = np.add(a, b)
-    den = s - ab
+    den = s - np.multiply(a, b)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(s != 0.0, ab / np.where(den == 0.0, 1.0, den), 0.0)
+        q = np.minimum(np.divide(b, np.where(den > 0.0, den, 1.0)), 1.0)
+    return np.where(s > 0.0, np.multiply(a, q), 0.0)
 
 
 def t_nilpotent_minimum(a: Array, b: Array) -> Array:
-    """min(a, b) if a + b > 1, else 0."""
-    return np.where(np.add(a, b) > 1.0, np.minimum(a, b), 0.0)
+    """min(a, b) if a + b > 1, else 0; a + b = 1 is decided by ``nilpotent_side``."""
+    return np.where(nilpotent_side(a, b) > 0, np.minimum(a, b), 0.0)
+
+
+TIE = 2.0 ** -50  # a + b within 4 units in the last place of 1: a tie (``nilpotent_side``)
+TIE_FLOOR = 2.0 ** -46  # ... when both degrees are at least this (else compare exactly)
+
+
+def nilpotent_side(a: Array, b: Array, tie: float = TIE, floor: float = TIE_FLOOR) -> Array:
+    """−1, 0 or +1: where a + b lies with respect to 1, for the nilpotent norms' thresholds.
+
+    ``lo − (1 − hi)`` (lo ≤ hi the two degrees) has the sign of a + b − 1 exactly (1 − hi is
+    exact for hi ≥ ½, and for hi < ½ the sum is below 1 anyway), so the floating-point sum's
+    rounding never decides. Degrees carry rounding errors of their own, so a sum within ``tie``
+    (4 ulp of 1) of 1 counts as exactly 1, the definition's tie: nilpotent_minimum gives 0 there,
+    nilpotent_maximum 1. Only when both degrees are at least ``floor``: a tiny degree against 1
+    (an identity operand, 1 for 'and' and 0 for 'or') is compared exactly, so the norms keep
+    T(a, 1) = a and S(a, 0) = a."""
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    d = lo - (1.0 - hi)
+    side = np.sign(d)
+    return np.where((np.abs(d) <= tie) & (lo >= floor), 0.0, side)
 
 
 # --- s-norms: the fuzzy 'or' (and the aggregation) -----------------------------------------------
@@ -71,8 +92,8 @@ def s_max(a: Array, b: Array) -> Array:
 
 
 def s_probor(a: Array, b: Array) -> Array:
-    """a + b − a·b (probabilistic / algebraic sum)."""
-    return np.add(a, b) - np.multiply(a, b)
+    """a + b − a·b (probabilistic / algebraic sum), capped at 1 against rounding."""
+    return np.minimum(np.add(a, b) - np.multiply(a, b), 1.0)
 
 
 def s_bounded_sum(a: Array, b: Array) -> Array:
@@ -86,21 +107,27 @@ def s_drastic_sum(a: Array, b: Array) -> Array:
 
 
 def s_einstein_sum(a: Array, b: Array) -> Array:
-    """(a + b) / (1 + a·b)."""
-    return np.add(a, b) / (1.0 + np.multiply(a, b))
+    """(a + b) / (1 + a·b), capped at 1 against rounding."""
+    return np.minimum(np.add(a, b) / (1.0 + np.multiply(a, b)), 1.0)
 
 
 def s_hamacher_sum(a: Array, b: Array) -> Array:
-    """(a + b − 2·a·b) / (1 − a·b), and 1 when a·b = 1."""
+    """(a + b − 2·a·b) / (1 − a·b), and 1 when a·b = 1.
+
+    Both numerator and denominator cancel near a = b = 1 (fuzzylite's form gives 2.0 at
+    (1 − 1e-16, 1)), so: where a + b ≤ 1, (a(1 − b) + b(1 − a)) / (1 − a·b), a sum of positive
+    terms over a denominator ≥ ¾; elsewhere the same value as 1 − hamacher_product(1 − a, 1 − b),
+    whose complements are exact there. In [0, 1] either way."""
+    small = np.add(a, b) <= 1.0
     ab = np.multiply(a, b)
-    den = 1.0 - ab
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(ab != 1.0, (np.add(a, b) - 2.0 * ab) / np.where(den == 0.0, 1.0, den), 1.0)
+    direct = (np.multiply(a, 1.0 - b) + np.multiply(b, 1.0 - a)) / (1.0 - np.where(small, ab, 0.0))
+    dual = 1.0 - t_hamacher_product(1.0 - np.asarray(a, dtype=float), 1.0 - np.asarray(b, dtype=float))
+    return np.clip(np.where(small, direct, dual), 0.0, 1.0)
 
 
 def s_nilpotent_maximum(a: Array, b: Array) -> Array:
-    """max(a, b) if a + b < 1, else 1."""
-    return np.where(np.add(a, b) < 1.0, np.maximum(a, b), 1.0)
+    """max(a, b) if a + b < 1, else 1; a + b = 1 is decided by ``nilpotent_side``."""
+    return np.where(nilpotent_side(a, b) < 0, np.maximum(a, b), 1.0)
 
 
 def s_sum(a: Array, b: Array) -> Array:

@@ -94,7 +94,12 @@ def run(args: argparse.Namespace) -> int:
         note = ""
         if res.fallback[out.name]:
             why = "its default" if out.default is not None else "the middle of its range"
-            note = f"   (no rule fired: {why})"
+            concluding = [r for r, rule in _fired(system, res.firing)
+                          if any(c.variable == out.name for c in rule.consequents)]
+            # rules that fired for this output but whose aggregate is empty (zero area, e.g. a
+            # term outside the range) are not "no rule fired": say which it is
+            note = (f"   (no rule fired: {why})" if not concluding else
+                    f"   (the rules that fired for it give an empty set: {why})")
         unit = f" {out.unit}" if out.unit else ""
         print(f"{out.name:<{width}} = {res[out.name]:.10g}{unit}{note}")
     if args.firing:

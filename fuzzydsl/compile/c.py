@@ -64,7 +64,8 @@ MAX_SAMPLES = 1 << 16  # a sampled output keeps its samples in a local array of 
 # norms whose result is exactly the other operand when one operand is the identity (1 for a
 # t-norm, 0 for an s-norm): the engine's and/or groups fold identities in, C may leave them out
 _EXACT_IDENTITY = {"min", "prod", "drastic_product", "max", "probor", "bounded_sum",
-                   "drastic_sum", "einstein_sum", "hamacher_sum", "nilpotent_maximum"}
+                   "drastic_sum", "einstein_sum", "hamacher_sum", "nilpotent_maximum",
+                   "nilpotent_minimum"}
 
 
 def _env() -> Environment:
@@ -162,6 +163,9 @@ class _Gen:
             "mode_comment": (f"{self.mode}, {self.real}; {ops}" if self.mode == "exact" else
                              f"lut ({self.real}), multilinear interpolation on a rectilinear grid"),
             "c_string": c_string, "n": n, "fn": n.fn, "big": n.big,
+            # norms.nilpotent_side's tie band, 4 ulp of 1 in the target type
+            "tie": n(2.0 ** (-21 if self.real == "float" else -50)),
+            "tie_floor": n(2.0 ** (-17 if self.real == "float" else -46)),
             "input_names": [c_string(v.name) for v in s.inputs],
             "input_units": [c_string(v.unit or "") for v in s.inputs],
             "output_names": [c_string(v.name) for v in s.outputs],
@@ -176,12 +180,8 @@ class _Gen:
         n = self.num
         if shape in ("triangle", "trapezoid"):
             a, b, c, d = (p[0], p[1], p[1], p[2]) if shape == "triangle" else p
-            ib = 1.0 / (b - a) if b > a else 1e300
-            ic = 1.0 / (d - c) if d > c else 1e300
             self.needs.add("trap")
-            big = self.num.big
-            return (f"fz_trap({x}, {n(b)}, {n(c)}, {n(ib) if b > a else big}, "
-                    f"{n(ic) if d > c else big})")
+            return f"fz_trap({self._side(x, a, b, 'rise')}, {self._side(x, c, d, 'fall')})"
         if shape == "points":
             xs, ys = p[0::2], p[1::2]
             self.needs.add("points")
@@ -220,29 +220,35 @@ class _Gen:
                 return f"({l1} * {l2})"
             return f"{n.fn('fabs')}({l1} - {l2})"
         if shape in ("s_shape", "z_shape", "pi_shape"):
+            # membership.s_shape/z_shape: each half computed directly (z keeps its tail)
             self.needs.add("s_shape")
             if shape == "s_shape":
-                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])})"
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 0)"
             if shape == "z_shape":
-                return f"({n(1)} - fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])}))"
-            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])}) * ({n(1)} - "
-                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3] - p[2])})))")
-        if shape == "cosine" and self.real == "float":
-            # ½(1 + cos 2φ) = cos²φ: the same value without the cancellation of 1 + cos near the
-            # ends of the support, which costs float ~5% relative error in a weak rule's degree
-            # (strict <: at the ends the engine's value is exactly 0, float's cos(pi/2) is not)
-            self.needs.add("sq")
-            return (f"({n.fn('fabs')}({x} - {n(p[0])}) < {n(p[1] / 2.0)} ? fz_sq({n.fn('cos')}("
-                    f"{n(np.pi)} * ({x} - {n(p[0])}) / {n(p[1])})) : {n(0)})")
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 1)"
+            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 0) * "
+                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3])}, {n(p[3] - p[2])}, 1))")
         if shape == "cosine":
-            return (f"({n.fn('fabs')}({x} - {n(p[0])}) <= {n(p[1] / 2.0)} ? {n(0.5)} * ({n(1)} + "
-                    f"{n.fn('cos')}({n(2.0 * np.pi)} * ({x} - {n(p[0])}) / {n(p[1])})) : {n(0)})")
+            # membership.cosine: sin²(π·d/width), d the distance to the nearer end of the support
+            self.needs.add("cosine")
+            return f"fz_cosine({x}, {n(p[0])}, {n(p[1] / 2.0)}, {n(np.pi / p[1])})"
         if shape == "spike":
             return (f"{n.fn('exp')}(-{n.fn('fabs')}({n(10.0)} * ({x} - {n(p[0])}) / "
                     f"{n(p[1])}))")
         var = self.system.inputs[i]
         raise CompileError(f"cannot generate C for the '{shape}' membership function of "
                            f"'{var.name}'.{var.terms[t].name}", path=self.system.path)
+
+    def _side(self, x: str, p: float, q: float, kind: str) -> str:
+        """One side of a trapezoid as membership.sides: (x − p)/(q − p) rising, (q − x)/(q − p)
+        falling; a vertical side (p = q) as a comparison."""
+        n = self.num
+        if q > p:
+            return f"(({x} - {n(p)}) / {n(q - p)})" if kind == "rise" else \
+                f"(({n(q)} - {x}) / {n(q - p)})"
+        if kind == "rise":
+            return f"({x} >= {n(q)} ? {n(1)} : {n(0)})"
+        return f"({x} <= {n(p)} ? {n(1)} : {n(0)})"
 
     def hedge(self, name: str, e: str) -> str:
         n = self.num
