@@ -283,14 +283,22 @@ class _Layer:
         np.multiply(A, self.wxh, out=t)
         M += t
         A *= self.w
-        return np.add.reduce(A, axis=0), np.add.reduce(M, axis=0)
+        return rowsum(A), rowsum(M)
 
 
 def level_scale(h: Array) -> Array:
-    """(N,) powers of two that bring each column's largest level of h (k, N) into [½, 1)."""
+    """(N,) powers of two that bring each column's largest level of h (k, N) into [½, 1) (at
+    most 2¹⁰⁰⁰: a subnormal level stays below ½)."""
     top = np.max(h, axis=0) if h.shape[0] else np.zeros(h.shape[1])
     _, e = np.frexp(np.where(top > 0, top, 1.0))
-    return np.ldexp(1.0, -e)
+    return np.ldexp(1.0, np.minimum(-e, 1000))
+
+
+def rowsum(a: Array) -> Array:
+    """The sum over the first axis, row after row in order: unlike ``sum``, whose order (pairwise
+    or not) depends on the memory layout, hence on the number of points, the result for one
+    point does not depend on the batch it is in. (In place: a is overwritten.)"""
+    return np.add.accumulate(a, axis=0, out=a)[-1] if a.shape[0] else np.zeros(a.shape[1:])
 
 
 class Workspace:
@@ -422,10 +430,10 @@ class ExactMaxProd:
         f = (A0[:, None] + S[:, None] * U[None]).max(axis=0)  # envelope at the candidates
         du = np.diff(U, axis=0)
         fa, fb, ua, ub = f[:-1], f[1:], U[:-1], U[1:]
-        int_f = (du * (fa + fb) * 0.5).sum(axis=0)
-        int_uf = (du / 6.0 * (fa * (2 * ua + ub) + fb * (ua + 2 * ub))).sum(axis=0)
-        area = (self.w * int_f).sum(axis=0)
-        moment = (self.w * (self.x0 * int_f + self.w * int_uf)).sum(axis=0)
+        int_f = rowsum(du * (fa + fb) * 0.5)
+        int_uf = rowsum(du / 6.0 * (fa * (2 * ua + ub) + fb * (ua + 2 * ub)))
+        area = rowsum(self.w * int_f)
+        moment = rowsum(self.w * (self.x0 * int_f + self.w * int_uf))
         return area, moment
 
 
@@ -468,8 +476,7 @@ class ExactSum:
             if scale is not None:
                 v = v * scale
             # row by row in a fixed order (not a BLAS product): independent of the batch size
-            return (np.add.reduce(self.area_t[:, None] * v, axis=0),
-                    np.add.reduce(self.moment_t[:, None] * v, axis=0))
+            return rowsum(self.area_t[:, None] * v), rowsum(self.moment_t[:, None] * v)
         if self.layer is None:
             return np.zeros(v.shape[1]), np.zeros(v.shape[1])
         hi = v[self.rule]

@@ -458,7 +458,8 @@ class Engine:
             bad = ok & ~np.isfinite(values[plan.name])
             if bad.any():
                 k = int(np.argmax(bad))
-                raise self._numerical(f"output '{plan.name}' is {values[plan.name][k]!r}", X[:, k])
+                raise self._numerical(f"output '{plan.name}' is {float(values[plan.name][k])!r}",
+                                      X[:, k])
             v = np.where(ok, values[plan.name], plan.out.fallback)
             result[plan.name] = float(v[0]) if scalar else v.reshape(shape)
             fallback[plan.name] = bool(~ok[0]) if scalar else (~ok).reshape(shape)
@@ -467,6 +468,21 @@ class Engine:
         assert fire_all is not None
         fire = fire_all[0] if scalar else fire_all.reshape(shape + (self.ir.n_rules,))
         return Evaluation(result, fire, fallback)
+
+    def sampled_aggregate(self, inputs: Mapping[str, Any], output: str) -> tuple[Array, Array]:
+        """(x (R,), μ (R, N)): a sampled Mamdani output's sample points and its aggregated set at
+        each of the N points (inputs as for ``evaluate``, flattened), what the defuzzifier
+        reduces; for cross-checks and plots."""
+        plan = next((p for p in self.outputs if p.name == output), None)
+        if plan is None or plan.sugeno or plan.exact:
+            raise ValueError(f"'{output}' is not a sampled Mamdani output")
+        X, _, _ = self._read_inputs(inputs)
+        ws = self._workspace()
+        w = self._firing(X, ws)
+        kind = plan.kind
+        v = (plan.levels(w, "max", ws) if kind == "max" else
+             plan.levels(w, "sum", ws) if kind == "sum-prod" else w)
+        return plan.x.copy(), plan.aggregate(v, ws).copy()
 
     def firing(self, inputs: Mapping[str, Any]) -> Array:
         """Firing strength of every rule, shape (*input_shape, n_rules)."""
@@ -499,7 +515,8 @@ class Engine:
         if math.isfinite(float(np.sum(w))):
             return
         r, k = np.argwhere(~np.isfinite(w))[0]
-        raise self._numerical(f"rule {int(r) + 1}'s firing strength is {w[r, k]!r}", X[:, k])
+        raise self._numerical(f"rule {int(r) + 1}'s firing strength is {float(w[r, k])!r}",
+                              X[:, k])
 
     def _numerical(self, what: str, x: Array) -> NumericalError:
         at = ", ".join(f"{n}={float(v)!r}" for n, v in zip(self.input_names, x))

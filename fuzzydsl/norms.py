@@ -33,8 +33,9 @@ def t_prod(a: Array, b: Array) -> Array:
 
 
 def t_bounded_difference(a: Array, b: Array) -> Array:
-    """max(0, a + b − 1) (Łukasiewicz)."""
-    return np.maximum(0.0, np.add(a, b) - 1.0)
+    """max(0, a + b − 1) (Łukasiewicz), as max(0, lo − (1 − hi)): one rounding, so a small
+    result keeps its relative accuracy (see ``nilpotent_side``)."""
+    return np.maximum(0.0, np.minimum(a, b) - (1.0 - np.maximum(a, b)))
 
 
 def t_drastic_product(a: Array, b: Array) -> Array:

@@ -408,8 +408,9 @@ def partition_term(shape: str, i: int, n: int, lo: float, hi: float,
     step = (hi - lo) / (n - 1)
 
     def center(k: int) -> float:
-        # lo + (hi - lo)·k/(n − 1) lands exactly on hi for the last term (lo + k·step may not)
-        return lo + (hi - lo) * k / (n - 1)
+        # lo + (hi - lo)·k/(n − 1), and exactly hi for the last (the product need not round to
+        # it): every neighbour then shares its breakpoints exactly, so their degrees sum to 1
+        return hi if k == n - 1 else lo + (hi - lo) * k / (n - 1)
 
     c = center(i)
     first, last = i == 0, i == n - 1

@@ -12,9 +12,16 @@ like      Our sampled mode on fuzzylite's own grid, ``Engine(resolution=N, grid=
           same sums:
           - centroid, mom, som, lom: 1e-9·range. Only rounding differs (our triangles are
             evaluated as clipped trapezoids, max_r I(w_r, μ) is computed as I(max_r w_r, μ)).
-          - bisector: one cell, range/N. Both find the cell where the running sum crosses half
-            the total, but we take the first cell whose sum reaches half and fuzzylite the cell
-            whose sum is closest to half (averaging ties), which can be the neighbour.
+          - bisector: ours is MATLAB's rule (the first sample whose running sum reaches half
+            the total), fuzzylite's the mean of the samples whose running sum is closest to half
+            (all of them when there are ties). Those are the samples just below or just above
+            the crossing, together with the run of equal sums each belongs to: where the
+            half-area point falls in a run of zeros between two parts of the set, fuzzylite
+            answers the middle of the run, we its end (s13_sampled's 'gap' output). So
+            fuzzylite's value lies in [x_L, x_R], x_L the first sample whose running sum equals
+            the sum just before our sample, x_R the last whose sum equals ours, computed on our
+            own aggregate (``Engine.sampled_aggregate``); plus one cell and 1e-9·range for
+            rounding at the crossing.
 exact     Our closed-form centroid (piecewise-linear terms, min/prod, max/sum) against pyfuzzylite
           at resolution 10 000. The midpoint rule is exact on every cell where the aggregate is
           linear; a cell holding a kink errs by at most h²·|Δslope|/8 (h = range/10⁴), i.e. ~1e-9
@@ -164,10 +171,50 @@ def test_like_with_like_fuzzylite(name: str, out: str, tag: str, n: int, defuzz:
     fresh(name)
     var = system(name).output(out)
     width = var.high - var.low
-    tol = width / n + LIKE_TOL * width if defuzz == "bisector" else LIKE_TOL * width
     got = ours(name, n, "midpoint")[out]
-    assert_close(name, out, got, expected(name, out, f"fll:{tag}:{out}"), tol,
-                 f"midpoint grid, resolution {n}")
+    want = expected(name, out, f"fll:{tag}:{out}")
+    if defuzz == "bisector":
+        lo, hi = bisector_interval(name, out, n)
+        slack = width / n + LIKE_TOL * width
+        fired = ~np.asarray(ours(name, n, "midpoint").fallback[out])
+        # where fuzzylite lies in the interval, compare with that point; elsewhere with ours
+        want = np.where(fired & (want >= lo - slack) & (want <= hi + slack), got, want)
+        assert_close(name, out, got, want, 0.0, f"bisector interval, resolution {n}")
+        return
+    assert_close(name, out, got, want, LIKE_TOL * width, f"midpoint grid, resolution {n}")
+
+
+def bisector_interval(name: str, out: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(x_L, x_R) per point: the samples from the start of the run of equal running sums just
+    before our bisector sample to the end of the run ours is in (see the module docstring)."""
+    from fuzzydsl.engine import Engine
+
+    x, mu = Engine(system(name), resolution=n, grid="midpoint").sampled_aggregate(inputs(name),
+                                                                                  out)
+    cs = np.cumsum(mu, axis=0)
+    k0 = np.argmax(cs >= 0.5 * cs[-1], axis=0)  # ours (MATLAB's rule), as defuzz.bisector
+    cols = np.arange(cs.shape[1])
+    before = cs[np.maximum(k0 - 1, 0), cols]
+    at = cs[k0, cols]
+    rows = np.arange(cs.shape[0])[:, None]
+    first = np.argmax((cs == before) | (rows >= k0), axis=0)  # start of the run before k0
+    last = cs.shape[0] - 1 - np.argmax((cs == at)[::-1], axis=0)  # end of the run at k0
+    first = np.where(k0 > 0, first, k0)
+    return x[first], x[last]
+
+
+def test_bisector_cross_check_reaches_runs_of_zeros() -> None:
+    """The interval is not vacuous: s13_sampled's 'gap' output has points where fuzzylite's
+    bisector is far (> 0.1 of the range) from ours, all inside the run of zeros of our set."""
+    name, out, n = "s13_sampled", "gap", system("s13_sampled").resolution_of(
+        system("s13_sampled").output("gap"))
+    fresh(name)
+    got = ours(name, n, "midpoint")[out]
+    want = expected(name, out, f"fll:own:{out}")
+    far = np.abs(got - want) > 0.1
+    assert far.sum() >= 100
+    lo, hi = bisector_interval(name, out, n)
+    assert np.all((want[far] >= lo[far]) & (want[far] <= hi[far]))
 
 
 @pytest.mark.parametrize("name,out", _cases("exact"))

@@ -197,7 +197,7 @@ class _Gen:
             if p[0] == p[1]:
                 return n(0)
             self.needs.add("clip01")
-            return f"fz_clip01(({x} - {n(p[0])}) / {n(p[1] - p[0])})"
+            return f"fz_clip01(({x} - {n(p[0])}) / {self._width(p[0], p[1])})"
         if shape == "gaussian":
             self.needs.add("gaussian")
             return f"fz_gaussian({x}, {n(p[0])}, {n(2.0 * p[1] * p[1])})"
@@ -222,12 +222,13 @@ class _Gen:
         if shape in ("s_shape", "z_shape", "pi_shape"):
             # membership.s_shape/z_shape: each half computed directly (z keeps its tail)
             self.needs.add("s_shape")
+            w01, w23 = self._width(p[0], p[1]), self._width(p[-2], p[-1])
             if shape == "s_shape":
-                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 0)"
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 0)"
             if shape == "z_shape":
-                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 1)"
-            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {n(p[1] - p[0])}, 0) * "
-                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3])}, {n(p[3] - p[2])}, 1))")
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 1)"
+            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 0) * "
+                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3])}, {w23}, 1))")
         if shape == "cosine":
             # membership.cosine: sin²(π·d/width), d the distance to the nearer end of the support
             self.needs.add("cosine")
@@ -244,11 +245,19 @@ class _Gen:
         falling; a vertical side (p = q) as a comparison."""
         n = self.num
         if q > p:
-            return f"(({x} - {n(p)}) / {n(q - p)})" if kind == "rise" else \
-                f"(({n(q)} - {x}) / {n(q - p)})"
+            w = self._width(p, q)
+            return f"(({x} - {n(p)}) / {w})" if kind == "rise" else f"(({n(q)} - {x}) / {w})"
         if kind == "rise":
             return f"({x} >= {n(q)} ? {n(1)} : {n(0)})"
         return f"({x} <= {n(p)} ? {n(1)} : {n(0)})"
+
+    def _width(self, p: float, q: float) -> str:
+        """q − p as a literal, the difference taken in the target type: x = q then gives
+        (x − p)/(q − p) = 1 exactly in float too (the double difference rounded to float need
+        not be the float difference)."""
+        if self.real == "float":
+            return self.num(float(np.float32(q) - np.float32(p)))
+        return self.num(q - p)
 
     def hedge(self, name: str, e: str) -> str:
         n = self.num
