@@ -245,11 +245,13 @@ class _Layer:
         hgt = np.subtract(hi, lo, out=ws(self, "hgt", shape))
         sb = np.subtract(self.q, hi, out=ws(self, "sb", shape))
         sb *= self.inv
-        np.clip(sb, 0.0, 1.0, out=sb)
+        np.maximum(sb, 0.0, out=sb)
+        np.minimum(sb, 1.0, out=sb)
         sa = np.subtract(self.q, lo, out=ws(self, "sa", shape))
         gb = np.minimum(np.maximum(sa, 0.0, out=ws(self, "gb", shape)), hgt, out=ws(self, "gb", shape))
         sa *= self.inv
-        np.clip(sa, 0.0, 1.0, out=sa)
+        np.maximum(sa, 0.0, out=sa)
+        np.minimum(sa, 1.0, out=sa)
         ga = np.subtract(self.p, lo, out=ws(self, "ga", shape))
         np.maximum(ga, 0.0, out=ga)
         np.minimum(ga, hgt, out=ga)
@@ -297,8 +299,11 @@ def level_scale(h: Array) -> Array:
 def rowsum(a: Array) -> Array:
     """The sum over the first axis, row after row in order: unlike ``sum``, whose order (pairwise
     or not) depends on the memory layout, hence on the number of points, the result for one
-    point does not depend on the batch it is in. (In place: a is overwritten.)"""
-    return np.add.accumulate(a, axis=0, out=a)[-1] if a.shape[0] else np.zeros(a.shape[1:])
+    point does not depend on the batch it is in."""
+    if a[0].size == 1:  # a column: reduce would sum it pairwise; two columns sum row by row
+        a = np.repeat(a, 2, axis=-1)
+        return np.add.reduce(a, axis=0)[..., :1]
+    return np.add.reduce(a, axis=0)
 
 
 class Workspace:
