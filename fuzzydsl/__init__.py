@@ -1,17 +1,21 @@
 """fuzzydsl: a declarative language for fuzzy rule bases and the fuzzyc compiler.
 
     >>> import fuzzydsl
-    >>> system = fuzzydsl.load("rules/fuzzy_pi.fz")
+    >>> system = fuzzydsl.load("rules/fuzzy_pi.fz")    # also .fis, .fcl, .fll by extension
     >>> print(system.summary())
+
+The paper's rule bases and scenarios ship with the package: ``fuzzydsl.data``.
 """
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError,
                      FuzzyValueError)
 from .model import System
-from .parser import load, loads
+from .loading import FuzzyImportWarning, load, loads
+from .inputs import FuzzyRangeWarning
 from .compile import load_lut
 
-__version__ = "0.1.0"
+__version__ = "0.1.0"  # the one version number (pyproject.toml reads it)
 
 __all__ = ["load", "loads", "load_lut", "System", "FuzzyError", "FuzzySyntaxError", "FuzzyNameError",
-           "FuzzyValueError", "FuzzyFileError", "__version__"]
+           "FuzzyValueError", "FuzzyFileError", "FuzzyRangeWarning", "FuzzyImportWarning",
+           "__version__"]

@@ -37,7 +37,8 @@ import numpy as np
 
 from . import defuzz, norms
 from .errors import FuzzyValueError
-from .inputs import InputSpec, check_names, read_arrays, read_point
+from .inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays, read_point,
+                     warns_when_clamped)
 from .ir import (AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM, OutputIR,
                  exact_obstacle, lower)
 from .membership import evaluate as membership
@@ -363,7 +364,8 @@ class Engine:
         self._local = threading.local()
         self.ir = ir = lower(system)
         self.input_names = ir.input_names
-        self._specs = tuple(InputSpec(v.name, v.low, v.high, bool(i.clamp))
+        self._specs = tuple(InputSpec(v.name, v.low, v.high, bool(i.clamp),
+                                      warns_when_clamped(system, v))
                             for v, i in zip(system.inputs, ir.inputs))
         self.output_names = ir.output_names
         self.inputs = [_InputPlan(ir, i) for i in range(ir.n_inputs)]
@@ -407,7 +409,16 @@ class Engine:
         """Outputs at the given points: dict name → array (input shape), or float for scalars.
 
         With ``firing=True`` an ``Evaluation``: the same mapping plus ``firing`` (…, n_rules) and
-        ``fallback`` (where no rule fired)."""
+        ``fallback`` (where no rule fired).
+
+        ``inputs`` may also be an (N, M) array, one row per point and one column per input in
+        declaration order (as MATLAB's ``evalfis``): the result is then an (N, K) array, one
+        column per output (``output_names``); a 1-D array of M numbers gives K numbers. With
+        ``firing=True`` a matrix gives the ``Evaluation`` of the mapping form."""
+        matrix = matrix_inputs(inputs, self.input_names, self.system.name, self._input_error)
+        if matrix is not None:
+            res = self.evaluate(matrix[0], firing=firing)
+            return res if firing else matrix_outputs(res, self.output_names, matrix[1])
         X, shape, scalar = self._read_inputs(inputs)
         if scalar:
             return self._evaluate_point(X, firing)

@@ -37,7 +37,7 @@ from .atomic import write_text
 from .errors import FuzzyError, Span
 from .model import System
 from .parser import GRAMMAR, TablePostLexer, read_text
-from .parser import loads as _loads
+from .parser import parse as _parse_model
 
 __all__ = ["format_text", "format_file", "FormatError", "comments_of"]
 
@@ -325,7 +325,7 @@ def _merge_empty_blocks(items: list[Item]) -> list[Item]:
 def loads(text: str, path: str | None = None) -> System:
     """The model, structurally validated only: the linter's findings (a contradiction, ...) are
     no reason to refuse formatting a file."""
-    return _loads(text, path, validate=False)
+    return _parse_model(text, path)
 
 
 # --- entry points -----------------------------------------------------------------------------

@@ -507,23 +507,15 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
                             hint=hint)
 
 
-def loads(text: str, path: str | None = None, *, validate: bool = True) -> System:
-    """Parse ``.fz`` text into a validated System; raise a FuzzyError with location on failure.
+def parse(text: str, path: str | None = None) -> System:
+    """Parse ``.fz`` text into a structurally valid System; raise a located FuzzyError on failure.
 
-    Validation includes the linter's model-invalidating checks (a contradiction, a term outside
-    its range: ``fuzzydsl.lint.validate``); its other findings are attached as
-    ``system.diagnostics``, so a notebook user sees what ``fuzzyc lint`` prints.
-    ``validate=False`` stops after the structural checks (the linter itself loads that way).
+    Only parsing and the model's own checks: the linter's load-time validation (a contradiction,
+    a term outside its range) and reading other formats by extension are ``fuzzydsl.loading``'s
+    job (``fuzzydsl.load``/``fuzzydsl.loads``), so this module never imports the linter.
     """
     try:
-        system = _loads(text, path)
-        if validate:
-            from .lint import validate as lint_validate
-            from .model import Findings
-
-            found = lint_validate(system, text=text)
-            system = system.model_copy(update={"diagnostics": Findings(found)})
-        return system
+        return _loads(text, path)
     except FuzzyError as err:
         raise err.located(path, text) from None
 
@@ -600,5 +592,15 @@ def read_text(path: str | Path) -> str:
 
 
 def load(path: str | Path) -> System:
-    """Read and parse a ``.fz`` file."""
-    return loads(read_text(path), str(path))
+    """Deprecated alias of ``fuzzydsl.loading.load`` (validated, any format by extension); kept
+    so that old imports work. Imported when called, so parsing never depends on the linter."""
+    from .loading import load as _load
+
+    return _load(path)
+
+
+def loads(text: str, path: str | None = None, *, validate: bool = True) -> System:
+    """Deprecated alias of ``fuzzydsl.loading.loads``; see ``load``."""
+    from .loading import loads as _loads_validated
+
+    return _loads_validated(text, path, validate=validate)

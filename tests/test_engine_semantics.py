@@ -94,7 +94,7 @@ def test_missing_and_unknown_inputs_list_the_expected_ones() -> None:
     with pytest.raises(fuzzydsl.FuzzyValueError) as err:
         system.evaluate({"e": 0.0, "edd": 0.1})
     assert "unknown input 'edd'" in err.value.message and err.value.hint == "did you mean 'ed'?"
-    with pytest.raises(fuzzydsl.FuzzyValueError, match="must be a number"):
+    with pytest.raises(fuzzydsl.FuzzyValueError, match="must be a real number"):
         system.evaluate({"e": "fast", "ed": 0.1})
 
 

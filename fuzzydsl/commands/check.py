@@ -11,7 +11,7 @@ import argparse
 import sys
 
 from ..errors import FuzzyError
-from ..parser import load
+from ..loading import load
 
 NAME = "check"
 HELP = "parse and validate .fz files"

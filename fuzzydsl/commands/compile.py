@@ -28,7 +28,7 @@ from pathlib import Path
 
 from ..compile.errors import CompileError
 from ..compile.lut import DEFAULT_MAX_BYTES, compile_lut, parse_bytes, parse_grid, parse_max_error
-from ..parser import load
+from ..loading import load
 
 NAME = "compile"
 HELP = "compile a system to a lookup table (.npz) or to C (.h/.c)"

@@ -28,7 +28,7 @@ import numpy as np
 from ..atomic import write_text
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
 from ..model import And, Expression, Is, Not, Rule, System
-from ..parser import load
+from ..loading import load
 
 NAME = "eval"
 HELP = "evaluate a system at points (name=value ...) or over a CSV table"

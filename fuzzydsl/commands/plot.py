@@ -23,7 +23,7 @@ import argparse
 import re
 from typing import Sequence
 
-from ..parser import load
+from ..loading import load
 from ..plot import GRID, PlotError, format_of, plot_system
 
 NAME = "plot"

@@ -24,7 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", metavar="NAME", help="controller instead of the set's own")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="controller parameter (JSON value), repeatable")
-    p.add_argument("--scenarios", metavar="DIR", help="folder with the scenario files (default examples/scenarios)")
+    p.add_argument("--scenarios", metavar="DIR", help="folder with the scenario files (default: the built-in ones, "
+                        "examples/scenarios/ in a checkout)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure of the set")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -28,7 +28,9 @@ HELP = "run one scenario in the Robotino simulator"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file (TOML, mm and degrees)")
+    p.add_argument("scenario", metavar="SCENARIO.toml",
+                   help="scenario file (TOML, mm and degrees), or the name of a built-in one "
+                        "(e.g. target_3500_2000_phi40) when no file of that name exists")
     p.add_argument("--controller", metavar="NAME", help="controller to use instead of the scenario's")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="controller parameter (JSON value), repeatable")
@@ -122,6 +124,18 @@ def format_text(r: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def scenario_path(arg: str) -> Path:
+    """The file as given; when there is none and ``arg`` is a bare name of a built-in scenario
+    (with or without ``.toml``), that scenario from the package data."""
+    from .. import data
+
+    p = Path(arg)
+    if p.exists() or "/" in arg or "\\" in arg:
+        return p
+    name = arg if arg.endswith(".toml") else arg + ".toml"
+    return data.scenarios_dir() / name if name in data.scenario_names() else p
+
+
 def _check_out(path: str | None, flag: str) -> str | None:
     if path is None:
         return None
@@ -147,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as e:
         return _error(str(e))
     try:
-        sc = load_scenario(args.scenario)
+        sc = load_scenario(scenario_path(args.scenario))
         robot = sc.robot_params()
         if args.controller or params:
             name = args.controller or sc.controller.name

@@ -156,7 +156,8 @@ class _Gen:
         return {
             "sys": sys, "inputs": inputs, "outputs": outputs, "real": self.real,
             "compiler": comment_text(compiler_version()),
-            "source_path": comment_text(s.path or "<string>"),
+            # the file name only: the same source gives the same bytes from any folder
+            "source_path": comment_text(Path(s.path).name if s.path else "<string>"),
             "source_sha256": source_hash(s) or "(no file)",
             "guard": f"FZ_{self.sys_cname.upper()}_H",
             "mode_comment": (f"{self.mode}, {self.real}; {ops}" if self.mode == "exact" else

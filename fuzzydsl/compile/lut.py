@@ -57,7 +57,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..errors import FuzzyFileError, FuzzyValueError, Span, did_you_mean
-from ..inputs import InputSpec, check_names, read_arrays
+from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays,
+                      warns_when_clamped)
 from ..model import System
 from .atomic import write_bytes
 from .errors import CompileError
@@ -362,6 +363,14 @@ class LookupTable:
         return {v["name"]: v.get("unit") for v in self.meta.get("inputs", []) +
                 self.meta.get("outputs", [])}
 
+    @property
+    def warns(self) -> list[bool]:
+        """Per input: clamping it gives a FuzzyRangeWarning (tables from before this was
+        recorded: no warning, as they behaved)."""
+        ins = self.meta.get("inputs", [])
+        return [bool(ins[i].get("warn_out_of_range", False)) if i < len(ins)
+                and isinstance(ins[i], dict) else False for i in range(len(self.input_names))]
+
     def axis(self, name: str) -> Array:
         """The node coordinates of one input."""
         return self.axes[self.input_names.index(name)].copy()
@@ -384,6 +393,10 @@ class LookupTable:
         fast = self._scalar(inputs)
         if fast is not None:
             return fast
+        error = lambda msg, i, hint: self._error(msg, i, hint)  # noqa: E731
+        matrix = matrix_inputs(inputs, self.input_names, self.meta.get("system", "?"), error)
+        if matrix is not None:  # an N×M array, as the engine takes it
+            return matrix_outputs(self.evaluate(matrix[0]), self.output_names, matrix[1])
         X, shape, scalar = self._read_inputs(inputs)
         out = self._interp(X)
         if scalar:
@@ -402,8 +415,9 @@ class LookupTable:
                                path=self.meta.get("source") or self.path, hint=hint)
 
     def _read_inputs(self, inputs: Mapping[str, Any]) -> tuple[Array, tuple[int, ...], bool]:
-        specs = [InputSpec(name, float(lo), float(hi), bool(c))
-                 for name, lo, hi, c in zip(self.input_names, self.low, self.high, self.clamp)]
+        specs = [InputSpec(name, float(lo), float(hi), bool(c), w)
+                 for name, lo, hi, c, w in zip(self.input_names, self.low, self.high, self.clamp,
+                                               self.warns)]
         error = lambda msg, i, hint: self._error(msg, i, hint)  # noqa: E731
         check_names(inputs, self.input_names, self.meta.get("system", "?"), error)
         return read_arrays(inputs, specs, error)
@@ -411,24 +425,35 @@ class LookupTable:
     # -- files ------------------------------------------------------------------------------------
 
     def to_bytes(self) -> bytes:
-        import io
-
-        buf = io.BytesIO()
-        np.savez(buf, values=self.values, nodes=np.concatenate(self.axes), low=self.low,
-                 high=self.high,
-                 size=np.asarray(self.size, dtype=np.int64), clamp=self.clamp,
-                 out_low=np.asarray(self.out_low, dtype=np.float64),
-                 out_high=np.asarray(self.out_high, dtype=np.float64),
-                 fallback=np.asarray(self.fallback, dtype=np.float64),
-                 max_error=np.asarray(self.max_error, dtype=np.float64),
-                 measured_max=np.asarray(self.measured_max, dtype=np.float64),
-                 rms_error=np.asarray(self.rms_error, dtype=np.float64),
-                 meta=np.array(json.dumps(self.meta, sort_keys=True, ensure_ascii=False)))
-        return buf.getvalue()
+        return _npz_bytes({
+            "values": self.values, "nodes": np.concatenate(self.axes), "low": self.low,
+            "high": self.high, "size": np.asarray(self.size, dtype=np.int64), "clamp": self.clamp,
+            "out_low": np.asarray(self.out_low, dtype=np.float64),
+            "out_high": np.asarray(self.out_high, dtype=np.float64),
+            "fallback": np.asarray(self.fallback, dtype=np.float64),
+            "max_error": np.asarray(self.max_error, dtype=np.float64),
+            "measured_max": np.asarray(self.measured_max, dtype=np.float64),
+            "rms_error": np.asarray(self.rms_error, dtype=np.float64),
+            "meta": np.array(json.dumps(self.meta, sort_keys=True, ensure_ascii=False))})
 
     def save(self, path: str | Path) -> None:
         """Write the table as .npz atomically (an earlier file stays intact if this fails)."""
         write_bytes(path, self.to_bytes())
+
+
+def _npz_bytes(arrays: Mapping[str, Array]) -> bytes:
+    """What ``numpy.savez`` writes, with a fixed timestamp on every member: savez stamps the zip
+    entries with the current time, so two compiles of one file would differ byte for byte."""
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as z:
+        for name, a in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with z.open(info, "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
+    return buf.getvalue()
 
 
 def load_lut(path: str | Path) -> LookupTable:
@@ -623,6 +648,7 @@ class _ScalarPath:
         self.offsets = [sum(((c >> (self.d - 1 - i)) & 1) * strides[i] for i in range(self.d))
                         for c in range(1 << self.d)]
         self.mv = memoryview(table.values.reshape(-1))
+        self.warn = table.warns
 
     def __call__(self, inputs: Any) -> dict[str, float] | None:
         from bisect import bisect_right
@@ -639,8 +665,8 @@ class _ScalarPath:
                 else:
                     return None
             if not (self.lo[i] <= v <= self.hi[i]):
-                if v != v or not self.clamp[i]:
-                    return None
+                if v != v or not self.clamp[i] or self.warn[i]:
+                    return None  # the general path raises or warns
                 v = self.lo[i] if v < self.lo[i] else self.hi[i]
             top = self.n[i] - 2
             if self.uniform[i]:
@@ -759,11 +785,14 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int) -> Loo
         "format": FORMAT, "format_version": FORMAT_VERSION, "system": system.name,
         "doc": system.doc, "line": system.name_span.line, "column": system.name_span.column,
         "inputs": [{"name": v.name, "unit": v.unit, "low": v.low, "high": v.high,
-                    "line": v.name_span.line, "column": v.name_span.column}
+                    "line": v.name_span.line, "column": v.name_span.column,
+                    "warn_out_of_range": warns_when_clamped(system, v)}
                    for v in system.inputs],
         "outputs": [{"name": v.name, "unit": v.unit, "low": v.low, "high": v.high}
                     for v in system.outputs],
-        "source": system.path, "source_sha256": source_hash(system),
+        # the file name only: the same source gives the same bytes from any folder
+        "source": Path(system.path).name if system.path else None,
+        "source_sha256": source_hash(system),
         "compiler": compiler_version(),
     }
     table = LookupTable(values=values, low=low, high=high, axes=axes,

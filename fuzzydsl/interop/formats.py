@@ -75,7 +75,7 @@ class Format:
 
 
 def _fz_load(text: str, path: str | None) -> Imported:
-    from ..parser import loads
+    from ..loading import loads
 
     return Imported(loads(text, path))
 

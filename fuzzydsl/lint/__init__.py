@@ -79,11 +79,9 @@ def validate(system: System, *, text: str | None = None, config: LintConfig | No
 def parse(text: str, path: str | None = None) -> System:
     """Text → System without the load-time ``validate`` (the linter reports those findings
     itself, as diagnostics, instead of stopping at the first)."""
-    from .. import parser
+    from ..parser import parse as parse_model
 
-    if "validate" in inspect.signature(parser.loads).parameters:
-        return parser.loads(text, path, validate=False)  # type: ignore[call-arg]
-    return parser.loads(text, path)
+    return parse_model(text, path)
 
 
 def lint_text(text: str, path: str | None = None, *, config: LintConfig | None = None

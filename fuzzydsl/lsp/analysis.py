@@ -18,7 +18,7 @@ from typing import Any, Iterator
 from .. import printer
 from ..errors import FuzzyError, Span
 from ..model import System, Table, propositions
-from ..parser import KEYWORDS, loads
+from ..parser import KEYWORDS, parse
 
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -260,7 +260,7 @@ def analyse(text: str, path: str | None = None, *, lint: bool = True) -> Analysi
     system: System | None = None
     error: FuzzyError | None = None
     try:
-        system = loads(text, path, validate=False)  # the linter reports the rest
+        system = parse(text, path)  # the linter reports the rest
     except FuzzyError as err:
         error = err
     a = Analysis(text, path, system, error, lines)
@@ -294,7 +294,7 @@ def declarations(text: str) -> System | None:
     if m is None:
         return None
     try:
-        return loads(text[: m.start()], validate=False)
+        return parse(text[: m.start()])
     except FuzzyError:
         return None
 

@@ -37,11 +37,12 @@ from typing import Any, Literal, Mapping, Protocol
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from .. import data
 from .controllers import Command, Controller, Observation, _triple, make_controller, register_controller
 from .robot import RobotParams, world_to_robot, wrap_angle
 
-#: The project's rule bases (paper Table 1, the angular tuner, the avoidance base).
-RULES_DIR = Path(__file__).resolve().parents[2] / "rules"
+#: The built-in rule bases (paper Table 1, the angular tuner, the avoidance base): package data.
+RULES_DIR = data.rules_dir()
 Backend = Literal["grid", "engine", "lut"]
 Triple = tuple[float, float, float]
 
@@ -59,14 +60,12 @@ ANGULAR_POINTS = {"e": 41, "de": 41, "d": 21}
 
 
 def resolve_rules(path: str | Path) -> Path:
-    """A rule-base path as given, else relative to the project's ``rules/`` folder."""
-    p = Path(path)
-    if p.exists() or p.is_absolute():
-        return p
-    for cand in (RULES_DIR / p, RULES_DIR.parent / p):
-        if cand.exists():
-            return cand
-    return p
+    """A bare built-in name (``fuzzy_pi.fz``, ``fuzzy_pi``) is the shipped rule base, found as
+    package data and never in the working directory; anything else is a path to a file of the
+    user's own (``./fuzzy_pi.fz`` for one of the same name in the current folder)."""
+    if data.is_builtin_name(path):
+        return data.rule_base(str(path))
+    return Path(path)
 
 
 def load_rule_base(path: str | Path, backend: Backend = "grid",

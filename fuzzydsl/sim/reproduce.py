@@ -28,7 +28,10 @@ from .metrics import Metrics, compute_metrics
 from .runner import Trajectory, run_scenario
 from .scenario import ScenarioError, load_scenario
 
-SCENARIOS_DIR = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
+from .. import data
+
+#: The built-in scenarios (package data; ``examples/scenarios/`` in a checkout).
+SCENARIOS_DIR = data.scenarios_dir()
 
 TARGETS = tuple(f"target_3500_2000_phi{a}.toml" for a in (0, 20, 40, 60, 80))
 QUADRANTS = (

@@ -1,0 +1,1 @@
+"""The paper's rule bases as a package (``fuzzydsl.data.rules``); see ``fuzzydsl.data``."""
