@@ -12,9 +12,14 @@ Only this module imports Pygments; the rest of fuzzydsl does not need it.
 
 from __future__ import annotations
 
-from pygments.lexer import RegexLexer, bygroups, include, words
-from pygments.token import (Comment, Keyword, Name, Number, Operator, Punctuation, String,
-                            Whitespace)
+try:
+    from pygments.lexer import RegexLexer, bygroups, include, words
+    from pygments.token import (Comment, Keyword, Name, Number, Operator, Punctuation, String,
+                                Whitespace)
+except ImportError as exc:  # say which extra brings it, instead of a bare ModuleNotFoundError
+    from .extras import missing_message
+
+    raise ImportError(missing_message("pygments", "fuzzydsl.highlight")) from exc
 
 __all__ = ["FzLexer"]
 

@@ -351,3 +351,39 @@ SHAPES: dict[str, Shape] = {
 def evaluate(shape: str, params: Sequence[float], x: Array) -> Array:
     """μ of the named shape at the points x."""
     return SHAPES[shape].evaluate(np.asarray(x, dtype=float), *params)
+
+
+@dataclass(frozen=True)
+class MatlabAlias:
+    """A MATLAB membership function name, read with MATLAB's parameter order.
+
+    ``order[k]`` is the position in MATLAB's parameter vector of our shape's k-th parameter:
+    ``gaussmf(sigma, c)`` is ``gaussian(mean=c, sigma=sigma)``, so gaussmf's order is (1, 0).
+    """
+
+    name: str
+    shape: str
+    matlab_params: tuple[str, ...]
+    order: tuple[int, ...]
+
+    def to_shape(self, params: Sequence[float]) -> tuple[float, ...]:
+        return tuple(params[i] for i in self.order)
+
+
+#: MATLAB's names (Fuzzy Logic Toolbox), each with its own parameter order as MATLAB documents it
+MATLAB_ALIASES: dict[str, MatlabAlias] = {
+    a.name: a
+    for a in [
+        MatlabAlias("trimf", "triangle", ("a", "b", "c"), (0, 1, 2)),
+        MatlabAlias("trapmf", "trapezoid", ("a", "b", "c", "d"), (0, 1, 2, 3)),
+        MatlabAlias("gaussmf", "gaussian", ("sigma", "c"), (1, 0)),
+        MatlabAlias("gauss2mf", "gaussian2", ("sig1", "c1", "sig2", "c2"), (1, 0, 3, 2)),
+        MatlabAlias("gbellmf", "bell", ("a", "b", "c"), (2, 0, 1)),
+        MatlabAlias("sigmf", "sigmoid", ("a", "c"), (1, 0)),
+        MatlabAlias("dsigmf", "sigmoid_difference", ("a1", "c1", "a2", "c2"), (1, 0, 2, 3)),
+        MatlabAlias("psigmf", "sigmoid_product", ("a1", "c1", "a2", "c2"), (1, 0, 2, 3)),
+        MatlabAlias("smf", "s_shape", ("a", "b"), (0, 1)),
+        MatlabAlias("zmf", "z_shape", ("a", "b"), (0, 1)),
+        MatlabAlias("pimf", "pi_shape", ("a", "b", "c", "d"), (0, 1, 2, 3)),
+    ]
+}

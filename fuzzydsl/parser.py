@@ -19,6 +19,7 @@ from lark.lexer import PatternStr
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
                      did_you_mean)
+from .membership import MATLAB_ALIASES
 from .model import (HEDGES, And, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, Span, System,
                     Table, TableRow, Term, Variable, canonical, span_of)
 
@@ -354,8 +355,15 @@ def _term(name: Token, call: _Call) -> Term:
             params.extend(value)
         else:
             raise FuzzyValueError(f"{call.name}(...) takes numbers; got '{tok}'", _span(tok))
-    return Term(name=str(name), shape=str(call.name), params=tuple(params), span=call.span,
-                name_span=_span(name))
+    shape, values = str(call.name), tuple(params)
+    alias = MATLAB_ALIASES.get(shape)
+    if alias is not None:  # MATLAB's name and parameter order (docs/language.md)
+        if len(values) != len(alias.order):
+            raise FuzzyValueError(f"{shape}({', '.join(alias.matlab_params)}) takes "
+                                  f"{len(alias.order)} parameters (MATLAB's order); got "
+                                  f"{len(values)}", call.span)
+        shape, values = alias.shape, alias.to_shape(values)
+    return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name))
 
 
 def _partition(names: list[Token], call: _Call) -> list["PendingTerm"]:

@@ -491,10 +491,10 @@ def draw_curve(ax: Any, system: System, output: str, surf: Surface | None = None
 
 
 def rule_label(system: System, r: int) -> str:
-    """``#12 L44 e=NS ed=Z`` for a table cell, ``#3 L61`` for a free rule (0-based numbers as in
+    """``#12 L44 e=NS ed=Z`` for a table cell, ``#3 L61`` for a free rule (numbers from 1, as in
     ``fuzzyc eval --firing``; L = the source line)."""
     rule = system.rules[r]
-    text = f"#{r} L{rule.span.line}"
+    text = f"#{r + 1} L{rule.span.line}"  # rules count from 1, as MATLAB's showrule
     if rule.cell is not None:
         t = system.tables[rule.cell.table]
         text += f" {t.row_variable.value}={rule.cell.row} {t.column_variable.value}={rule.cell.column}"
@@ -586,7 +586,7 @@ def draw_aggregate(ax: Any, system: System, output: str, point: Mapping[str, Any
             ax.plot(s.z[on], s.w[on], "o", color="tab:blue", ms=4, label="rule output z, weight w")
             top = np.argsort(-s.w[on], kind="stable")[:8]
             for k in top:
-                ax.annotate(f"#{int(s.rules[on][k])}", (s.z[on][k], s.w[on][k]),
+                ax.annotate(f"#{int(s.rules[on][k]) + 1}", (s.z[on][k], s.w[on][k]),
                             textcoords="offset points", xytext=(2, 3), fontsize=fontsize - 1)
         # zoom onto the rule outputs (linear consequents may even leave the declared range)
         lo, hi = min([s.value, *s.z[on]]), max([s.value, *s.z[on]])

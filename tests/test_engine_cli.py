@@ -36,12 +36,13 @@ def test_json_with_firing_lists_the_rules_that_fired(capsys: pytest.CaptureFixtu
     assert code == 0 and set(doc["outputs"]) == {"dKp", "dKi"}
     # e = 0.3 is Z at 0.1 and PS at 0.9 (PS peaks at 1/3); ed = −0.1 is NS at 0.3 and Z at 0.7;
     # min gives the four cells Z/NS 0.1, Z/Z 0.1, PS/NS 0.3, PS/Z 0.7 (rows 3, 4; columns 2, 3)
+    # rules are numbered from 1 (as MATLAB's showrule): cell (row, column) is rule 7·row + column + 1
     got = {d["rule"]: d["strength"] for d in doc["firing"]}
-    assert got == pytest.approx({7 * 3 + 2: 0.1, 7 * 3 + 3: 0.1, 7 * 4 + 2: 0.3, 7 * 4 + 3: 0.7})
+    assert got == pytest.approx({7 * 3 + 3: 0.1, 7 * 3 + 4: 0.1, 7 * 4 + 3: 0.3, 7 * 4 + 4: 0.7})
     system = fuzzydsl.load(PI)
     first = doc["firing"][0]
-    assert (first["line"], first["column"]) == (system.rules[first["rule"]].span.line,
-                                                system.rules[first["rule"]].span.column)
+    assert (first["line"], first["column"]) == (system.rules[first["rule"] - 1].span.line,
+                                                system.rules[first["rule"] - 1].span.column)
     assert doc["fallback"] == {"dKp": False, "dKi": False}
 
 

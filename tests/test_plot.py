@@ -187,7 +187,7 @@ def test_firing_bars_are_min_of_memberships_strongest_first(systems: dict[str, f
         mu_ed = membership("triangle", s.input("ed").term(cell.column).params, np.array([-0.13]))[0]
         assert wr == pytest.approx(min(mu_e, mu_ed), abs=1e-12)
     assert total == int(np.count_nonzero(s.evaluate(pt, firing=True).firing))
-    assert plot.rule_label(s, int(idx[0])).startswith(f"#{idx[0]} L")
+    assert plot.rule_label(s, int(idx[0])).startswith(f"#{idx[0] + 1} L")  # numbered from 1
     angular = systems["angular_pi"]
     ids, _, n = plot.fired_rules(angular, {"e": 0.1, "de": 0.2, "d": 0.3}, limit=3)
     assert len(ids) == 3 and n == 8  # 2 × 2 cells in each of two d layers

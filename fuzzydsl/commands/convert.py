@@ -11,6 +11,7 @@ and only when the conversion succeeds.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from ..atomic import write_text
@@ -30,6 +31,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(the differences are listed)")
 
 
+def _same_file(a: str, b: str) -> bool:
+    """``b`` is ``a`` under another name: the same path, a symlink to it, a hard link."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): it cannot be the other
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
 def run(args: argparse.Namespace) -> int:
     src, dst = format_of(args.input), format_of(args.output)
     known = ", ".join(FORMATS)
@@ -38,6 +47,10 @@ def run(args: argparse.Namespace) -> int:
                              path=args.input)
     if dst is None:
         raise FuzzyFileError(f"unknown format; the extension must be one of {known}",
+                             path=args.output)
+    if _same_file(args.input, args.output):
+        raise FuzzyFileError(f"is the input file itself (convert {args.input} -> "
+                             f"{args.output}); give another output name, nothing was written",
                              path=args.output)
     text = read_text(args.input)
     imported = src.load(text, args.input)
@@ -50,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     out_text = exported.text
     summary = system.summary()
     if dst.name == "fz":  # prove the file we are about to write reads back
-        from ..parser import loads
+        from ..loading import loads
 
         summary = loads(out_text, args.output).summary()
     lost = [l for l in losses if l.severity == LOST]

@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         doc: dict[str, Any] = {"outputs": dict(res.outputs)}
         doc["fallback"] = {k: bool(v) for k, v in res.fallback.items()}
         if args.firing:
-            doc["firing"] = [{"rule": r, "line": rule.span.line, "column": rule.span.column,
+            doc["firing"] = [{"rule": r + 1, "line": rule.span.line, "column": rule.span.column,
                               "strength": float(res.firing[r]), "text": describe(rule)}
                              for r, rule in _fired(system, res.firing)]
         print(json.dumps(doc, indent=2))
@@ -98,11 +98,18 @@ def run(args: argparse.Namespace) -> int:
         unit = f" {out.unit}" if out.unit else ""
         print(f"{out.name:<{width}} = {res[out.name]:.10g}{unit}{note}")
     if args.firing:
+        for v in system.inputs:  # say where the engine saw another value than the one given
+            x = fixed[v.name]
+            if (x < v.low or x > v.high) and (v.out_of_range or
+                                              system.settings.out_of_range) == "clamp":
+                edge = v.low if x < v.low else v.high
+                print(f"input {v.name} = {x:g} is outside [{v.low:g}, {v.high:g}]: clamped to "
+                      f"{edge:g}, the rules saw {v.name} = {edge:g}")
         fired = _fired(system, res.firing)
         print(f"{len(fired)} of {len(system.rules)} rules fired:")
         where = system.path or "<string>"
         for r, rule in fired:
-            print(f"  rule {r:>3}  {where}:{rule.span.line}:{rule.span.column}  "
+            print(f"  rule {r + 1:>3}  {where}:{rule.span.line}:{rule.span.column}  "
                   f"{res.firing[r]:.6g}  {describe(rule)}")
     return 0
 

@@ -9,7 +9,6 @@ and quick fixes for lint findings that have an obvious one. Needs pygls 2 (pip i
 from __future__ import annotations
 
 import argparse
-import sys
 
 NAME = "lsp"
 HELP = "run the .fz language server over stdio"
@@ -24,10 +23,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        from ..lsp.server import main
-    except ImportError as exc:
-        print(f"fuzzyc lsp needs pygls 2: pip install 'pygls>=2' ({exc})", file=sys.stderr)
-        return 2
+    from ..extras import require
+
+    require("pygls", "fuzzyc lsp")
+    from ..lsp.server import main
+
     main(debounce=args.debounce)
     return 0

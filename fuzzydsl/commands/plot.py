@@ -65,6 +65,9 @@ def _pairs(items: Sequence[str], flag: str) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..extras import require
+
+    require("matplotlib", "fuzzyc plot")
     format_of(args.out)  # before loading: a bad name costs nothing
     if not 2 <= args.grid <= 1001:
         raise PlotError(f"--grid {args.grid}: give 2 to 1001 nodes per axis")

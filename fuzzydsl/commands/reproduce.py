@@ -42,6 +42,9 @@ def run(args: argparse.Namespace) -> int:
         return 2
 
     if args.plot:
+        from ..extras import require
+
+        require("matplotlib", "fuzzyc reproduce --plot")
         parent = Path(args.plot).parent
         if str(parent) and not parent.is_dir():
             return error(f"--plot {args.plot}: folder {parent} does not exist")

@@ -152,6 +152,10 @@ def run(args: argparse.Namespace) -> int:
 
     from ..sim import ScenarioError, compute_metrics, load_scenario, make_controller, run_scenario
 
+    if args.plot:
+        from ..extras import require
+
+        require("matplotlib", "fuzzyc simulate --plot")
     for path, flag in ((args.csv, "--csv"), (args.plot, "--plot")):
         msg = _check_out(path, flag)
         if msg:

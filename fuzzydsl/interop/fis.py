@@ -44,7 +44,7 @@ from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
 from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, line_span, num, unclamped_note)
+                      clamp_is_invisible, line_span, num, resampled_difference, unclamped_note)
 
 MATLAB_RESOLUTION = 101  # evalfis' default numPts
 
@@ -571,10 +571,18 @@ class _Writer:
             what = "the exact centroid" if res in (None, "exact") and method == "centroid" else (
                 f"{res} samples" if isinstance(res, int) else f"{MATLAB_RESOLUTION} samples")
             if isinstance(res, int) or method == "centroid":
+                # a loss: the numbers change (by how much is measured, not guessed); writing
+                # 'resolution = 101' in the .fz makes both tools compute the same sums
+                if not hasattr(self, "_resampled"):
+                    self._resampled = resampled_difference(self.s, MATLAB_RESOLUTION)
+                diff = self._resampled.get(v.name)
+                size = (f"; on 2000 random inputs the outputs differ by up to {diff:.2g} of the "
+                        f"range" if diff is not None else "")
                 self.losses.append(Loss(
                     f"output '{v.name}': fuzzydsl uses {what}, a .fis has no resolution and "
-                    f"evalfis samples {MATLAB_RESOLUTION} points (pass numPts={res if isinstance(res, int) else 'N'} "
-                    "to evalfis to match)", v.span, LOST))
+                    f"evalfis samples {MATLAB_RESOLUTION} points{size} (write 'resolution "
+                    f"{MATLAB_RESOLUTION}' on the output, or pass numPts="
+                    f"{res if isinstance(res, int) else 'N'} to evalfis, to match)", v.span, LOST))
         if method in ("som", "lom") and v.low < 0:
             self.losses.append(Loss(
                 f"output '{v.name}': MATLAB's {method} picks the maximum of {'smallest' if method == 'som' else 'largest'} "

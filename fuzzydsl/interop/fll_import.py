@@ -203,7 +203,7 @@ class _Reader:
         d = b.get("description")
         if d is not None and d.value:
             self.losses.append(Loss(f"the description of '{raw}' is dropped (a .fz variable has "
-                                    "none)", d.value_span, LOST))
+                                    "none); it changes no number", d.value_span, NOTE))
         rng = b.get("range")
         if rng is None:
             raise FuzzySyntaxError(f"{kind} '{raw}' has no 'range'", b.head.key_span)
@@ -643,8 +643,9 @@ def dumps(system: System) -> Exported:
     losses: list[Loss] = []
     for v in system.inputs + system.outputs:
         if v.unit:
+            # a unit changes no number: a note, never a reason to refuse
             losses.append(Loss(f"the unit of '{v.name}' ({v.unit}) is dropped: FLL has no units",
-                               v.span, LOST))
+                               v.span, NOTE))
     for v in system.inputs:
         if (v.out_of_range or system.settings.out_of_range) == "error":
             losses.append(Loss(f"input '{v.name}': out_of_range = error has no FLL form; fuzzylite "

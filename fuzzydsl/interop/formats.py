@@ -216,6 +216,24 @@ def clamp_is_invisible(var: Variable) -> bool:
     return True
 
 
+def resampled_difference(system: System, resolution: int, points: int = 2000, seed: int = 0
+                         ) -> dict[str, float]:
+    """Per output, the largest |exact − sampled on ``resolution`` points| / range over ``points``
+    random inputs (seeded): how much another tool's defuzzification grid changes the numbers,
+    measured instead of guessed, for the loss message."""
+    from ..engine import Engine
+
+    rng = np.random.default_rng(seed)
+    X = {v.name: v.low + (v.high - v.low) * rng.random(points) for v in system.inputs}
+    try:
+        exact = Engine(system).evaluate(X)
+        sampled = Engine(system, resolution=resolution).evaluate(X)
+    except Exception:  # a system the engine cannot run at that resolution: no figure to give
+        return {}
+    return {o.name: float(np.max(np.abs(np.asarray(exact[o.name]) - np.asarray(sampled[o.name])))
+                          / (o.high - o.low)) for o in system.outputs}
+
+
 def unclamped_note(var: Variable, tool: str, span: Span | None, *, ours_clamps: bool = True) -> Loss:
     what = "clamps it to the range" if ours_clamps else "raises an error"
     return Loss(f"input '{var.name}': {tool} evaluates a value outside [{num(var.low)}, "

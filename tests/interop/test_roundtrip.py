@@ -97,8 +97,10 @@ def test_round_trip(path: Path, fmt: str) -> None:
     split = any("written as" in l.message for l in exported.losses)  # and/or rules split for .fis
     keep = slice(None, -1) if split else slice(None)
     assert meaning(back)[keep] == meaning(want)[keep], [l.message for l in lost]
-    if not lost and not split:
-        assert meaning(back) == meaning(original)
+    if not lost and not split:  # nothing that changes numbers: only notes (units) may differ
+        assert meaning(back) == meaning(want)
+        notes = [l.message for l in exported.losses if l.severity != LOST]
+        assert meaning(back) == meaning(original) or any("unit" in n for n in notes)
     at = points(original)
     got, ref = outputs(back, at), outputs(want, at)
     for name in ref:
