@@ -12,6 +12,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 from types import ModuleType
 from typing import Sequence
 
@@ -68,7 +69,24 @@ def parse(argv: Sequence[str] | None, parser: argparse.ArgumentParser,
     return args
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: object = None, line: str | None = None) -> None:
+    """fuzzydsl's own warnings (clamped inputs, lossy imports) as one ``fuzzyc: warning:`` line;
+    any other warning as Python shows it."""
+    from .inputs import FuzzyRangeWarning
+    from .loading import FuzzyImportWarning
+
+    if issubclass(category, (FuzzyRangeWarning, FuzzyImportWarning)):
+        print(f"fuzzyc: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)  # type: ignore[arg-type]
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    warnings.showwarning = _show_warning
     parser, found, subparsers = build_parser()
     args = parse(argv, parser, subparsers)
     if not getattr(args, "command", None):
