@@ -3,9 +3,18 @@
 The formats are chosen by the file extensions. Converting to .fz writes a readable file (rules
 that fill a grid come back as tables). What the target format cannot express is refused with a
 message naming it (exit 1); what it can express only approximately is a lossy conversion, refused
-unless --allow-lossy is given, and then listed. Notes (differences only for inputs outside the
-declared ranges, renamed identifiers) are always printed. The output file is written atomically
-and only when the conversion succeeds.
+unless --allow-lossy is given, and then listed. Notes — what changes no number inside the
+declared ranges: a unit or a description the target has no place for, a renamed identifier,
+differences only for inputs outside the ranges — are always printed and never block. The output
+file is written atomically and only when the conversion succeeds; an output that is the input
+itself (the same path, a symlink to it, a hard link) is refused.
+
+Why ``.fz`` → ``.fis`` of the paper's rule bases is a loss: they use the exact centroid, and a
+``.fis`` file has no resolution field, so MATLAB's evalfis computes the discrete centroid on 101
+points. The numbers change (the message measures by how much on random inputs: about 0.4 % of the
+range for fuzzy_pi); writing ``resolution 101`` on the outputs makes both tools compute the same
+sums, and then the conversion is exact. An output ``default`` other than the middle of its range
+is a loss too: evalfis returns the middle where no rule fires.
 """
 
 from __future__ import annotations
