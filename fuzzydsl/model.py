@@ -142,6 +142,7 @@ class Variable(Frozen):
     low: float
     high: float
     terms: tuple[Term, ...]
+    doc: str | None = None  # the optional quoted description after the name
     unit: str | None = None
     default: float | None = None  # outputs: the value when no rule fires
     default_span: Span = NO_SPAN

@@ -155,7 +155,7 @@ class ToModel(Transformer):
 
     @v_args(meta=True)
     def variable(self, meta: Any, children: list[Any]) -> Variable:
-        kind_tok, name, (lo, hi, rspan), *rest = children
+        kind_tok, name, doc, (lo, hi, rspan), *rest = children
         _not_keyword(name)
         kind = str(kind_tok).lower()
         attrs: dict[str, Any] = {}
@@ -185,6 +185,8 @@ class ToModel(Transformer):
             attrs[what] = value
             if what == "default":
                 attrs["default_span"] = _span(tok)
+        if doc is not None:
+            attrs["doc"] = _unquote(str(doc))
         return _build(Variable, kind=kind, name=str(name), low=lo, high=hi, terms=tuple(terms),
                       span=_span(meta), name_span=_span(name), range_span=rspan, **attrs)
 

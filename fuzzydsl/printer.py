@@ -120,7 +120,8 @@ def setting_lines(settings: Settings) -> list[str]:
 
 
 def variable_header(v: Variable) -> str:
-    parts = [v.kind, v.name, f"[{number(v.low)}, {number(v.high)}]"]
+    parts = [v.kind, v.name, *([quote(v.doc)] if v.doc is not None else []),
+             f"[{number(v.low)}, {number(v.high)}]"]
     if v.unit is not None:
         parts += ["unit", _unit(v.unit)]
     if v.default is not None:

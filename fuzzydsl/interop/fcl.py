@@ -700,7 +700,9 @@ def dumps(system: System) -> Exported:
     from ..ir import exact_obstacle
 
     s, st = system, system.settings
-    losses: list[Loss] = []
+    losses: list[Loss] = [Loss(f"the description of '{v.name}' is dropped: FCL has no place for "
+                               "it; it changes no number", v.span, NOTE)
+                          for v in s.inputs + s.outputs if v.doc]
     for w, what in ((s.name, "system"),):
         _check_name(w, what, s.name_span)
     out = [f"FUNCTION_BLOCK {s.name}"]

@@ -111,6 +111,7 @@ class _Reader:
         self.namer = Namer(self.losses)
         self.doc: str | None = None
         self.units: dict[str, str] = {}
+        self.docs: dict[str, str] = {}
 
     # -- sections and entries --
 
@@ -164,6 +165,9 @@ class _Reader:
         m = re.match(r"unit\s+(\S+):\s*(.+)$", body)
         if m:
             self.units[m.group(1)] = m.group(2).strip()
+        m = re.match(r"description\s+(\S+):\s*(.+)$", body)
+        if m:
+            self.docs[m.group(1)] = m.group(2).strip()
 
     @staticmethod
     def _string(e: _Entry) -> str:
@@ -330,7 +334,7 @@ class _Reader:
         default = (lo + hi) / 2.0 if kind == "output" else None
         span = sec.span
         return Variable(kind=kind, name=name, low=lo, high=hi, terms=tuple(terms),
-                        unit=self.units.get(name), default=default,
+                        unit=self.units.get(name), doc=self.docs.get(name), default=default,
                         default_span=range_e.value_span, span=span, name_span=name_e.value_span,
                         range_span=range_e.value_span)
 
@@ -523,6 +527,8 @@ class _Writer:
         for v in s.inputs + s.outputs:
             if v.unit:
                 out.append(f"% unit {v.name}: {v.unit}")
+            if v.doc:  # like the units: a comment MATLAB ignores and our importer reads
+                out.append(f"% description {v.name}: {' '.join(v.doc.split())}")
         out += ["[System]", f"Name='{self._name(s.name, s.name_span, 'system')}'",
                 f"Type='{'sugeno' if sugeno else 'mamdani'}'", "Version=2.0",
                 f"NumInputs={len(s.inputs)}", f"NumOutputs={len(s.outputs)}",

@@ -115,11 +115,17 @@ def to_fll(system: System, *, resolution: int | None = None, name: str | None = 
     return "\n".join(lines) + "\n"
 
 
+def _description(var: Variable) -> list[str]:
+    """FLL's variable description: the .fz variable's quoted doc string."""
+    return [f"  description: {_one_line(var.doc)}"] if var.doc else []
+
+
 def _input(system: System, var: Variable) -> list[str]:
     mode = var.out_of_range or system.settings.out_of_range
     # 'error' has no FLL form; inside the range it means the same as clamp, outside ours raises.
     lock = "true" if mode == "clamp" else "false  # fuzzydsl: out_of_range error"
     return [f"InputVariable: {_check_name(var.name, 'input')}",
+            *_description(var),
             "  enabled: true",
             f"  range: {num(var.low)} {num(var.high)}",
             f"  lock-range: {lock}",
@@ -142,6 +148,7 @@ def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
     else:  # our engine's no-rule value without a default: the middle of the range (MATLAB's)
         default = f"{num(0.5 * (var.low + var.high))}  # fuzzydsl: no default declared; mid-range"
     return [f"OutputVariable: {_check_name(var.name, 'output')}",
+            *_description(var),
             "  enabled: true",
             f"  range: {num(var.low)} {num(var.high)}",
             "  lock-range: false",  # a Sugeno output may leave its range; ours is not clipped

@@ -201,9 +201,7 @@ class _Reader:
             raise UnsupportedError(f"{kind} '{raw}' is disabled (enabled: false); fuzzydsl has no "
                                    "disabled variables: remove it or enable it", b.get("enabled").value_span)
         d = b.get("description")
-        if d is not None and d.value:
-            self.losses.append(Loss(f"the description of '{raw}' is dropped (a .fz variable has "
-                                    "none); it changes no number", d.value_span, NOTE))
+        doc = d.value.strip() if d is not None and d.value and d.value.strip() else None
         rng = b.get("range")
         if rng is None:
             raise FuzzySyntaxError(f"{kind} '{raw}' has no 'range'", b.head.key_span)
@@ -243,6 +241,8 @@ class _Reader:
                                                       b.head.value_span))
         else:
             self._output_attrs(b, attrs, raw, lo, hi, terms)
+        if doc is not None:  # the .fz variable's quoted description
+            attrs["doc"] = doc
         return Variable(kind=kind, name=name, low=lo, high=hi, terms=tuple(terms),
                         span=b.head.key_span, name_span=b.head.value_span, range_span=rng.value_span,
                         **attrs)

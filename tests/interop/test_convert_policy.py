@@ -85,12 +85,38 @@ def test_with_resolution_101_the_fis_export_is_exact(tmp_path: Path) -> None:
     np.testing.assert_allclose(back.evaluate(X), orig.evaluate(X), atol=1e-12)
 
 
-def test_an_imported_description_is_a_note(tmp_path: Path) -> None:
+def test_an_imported_description_is_kept_as_the_variables_doc_string(tmp_path: Path) -> None:
     fll = (ROOT / "tests" / "interop" / "fixtures" / "heater.fll").read_text(encoding="utf-8")
     first_var = fll.index("InputVariable:")
     line_end = fll.index("\n", first_var)
-    fll = fll[:line_end + 1] + "  description: the room temperature\n" + fll[line_end + 1:]
+    fll = fll[:line_end + 1] + '  description: the room "temperature"\n' + fll[line_end + 1:]
     (tmp_path / "h.fll").write_text(fll, encoding="utf-8")
     code, _, err = fuzzyc("convert", str(tmp_path / "h.fll"), str(tmp_path / "h.fz"))
+    assert code == 0 and "description of 'temp'" not in err, err
+    fz = (tmp_path / "h.fz").read_text(encoding="utf-8")
+    assert 'input temp "the room \\"temperature\\"" [' in fz
+    system = fuzzydsl.load(tmp_path / "h.fz")
+    assert system.inputs[0].doc == 'the room "temperature"' and system.outputs[0].doc is None
+
+
+@pytest.mark.parametrize("ext", ["fll", "fis"])
+def test_variable_doc_strings_survive_fll_and_fis(tmp_path: Path, ext: str) -> None:
+    src = tmp_path / "d.fz"
+    src.write_text('system s "the system" {}\n'
+                   'input e "normalised position error" [-1, 1] { a b = partition(triangle) }\n'
+                   'output y "the gain" [0, 1] default 0.5 { lo hi = partition(triangle) }\n'
+                   "rules { if e is a then y is lo }\n", encoding="utf-8")
+    code, _, err = fuzzyc("convert", str(src), str(tmp_path / f"d.{ext}"), "--allow-lossy")
     assert code == 0, err
-    assert "note: the description of" in err and " lost: " not in err
+    back = fuzzydsl.load(tmp_path / f"d.{ext}")
+    assert [v.doc for v in back.inputs + back.outputs] == ["normalised position error",
+                                                           "the gain"]
+
+
+def test_fcl_drops_a_doc_string_with_a_note(tmp_path: Path) -> None:
+    src = tmp_path / "d.fz"
+    src.write_text('system s {}\ninput e "why" [-1, 1] { a b = partition(triangle) }\n'
+                   "output y [0, 1] default 0.5 { lo hi = partition(triangle) }\n"
+                   "rules { if e is a then y is lo }\n", encoding="utf-8")
+    code, _, err = fuzzyc("convert", str(src), str(tmp_path / "d.fcl"), "--allow-lossy")
+    assert code == 0 and "note: the description of 'e' is dropped" in err
