@@ -40,6 +40,7 @@ def system(extra: str = "", e_opt: str = "") -> fuzzydsl.System:
 
 
 S = system()
+TABLE = compile_lut(S, grid=11)
 points = hnp.arrays(np.float64, st.tuples(st.integers(1, 12), st.just(2)),
                     elements=st.floats(-1, 1, allow_nan=False))
 
@@ -93,13 +94,14 @@ def test_an_array_of_the_wrong_shape_says_what_shape_is_expected(bad: np.ndarray
 ], ids=repr)
 def test_a_value_that_is_not_a_real_number_is_refused_naming_the_input(value: object,
                                                                          words: str) -> None:
-    for form in ({"e": value, "f": 0.5}, {"e": 0.5, "f": value}):
-        name = "e" if form["e"] is value else "f"
-        with pytest.raises(fuzzydsl.FuzzyValueError) as err:
-            S.evaluate(form)
-        msg = err.value.message
-        assert f"input '{name}' must be a real number" in msg and words in msg, msg
-        assert "\n" not in msg
+    for evaluator in (S, TABLE):  # the engine and the lookup table refuse alike
+        for form in ({"e": value, "f": 0.5}, {"e": 0.5, "f": value}):
+            name = "e" if form["e"] is value else "f"
+            with pytest.raises(fuzzydsl.FuzzyValueError) as err:
+                evaluator.evaluate(form)
+            msg = err.value.message
+            assert f"input '{name}' must be a real number" in msg and words in msg, msg
+            assert "\n" not in msg
 
 
 @pytest.mark.parametrize("value", [3, np.int64(-2), np.float32(0.25), fractions.Fraction(1, 3),

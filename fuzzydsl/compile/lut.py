@@ -661,7 +661,10 @@ class _ScalarPath:
             v = inputs.get(name)
             if type(v) is not float:
                 if isinstance(v, (int, np.floating, np.integer)) and not isinstance(v, bool):
-                    v = float(v)
+                    try:
+                        v = float(v)
+                    except OverflowError:  # an int beyond the float range: refused there
+                        return None
                 else:
                     return None
             if not (self.lo[i] <= v <= self.hi[i]):

@@ -23,9 +23,22 @@ RULES_PACKAGE = "fuzzydsl.data.rules"
 SCENARIOS_PACKAGE = "fuzzydsl.data.scenarios"
 
 
+#: where setup.py maps each data package from, in a checkout
+_CHECKOUT = {RULES_PACKAGE: ("rules",), SCENARIOS_PACKAGE: ("examples", "scenarios")}
+
+
 def _folder(package: str) -> Path:
     # fuzzydsl is installed as files (pip never zips a wheel), so the resource folder is a path
-    return Path(str(resources.files(package)))
+    try:
+        return Path(str(resources.files(package)))
+    except ModuleNotFoundError:
+        # an editable install made before these became package data maps only 'fuzzydsl';
+        # its checkout still has the folders (a wheel always has the packages)
+        folder = Path(__file__).resolve().parents[2].joinpath(*_CHECKOUT[package])
+        if folder.is_dir():
+            return folder
+        raise FuzzyFileError(f"the package data {package} is not installed; reinstall fuzzydsl "
+                             "(pip install -e '.[dev]' in a checkout)", path=package) from None
 
 
 def rules_dir() -> Path:
