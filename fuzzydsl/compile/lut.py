@@ -389,7 +389,8 @@ class LookupTable:
 
     def evaluate(self, inputs: Mapping[str, Any]) -> dict[str, Any]:
         """Outputs at the given points (dict name → array of the broadcast input shape, or float
-        for all-scalar input), inputs clamped or rejected as the engine does."""
+        for all-scalar input), inputs clamped or rejected as the engine does. An (N, M) array
+        (one column per input) gives an (N, K) array (one column per output), as the engine."""
         fast = self._scalar(inputs)
         if fast is not None:
             return fast
