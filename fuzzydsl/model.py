@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from . import errors
 from .errors import FuzzyNameError, FuzzyValueError, did_you_mean
-from .membership import SHAPES
+from .membership import MATLAB_ALIASES, SHAPES
 
 
 class Span(errors.Span):
@@ -118,7 +118,7 @@ class Term(Frozen):
     def _check(self) -> "Term":
         shape = SHAPES.get(self.shape)
         if shape is None:
-            hint = did_you_mean(self.shape, SHAPES)
+            hint = did_you_mean(self.shape, [*SHAPES, *MATLAB_ALIASES])  # MATLAB names too
             raise FuzzyNameError(f"unknown membership function '{self.shape}'", self.span, hint=hint)
         if not shape.variadic and len(self.params) != len(shape.params):
             raise FuzzyValueError(

@@ -89,3 +89,9 @@ def test_a_wrong_number_of_parameters_is_told_in_matlabs_terms() -> None:
         fuzzydsl.loads("system t {}\ninput x [0, 1] { a = gaussmf(0.5) }\n")
     assert "gaussmf(sigma, c) takes 2 parameters (MATLAB's order); got 1" in err.value.message
     assert (err.value.line, err.value.column) == (2, 22)
+
+
+def test_a_misspelt_matlab_name_gets_a_did_you_mean() -> None:
+    with pytest.raises(fuzzydsl.FuzzyNameError) as err:
+        fuzzydsl.loads("system t {}\ninput x [0, 1] { a = gausmf(0.1, 0.5) }\n")
+    assert err.value.hint == "did you mean 'gaussmf'?"
