@@ -14,7 +14,6 @@ registered by code with its documentation; all of them return ``Diagnostic``s
 
 from __future__ import annotations
 
-import inspect
 from pathlib import Path
 from typing import Iterable, Iterator
 
