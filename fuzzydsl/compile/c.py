@@ -44,6 +44,7 @@ its ``static const`` node array (with the inverse cell widths beside it, so no d
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -55,7 +56,7 @@ from .. import defuzz
 from ..ir import AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM
 from ..model import System
 from .atomic import write_files
-from .errors import CompileError
+from .errors import CompileError, located
 from .lut import LookupTable, compiler_version, source_hash
 from .names import c_string, comment_text, unique_idents
 
@@ -74,18 +75,26 @@ def _env() -> Environment:
     return env
 
 
-class _Num:
-    """Literal formatting for one floating-point type."""
+FLT_MAX = float(np.finfo(np.float32).max)
+MAX_STRING = 4095  # characters in a string literal that C99 guarantees (5.2.4.1)
 
-    def __init__(self, real: str) -> None:
+
+class _Num:
+    """Literal formatting for one floating-point type. ``fail(v)`` raises the (located) error
+    for a value the type cannot hold: non-finite, or beyond ±FLT_MAX in float."""
+
+    def __init__(self, real: str, fail: Any = None) -> None:
         self.real = real
         self.f = "f" if real == "float" else ""
         self.big = "1e30f" if real == "float" else "1e300"
+        self.fail = fail
 
     def __call__(self, v: float) -> str:
         v = float(v)
-        if not math.isfinite(v):
-            raise CompileError(f"cannot write the non-finite number {v} as a C literal")
+        if not math.isfinite(v) or (self.real == "float" and abs(v) > FLT_MAX):
+            if self.fail is not None:
+                self.fail(v)
+            raise CompileError(f"cannot write the number {v:g} as a C {self.real} literal")
         if self.real == "float":
             s = "%.9g" % float(np.float32(v))
         else:
@@ -128,14 +137,48 @@ class _Gen:
         self.system = system
         self.engine = Engine(system)
         self.ir: IR = self.engine.ir
-        self.num = _Num(real)
+        # what is being generated, for the message when a constant does not fit the type
+        self.where: tuple[str, Any] = (f"system '{system.name}'", system.name_span)
+        self.num = _Num(real, self._literal_error)
         self.real = real
         self.mode = mode
         self.needs: set[str] = set()
+        self.long_strings: list[tuple[str, list[str]]] = []
         names = unique_idents([system.name] + [v.name for v in system.inputs + system.outputs])
         self.sys_cname = names[0]
         self.in_cnames = names[1: 1 + len(system.inputs)]
         self.out_cnames = names[1 + len(system.inputs):]
+
+    def _literal_error(self, v: float, source: bool = False) -> None:
+        what, span = self.where
+        if source:
+            raise located(self.system, f"{what} does not fit in a float (largest "
+                          f"{FLT_MAX:.3g})", span, hint="compile with --float double")
+        if self.real == "float" and math.isfinite(v):
+            raise located(self.system, f"{what}: the C code needs the constant {v:g}, beyond "
+                          f"float's range (±{FLT_MAX:.3g})", span,
+                          hint="compile with --float double, or use a smaller range")
+        raise located(self.system, f"{what}: the C code needs the constant {v:g}, which is not "
+                      f"a finite {self.real}", span, hint="use a smaller range")
+
+    def check_float_range(self) -> None:
+        """In float mode every number of the source must be a finite float: refuse, located at
+        the number's variable or term, before any derived constant is computed."""
+        if self.real != "float":
+            return
+        for v in self.system.inputs + self.system.outputs:
+            for end in (v.low, v.high):
+                if abs(end) > FLT_MAX:
+                    self.where = (f"'{v.name}': range end {end:g}", v.range_span)
+                    self._literal_error(end, source=True)
+            if v.default is not None and abs(v.default) > FLT_MAX:
+                self.where = (f"'{v.name}': default {v.default:g}", v.default_span)
+                self._literal_error(v.default, source=True)
+            for t in v.terms:
+                for p in t.params:
+                    if abs(p) > FLT_MAX:
+                        self.where = (f"term '{v.name}'.{t.name}: parameter {p:g}", t.span)
+                        self._literal_error(p, source=True)
 
     # -- shared context ---------------------------------------------------------------------------
 
@@ -162,11 +205,23 @@ class _Gen:
             "mode_comment": (f"{self.mode}, {self.real}; {ops}" if self.mode == "exact" else
                              f"lut ({self.real}), multilinear interpolation on a rectilinear grid"),
             "c_string": c_string, "n": n, "fn": n.fn, "big": n.big,
-            "input_names": [c_string(v.name) for v in s.inputs],
-            "input_units": [c_string(v.unit or "") for v in s.inputs],
-            "output_names": [c_string(v.name) for v in s.outputs],
-            "output_units": [c_string(v.unit or "") for v in s.outputs],
+            "input_names": [self.string(v.name) for v in s.inputs],
+            "input_units": [self.string(v.unit or "") for v in s.inputs],
+            "output_names": [self.string(v.name) for v in s.outputs],
+            "output_units": [self.string(v.unit or "") for v in s.outputs],
+            "long_strings": self.long_strings,
         }
+
+    def string(self, text: str) -> str:
+        """A C expression for the UTF-8 text: a string literal, or (beyond the 4095 characters
+        a C99 string literal is guaranteed to hold) a char array of its bytes, by name."""
+        data = text.encode("utf-8")
+        if len(data) <= MAX_STRING:
+            return c_string(text)
+        name = f"fz_str{len(self.long_strings)}"
+        self.long_strings.append((f"static const char {name}[{len(data) + 1}]",
+                                  [str(b) for b in data] + ["0"]))
+        return name
 
     # -- exact mode: inputs and firing ------------------------------------------------------------
 
@@ -174,14 +229,12 @@ class _Gen:
         v = self.ir.inputs[i]
         shape, p = v.shape(t), v.term_params(t)
         n = self.num
+        term = self.system.inputs[i].terms[t]
+        self.where = (f"term '{v.name}'.{term.name}", term.span)
         if shape in ("triangle", "trapezoid"):
             a, b, c, d = (p[0], p[1], p[1], p[2]) if shape == "triangle" else p
-            ib = 1.0 / (b - a) if b > a else 1e300
-            ic = 1.0 / (d - c) if d > c else 1e300
             self.needs.add("trap")
-            big = self.num.big
-            return (f"fz_trap({x}, {n(b)}, {n(c)}, {n(ib) if b > a else big}, "
-                    f"{n(ic) if d > c else big})")
+            return f"fz_trap({x}, {n(b)}, {n(c)}, {self._slope(b - a)}, {self._slope(d - c)})"
         if shape == "points":
             xs, ys = p[0::2], p[1::2]
             self.needs.add("points")
@@ -244,6 +297,13 @@ class _Gen:
         raise CompileError(f"cannot generate C for the '{shape}' membership function of "
                            f"'{var.name}'.{var.terms[t].name}", path=self.system.path)
 
+    def _slope(self, width: float) -> str:
+        """1/width for a side of a trapezoid; a vertical side (or one so steep that its slope
+        does not fit the type) gets the huge slope that makes the step exact."""
+        inv = 1.0 / width if width > 0 else math.inf
+        limit = FLT_MAX if self.real == "float" else 1e300
+        return self.num(inv) if inv < limit else self.num.big
+
     def hedge(self, name: str, e: str) -> str:
         n = self.num
         if name == "not":
@@ -284,7 +344,11 @@ class _Gen:
                 if ch == 0:
                     continue
                 e = self.rows[(i, t, 0)]
-                for mod in (MODIFIERS[k] for k in self.ir.chain_table[ch] if k):
+                mods = [MODIFIERS[k] for k in self.ir.chain_table[ch] if k]
+                if "any" in mods:  # 'any' ignores what came before it: μ ↦ 1
+                    last = len(mods) - 1 - mods[::-1].index("any")
+                    e, mods = self.num(1), mods[last + 1:]
+                for mod in mods:
                     e = self.hedge(mod, e)
                 name = f"m{i}_{t}_c{ch}"
                 lines.append(f"const {self.real} {name} = {e};")
@@ -375,11 +439,17 @@ class _Gen:
         plan = self.engine.outputs[o]
         out = self.ir.outputs[o]
         n = self.num
+        var = self.system.outputs[o]
+        self.where = (f"output '{var.name}'", var.name_span)
         prefix = f"fz_o{o}"
         blk: dict[str, Any] = {"o": o, "cname": self.out_cnames[o], "fallback": n(out.fallback),
                                "mid": n(plan.mid), "prefix": prefix, "tables": [],
                                "name_comment": comment_text(out.name)}
         tables = blk["tables"]
+        if len(plan.rules) == 0:  # no rule concludes this output: always its no-rule value
+            blk["kind"] = "none"
+            blk["levels"] = []
+            return blk
         if plan.sugeno:
             blk["kind"] = "sugeno"
             blk["levels"] = self.levels(plan, "sum", "W")
@@ -556,6 +626,7 @@ class _Gen:
         size = table.size
         d = len(size)
         K = table.n_outputs
+        self.where = (f"the lookup table of system '{self.system.name}'", self.system.name_span)
         strides = [int(np.prod(size[i + 1:])) for i in range(d)]
         corners = [[(c >> (d - 1 - i)) & 1 for i in range(d)] for c in range(1 << d)]
         offsets = [sum(b * s for b, s in zip(bits, strides)) for bits in corners]
@@ -602,6 +673,7 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     if mode not in ("exact", "lut"):
         raise CompileError(f"--mode must be exact or lut; got {mode!r}")
     g = _Gen(system, float_type, mode)
+    g.check_float_range()
     ctx = g.context()
     env = _env()
     if mode == "exact":
@@ -611,7 +683,7 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
         ctx["input_tables"] = g.tables
         ctx["needs"] = g.needs
-        body = env.get_template("exact.c.j2").render(**ctx)
+        body = _render_pruned(env.get_template("exact.c.j2"), ctx)
     else:
         if table is None:
             from .lut import compile_lut
@@ -623,6 +695,41 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         body = env.get_template("lut.c.j2").render(**ctx)
     header = env.get_template("header.h.j2").render(**ctx)
     return {f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body}
+
+
+_CODE_NOISE = re.compile(r'/\*.*?\*/|"(?:[^"\\\n]|\\.)*"', re.DOTALL)
+_LOCAL = re.compile(r"const \w+ (\w+) = ")
+_TABLE = re.compile(r"static const \w+ (\w+)\[")
+
+
+def _uses(code: str, name: str) -> int:
+    """How often the identifier occurs in the code (a struct member ``->name`` does not count)."""
+    return len(re.findall(rf"(?<![\w.])(?<!->){re.escape(name)}(?!\w)", code))
+
+
+def _render_pruned(template: Any, ctx: dict[str, Any]) -> str:
+    """Render, then drop what nothing reads (a membership row that only an ``any`` hedge saw, a
+    table or helper function left without users), until nothing changes: the file builds under
+    -Wall -Wextra -Werror whatever the rules use."""
+    while True:
+        body = template.render(**ctx)
+        code = _CODE_NOISE.sub(" ", body)
+        changed = False
+        for key in ("input_lines", "firing_lines"):
+            keep = [ln for ln in ctx[key]
+                    if not ((m := _LOCAL.match(ln)) and _uses(code, m.group(1)) <= 1)]
+            changed |= len(keep) != len(ctx[key])
+            ctx[key] = keep
+        for tables in [ctx["input_tables"]] + [b["tables"] for b in ctx["blocks"]]:
+            keep = [t for t in tables
+                    if not ((m := _TABLE.match(t[0])) and _uses(code, m.group(1)) <= 1)]
+            changed |= len(keep) != len(tables)
+            tables[:] = keep
+        unused = {k for k in ctx["needs"] if _uses(code, f"fz_{k}") <= 1}
+        changed |= bool(unused)
+        ctx["needs"] -= unused
+        if not changed:
+            return body
 
 
 def write_c(files: dict[str, str], directory: str | Path) -> list[Path]:

@@ -750,7 +750,8 @@ def measure(table: LookupTable, engine: Any, seed: int, scale: float = 1.0) -> t
     return err.max(axis=1), np.sqrt(np.mean(err[:, rand] ** 2, axis=1)), X.shape[1]
 
 
-def _build(system: System, engine: Any, axes: Sequence[Array], seed: int) -> LookupTable:
+def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
+           measure_scale: float = 1.0) -> LookupTable:
     ir = engine.ir
     low = np.array([v.low for v in ir.inputs])
     high = np.array([v.high for v in ir.inputs])
@@ -772,7 +773,7 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int) -> Loo
                         out_low=np.array([o.low for o in ir.outputs]),
                         out_high=np.array([o.high for o in ir.outputs]),
                         fallback=np.array([o.fallback for o in ir.outputs]), meta=meta)
-    mx, rms, n_points = measure(table, engine, seed)
+    mx, rms, n_points = measure(table, engine, seed, measure_scale)
     table.measured_max = mx
     table.rms_error = rms
     table.max_error = SAFETY * mx
@@ -788,7 +789,7 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int) -> Loo
 def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
                 max_error: Mapping[str, float] | float | None = None,
                 max_bytes: int = DEFAULT_MAX_BYTES, seed: int = 0,
-                engine: Any = None, log: Any = None) -> LookupTable:
+                engine: Any = None, log: Any = None, measure_scale: float = 1.0) -> LookupTable:
     """Sample ``system`` on a grid and measure its interpolation error (module docstring).
 
     ``grid``: nodes per input (a dict by name, or one number for all); inputs not given get the
@@ -829,7 +830,7 @@ def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
                 f"cannot meet --max-error within --max-bytes {_mib(max_bytes)}: {last_report}; "
                 f"the next grid ({grid_txt}) would take {_mib(nbytes)}", path=where,
                 hint="raise --max-bytes or accept a larger error")
-        table = _build(system, engine, axes, seed)
+        table = _build(system, engine, axes, seed, measure_scale)
         failing = [(o, table.max_error[k], bounds[o]) for k, o in enumerate(outs)
                    if o in bounds and not table.max_error[k] <= bounds[o]]
         if log is not None:

@@ -11,7 +11,11 @@ which becomes part of ``fz_<system>_eval``, ``fz_<system>_in`` and the file name
    ``_Bool`` ...) or a macro of the C environment (``NAN``, ``INFINITY``, ``HUGE_VAL``, ``M_PI``,
    ``errno``, ``NULL``, ``EOF``, ``I``, ``linux`` ... see ``C_MACROS``) gets ``_`` appended:
    ``int`` → ``int_``.
-4. Collisions: names that needed no change keep their spelling; a changed name that meets a
+4. A name longer than 48 characters keeps its first 39, then ``_`` and 8 hex digits of the
+   sha256 of the whole name: C99 guarantees only 63 significant characters in an identifier
+   (and ``fz_<system>_output_units`` adds 16 to the system's name), file names have a length
+   limit, and very long lines make compilers stop tracking columns.
+5. Collisions: names that needed no change keep their spelling; a changed name that meets a
    name already taken gets ``_2``, ``_3`` ... (the first free one), in declaration order.
 
 Escaping: ``comment_text`` makes any text safe inside ``/* ... */`` (no ``*/`` or ``/*``, no two
@@ -23,8 +27,11 @@ printable ASCII as three-digit octal escapes of its UTF-8 bytes).
 
 from __future__ import annotations
 
+import hashlib
 import re
 from typing import Iterable
+
+MAX_IDENT = 48  # longest mangled name (rule 4)
 
 C_KEYWORDS = frozenset("""
 auto break case char const continue default do double else enum extern float for goto if
@@ -49,7 +56,7 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def mangle(name: str) -> str:
-    """Rules 1-3 of the module docstring (collisions are ``unique_idents``'s business)."""
+    """Rules 1-4 of the module docstring (collisions are ``unique_idents``'s business)."""
     s = re.sub(r"[^A-Za-z0-9_]", "_", name) or "v"
     if s[0].isdigit():
         s = "v" + s
@@ -57,11 +64,13 @@ def mangle(name: str) -> str:
         s = "v" + s
     if s in C_KEYWORDS or s in C_MACROS:
         s += "_"
+    if len(s) > MAX_IDENT:
+        s = s[:MAX_IDENT - 9] + "_" + hashlib.sha256(name.encode("utf-8")).hexdigest()[:8]
     return s
 
 
 def unique_idents(names: Iterable[str]) -> list[str]:
-    """One C identifier per name, in order (rule 4: unchanged names win, then _2, _3 ...)."""
+    """One C identifier per name, in order (rule 5: unchanged names win, then _2, _3 ...)."""
     names = list(names)
     mangled = [mangle(n) for n in names]
     taken = {m for n, m in zip(names, mangled) if m == n}
