@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from ..compile.errors import CompileError
 from ..compile.lut import DEFAULT_MAX_BYTES, compile_lut, parse_bytes, parse_grid, parse_max_error
@@ -86,4 +87,32 @@ def run(args: argparse.Namespace) -> int:
         if table is not None:
             print(table.summary())
     sys.stdout.flush()
+    if table is not None:
+        for warning in table_warnings(system, table):
+            print(warning.render(), file=sys.stderr)
     return 0
+
+
+WARN_FRACTION = 0.01  # of an output's range: a larger table error gets a warning
+
+
+def table_warnings(system: Any, table: Any) -> list[Any]:
+    """Located warnings about a table's error: each reason it is not a bound (the output can
+    jump), and each output whose recorded error exceeds 1 % of its range."""
+    from ..compile.errors import located
+    from ..compile.jumps import ADVICE
+
+    out = []
+    for j in table.jumps:
+        which = ", ".join(f"'{o}'" for o in (j.outputs or table.output_names))
+        out.append(located(system, f"warning: the table's max error for {which} is not a "
+                           f"bound: {j.cause}", j.span, hint=ADVICE))
+    for k, var in enumerate(system.outputs):
+        span = var.high - var.low
+        e = float(table.max_error[k])
+        if e > WARN_FRACTION * span:
+            out.append(located(system, f"warning: output '{var.name}': the table's max error "
+                               f"{e:.3g} is {100 * e / span:.3g}% of its range (above "
+                               f"{100 * WARN_FRACTION:g}%)", var.name_span,
+                               hint=f"use a finer --grid, or {ADVICE.removeprefix('use ')}"))
+    return out

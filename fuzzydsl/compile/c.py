@@ -654,7 +654,9 @@ class _Gen:
                     lines += [f"a{k} += (a{k + width} - a{k}) * t{i};" for k in range(width)]
                 lines.append(f"out->{self.out_cnames[m]} = a0;")
                 unrolled.append(lines)
-        errors = [f"'{comment_text(o)}' {e:.3g}" for o, e in zip(table.output_names, table.max_error)]
+        jumpy = table.unbounded_outputs()
+        errors = [f"'{comment_text(o)}' {e:.3g}{' (not a bound: the output can jump)' if o in jumpy else ''}"
+                  for o, e in zip(table.output_names, table.max_error)]
         return {"axes": axes, "K": K, "d": d, "offsets": offsets, "unrolled": unrolled,
                 "n_values": int(values.size), "values": [n(v) for v in values],
                 "grid_comment": " x ".join(f"{comment_text(nm)}={k}" for nm, k in

@@ -36,12 +36,27 @@ File format (``numpy.savez``, no pickles; ``format`` = ``fuzzydsl-lut``, ``forma
 Error bound. Interpolation is exact at the nodes; between them the error of each output is
 measured on (a) every cell centre (a random sample of 100,000 cells when there are more),
 (b) 30,000 midpoints of grid edges (one coordinate half-way between two adjacent nodes, the
-others on nodes; cells and edges are those of the actual, possibly non-uniform, axes), (c) 100,000 uniform random points in the box and (d) 10,000 random points on its faces
-(one coordinate at an end of its range, where clamped inputs land). ``measured_max`` is the
+others on nodes; cells and edges are those of the actual, possibly non-uniform, axes), (c)
+100,000 uniform random points in the box, (d) 10,000 random points on its faces (one
+coordinate at an end of its range, where clamped inputs land), (e) 20,000 points 1e-9 of a
+cell beside a node (a jump that sits on a node shows only there) and (f) 500 points on and
+beside every step of an input term (``fuzzydsl.compile.jumps``). ``measured_max`` is the
 largest error seen, ``rms_error`` the RMS over (c) (an estimate of the L2 error over the box).
-Sampling cannot prove a supremum, so the recorded ``max_error`` is ``SAFETY`` (1.25) times the
-measured maximum: the tests check it on fresh seeds with more points. ``--max-error`` compares
-against this recorded bound.
+The recorded ``max_error`` is ``SAFETY`` (1.25) times the measured maximum, and what it is
+worth is recorded in ``meta["error"]["kind"]``:
+
+* ``"estimate"``: no output can jump. The engine's output is then continuous and piecewise
+  smooth, but it has creases along curves that are not axis-aligned (min/max of two inputs'
+  degrees, the switch between clipped terms), where no second-derivative bound holds, so no
+  a-priori bound is derived: the number is a sampled maximum with a safety factor, checked by
+  the tests on fresh seeds with more points (and on random systems), not a proof.
+* ``"not a bound"``: some output can jump (``meta["error"]["not_a_bound"]`` and
+  ``LookupTable.jumps`` name each cause and where it is written: a singleton/rectangle/vertical
+  side of an input term, a drastic/nilpotent norm, a mom/som/lom/bisector defuzzifier, the
+  no-rule default where the rules' supports end). A continuous interpolant errs by up to the
+  jump next to it on every grid. ``--max-error`` refuses such an output (a located error at the
+  cause); ``fuzzyc compile`` warns about each cause and about any output whose recorded error
+  exceeds 1 % of its range.
 """
 
 from __future__ import annotations
@@ -60,7 +75,8 @@ from ..errors import FuzzyFileError, FuzzyValueError, Span, did_you_mean
 from ..inputs import InputSpec, check_names, read_arrays
 from ..model import System
 from .atomic import write_bytes
-from .errors import CompileError
+from .errors import CompileError, located
+from .jumps import ADVICE, Jump, foot_jump, static_jumps
 
 FORMAT = "fuzzydsl-lut"
 FORMAT_VERSION = 2
@@ -74,6 +90,8 @@ N_CENTRES = 100_000
 N_EDGES = 30_000
 N_RANDOM = 100_000
 N_FACES = 10_000
+N_BESIDE = 20_000  # points just beside a node (where a jump at a node shows)
+N_STEP = 500  # points on and beside each step of an input term, per step
 EVAL_BLOCK = 1 << 17  # points per engine call while sampling (bounds the memory used)
 CHUNK = 8192  # points per interpolation block: every temporary stays in the L2 cache
 
@@ -319,6 +337,8 @@ class LookupTable:
     meta: dict[str, Any] = field(default_factory=dict)
     path: str | None = None
     axes: Sequence[Array] | None = None  # node coordinates per input (None: uniform)
+    #: why max_error is not a bound (``fuzzydsl.compile.jumps``), found when compiled
+    jumps: Sequence[Jump] = ()
 
     def __post_init__(self) -> None:
         self.values = np.ascontiguousarray(self.values, dtype=np.float64)
@@ -371,10 +391,20 @@ class LookupTable:
         rect = [n for n, u in zip(self.input_names, self.uniform) if not u]
         if rect:
             grid += f" (non-uniform, nodes on the breakpoints: {', '.join(rect)})"
-        errs = ", ".join(f"{n} ≤ {e:.3g} ({100 * e / (h - l):.3g}% of range)"
+        jumpy = self.unbounded_outputs()
+        errs = ", ".join(f"{n} {'~' if n in jumpy else '≤'} {e:.3g} ({100 * e / (h - l):.3g}% "
+                         f"of range{', not a bound' if n in jumpy else ''})"
                          for n, e, l, h in zip(self.output_names, self.max_error, self.out_low,
                                                self.out_high))
         return f"{self.meta.get('system', '?')}: grid {grid}, {_mib(self.nbytes)}; max error {errs}"
+
+    def unbounded_outputs(self) -> set[str]:
+        """The outputs whose recorded max_error is no bound (they can jump: see ``jumps``)."""
+        found = self.meta.get("error", {}).get("not_a_bound") or []
+        names: set[str] = set()
+        for j in found:
+            names |= set(j.get("outputs") or self.output_names) if isinstance(j, dict) else set()
+        return names
 
     # -- evaluation -------------------------------------------------------------------------------
 
@@ -671,16 +701,21 @@ class _ScalarPath:
 # --- compiling -----------------------------------------------------------------------------------
 
 
-def _engine_at(engine: Any, names: Sequence[str], X: Array) -> Array:
-    """(n_outputs, N) engine values at the points X (d, N), in blocks to bound memory."""
+def _engine_at(engine: Any, names: Sequence[str], X: Array,
+               fallback: Array | None = None) -> Array:
+    """(n_outputs, N) engine values at the points X (d, N), in blocks to bound memory; with
+    ``fallback`` (a bool array (n_outputs, N)) also where no rule fired."""
     n = X.shape[1]
     outs = engine.output_names
     res = np.empty((len(outs), n))
     for s in range(0, n, EVAL_BLOCK):
         e = min(n, s + EVAL_BLOCK)
-        r = engine.evaluate({name: X[i, s:e] for i, name in enumerate(names)})
+        r = engine.evaluate({name: X[i, s:e] for i, name in enumerate(names)},
+                            firing=fallback is not None)
         for k, o in enumerate(outs):
             res[k, s:e] = r[o]
+            if fallback is not None:
+                fallback[k, s:e] = r.fallback[o]
     return res
 
 
@@ -701,11 +736,12 @@ def sample(engine: Any, axes: Sequence[Array]) -> Array:
     return values.reshape(tuple(size) + (len(engine.output_names),))
 
 
-def measurement_points(axes: Sequence[Array], seed: int,
-                       scale: float = 1.0) -> tuple[Array, slice]:
+def measurement_points(axes: Sequence[Array], seed: int, scale: float = 1.0,
+                       steps: Sequence[tuple[int, float]] = ()) -> tuple[Array, slice]:
     """The points the error is measured on (see the module docstring), on the cells of the
     given axes, and the slice of the uniform random ones (for the RMS). ``scale`` multiplies
-    every count (tests use > 1)."""
+    every count (tests use > 1); ``steps`` are (input, coordinate) pairs where an input term
+    jumps (``fuzzydsl.compile.jumps``): points on them and just beside them are added."""
     rng = np.random.default_rng(seed)
     size = [len(a) for a in axes]
     low = np.array([a[0] for a in axes])
@@ -738,20 +774,43 @@ def measurement_points(axes: Sequence[Array], seed: int,
     side = rng.integers(0, 2, n_f).astype(bool)
     F[which, np.arange(n_f)] = np.where(side, high[which], low[which])
     parts.append(F)
+    # beside a node: a jump that sits on a node (a rectangle's edge, a foot where the output
+    # falls back to its default) shows only there, at 1e-9 of a cell from the node
+    n_b = int(N_BESIDE * scale)
+    B = rng.uniform(low[:, None], high[:, None], (d, n_b))
+    along = rng.integers(0, d, n_b)
+    for i in range(d):
+        m = np.flatnonzero(along == i)
+        k = rng.integers(0, size[i], len(m))
+        w = np.diff(axes[i])
+        left = rng.integers(0, 2, len(m)).astype(bool) & (k > 0)
+        left |= k == size[i] - 1
+        gap = np.where(left, -w[np.maximum(k - 1, 0)], w[np.minimum(k, size[i] - 2)]) * 1e-9
+        B[i, m] = np.clip(axes[i][k] + gap, low[i], high[i])
+    parts.append(B)
+    for i, x in steps:  # on a step and on both sides of it
+        n_s = max(3, int(N_STEP * scale))
+        S = rng.uniform(low[:, None], high[:, None], (d, n_s))
+        eps = 1e-9 * (high[i] - low[i])
+        S[i] = np.clip(x + np.array([0.0, -eps, eps])[np.arange(n_s) % 3], low[i], high[i])
+        parts.append(S)
     return np.concatenate(parts, axis=1), slice(start, start + n_r)
 
 
-def measure(table: LookupTable, engine: Any, seed: int, scale: float = 1.0) -> tuple[Array, Array, int]:
-    """(max, rms, n_points) of |table − engine| per output between the nodes."""
-    X, rand = measurement_points(table.axes, seed, scale)
-    want = _engine_at(engine, table.input_names, X)
+def measure(table: LookupTable, engine: Any, seed: int, scale: float = 1.0,
+            steps: Sequence[tuple[int, float]] = ()) -> tuple[Array, Array, int, Array, Array]:
+    """(max, rms, n_points, fallback, X) of |table − engine| per output between the nodes, with
+    the engine's no-rule flags (n_outputs, N) at the points X (d, N)."""
+    X, rand = measurement_points(table.axes, seed, scale, steps)
+    fallback = np.zeros((table.n_outputs, X.shape[1]), dtype=bool)
+    want = _engine_at(engine, table.input_names, X, fallback)
     got = table.evaluate_array(X)
     err = np.abs(got - want)
-    return err.max(axis=1), np.sqrt(np.mean(err[:, rand] ** 2, axis=1)), X.shape[1]
+    return err.max(axis=1), np.sqrt(np.mean(err[:, rand] ** 2, axis=1)), X.shape[1], fallback, X
 
 
 def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
-           measure_scale: float = 1.0) -> LookupTable:
+           measure_scale: float = 1.0, jumps: Sequence[Jump] = ()) -> LookupTable:
     ir = engine.ir
     low = np.array([v.low for v in ir.inputs])
     high = np.array([v.high for v in ir.inputs])
@@ -773,17 +832,41 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
                         out_low=np.array([o.low for o in ir.outputs]),
                         out_high=np.array([o.high for o in ir.outputs]),
                         fallback=np.array([o.fallback for o in ir.outputs]), meta=meta)
-    mx, rms, n_points = measure(table, engine, seed, measure_scale)
+    steps = [(j.input, x) for j in jumps if j.input is not None for x in j.at]
+    mx, rms, n_points, fallback, X = measure(table, engine, seed, measure_scale, steps)
     table.measured_max = mx
     table.rms_error = rms
     table.max_error = SAFETY * mx
+    found = list(jumps)
+    for o in range(ir.n_outputs):
+        foot = foot_jump(system, ir, o, fallback[o], X)
+        if foot is not None:
+            found.append(foot)
+    table.jumps = found
     table.meta["error"] = {
         "method": "max |lut - engine| over cell centres, grid-edge midpoints, uniform random "
-                  "points and random face points; max_error = safety x measured max; rms over "
-                  "the uniform random points",
+                  "points, random face points, points 1e-9 of a cell beside the nodes and "
+                  "points on and beside every step of an input term; max_error = safety x "
+                  "measured max; rms over the uniform random points",
         "safety": SAFETY, "seed": seed, "points": n_points,
+        # a sampled maximum is an estimate; where the output can jump it is no bound at all
+        "kind": "not a bound" if found else "estimate",
+        "not_a_bound": [{"cause": j.cause, "line": getattr(j.span, "line", None),
+                         "column": getattr(j.span, "column", None),
+                         "outputs": list(j.outputs) if j.outputs is not None else None}
+                        for j in found],
     }
     return table
+
+
+def _refuse_jumps(system: System, table: LookupTable, bounds: Mapping[str, float]) -> None:
+    """``--max-error`` asks for a bound; where an output can jump the table has none (its error
+    near the jump is the jump's size on every grid): refuse, at the source of the jump."""
+    for j in table.jumps:
+        hit = [o for o in bounds if j.outputs is None or o in j.outputs]
+        if hit:
+            raise located(system, f"--max-error cannot be guaranteed for output '{hit[0]}': "
+                          f"{j.cause}", j.span, hint=ADVICE)
 
 
 def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
@@ -814,6 +897,7 @@ def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
     else:
         bounds = dict(max_error or {})
     where = system.path
+    jumps = static_jumps(system, engine.ir)
     last_report = ""  # why the previous grid failed its bound (set before any refinement)
     for attempt in range(MAX_REFINEMENTS + 1):
         axes = [axis_nodes(v, k, snap=sn and attempt == 0)
@@ -830,7 +914,8 @@ def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
                 f"cannot meet --max-error within --max-bytes {_mib(max_bytes)}: {last_report}; "
                 f"the next grid ({grid_txt}) would take {_mib(nbytes)}", path=where,
                 hint="raise --max-bytes or accept a larger error")
-        table = _build(system, engine, axes, seed, measure_scale)
+        table = _build(system, engine, axes, seed, measure_scale, jumps)
+        _refuse_jumps(system, table, bounds)
         failing = [(o, table.max_error[k], bounds[o]) for k, o in enumerate(outs)
                    if o in bounds and not table.max_error[k] <= bounds[o]]
         if log is not None:

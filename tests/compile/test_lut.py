@@ -121,7 +121,7 @@ def test_recorded_error_bounds_fresh_random_points(path, lut_of) -> None:
     """The recorded max error (1.25 x the measured max) holds on a new seed with
     points (as many again); the RMS is below it."""
     system, lut = lut_of(path)
-    mx, rms, _ = measure(lut, system.engine, seed=987654, scale=1.0)
+    mx, rms, *_ = measure(lut, system.engine, seed=987654, scale=1.0)
     assert np.all(mx <= lut.max_error), (mx, lut.max_error)
     assert np.all(lut.rms_error <= lut.max_error)
 
@@ -220,7 +220,7 @@ def test_avoidance_default_table_error_is_a_fraction_of_the_uniform_grids() -> N
     span = lut.out_high - lut.out_low
     assert np.all(lut.max_error <= 0.16 * span), 100 * lut.max_error / span
     assert np.all(lut.rms_error <= 0.006 * span), 100 * lut.rms_error / span
-    mx, _, _ = measure(lut, system.engine, seed=424242, scale=0.5)
+    mx, *_ = measure(lut, system.engine, seed=424242, scale=0.5)
     assert np.all(mx <= lut.max_error), (mx, lut.max_error)
 
 
