@@ -220,7 +220,7 @@ class _Gen:
             return c_string(text)
         name = f"fz_str{len(self.long_strings)}"
         self.long_strings.append((f"static const char {name}[{len(data) + 1}]",
-                                  [str(b) for b in data] + ["0"]))
+                                  [f"'\\{b:03o}'" for b in data] + ["0"]))
         return name
 
     # -- exact mode: inputs and firing ------------------------------------------------------------
