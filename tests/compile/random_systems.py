@@ -28,7 +28,8 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-c"]
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-c"]
+OPT = ["-O2", "-O3", "-O0", "-Os"]  # by system: -Warray-bounds and friends depend on it
 TNORMS = ["min", "prod", "bounded_difference", "drastic_product", "einstein_product",
           "hamacher_product", "nilpotent_minimum"]
 SNORMS = ["max", "probor", "bounded_sum", "drastic_sum", "einstein_sum", "hamacher_sum",
@@ -179,7 +180,7 @@ def random_system(rng: random.Random, index: int = 0) -> str:
         settings.append("out_of_range = error")
     lines = [f"system {_name(rng, taken)}_{index} {{ {'  '.join(settings)} }}"]
     ins: list[tuple[str, list[str]]] = []
-    for _ in range(rng.randint(1, 4)):
+    for _ in range(rng.choice([1, 1, 2, 2, 3, 4, 4, 7])):
         name = _name(rng, taken)
         lo, hi = _range(rng)
         tn: list[str] = []
@@ -267,7 +268,8 @@ def generate_all(text: str, path: Path) -> tuple[str, dict | str]:
     for mode, real in COMBOS:
         try:
             if mode == "lut" and table is None:
-                table = compile_lut(system, 3, measure_scale=0.01)
+                grid = 2 if len(system.inputs) > 4 else 3
+                table = compile_lut(system, grid, measure_scale=0.01)
             files[(mode, real)] = generate_c(system, float_type=real, mode=mode, table=table)
         except FuzzyError as exc:
             if not re.match(r"[^\n]*:\d+:\d+: ", exc.render()):
@@ -278,7 +280,7 @@ def generate_all(text: str, path: Path) -> tuple[str, dict | str]:
     return "ok", {"files": files, "refused": refused}
 
 
-def build(files: dict[str, str], cc: str, where: Path) -> str | None:
+def build(files: dict[str, str], cc: str, where: Path, opt: str = "-O2") -> str | None:
     """Compiler diagnostics of the pair's .c (None when it builds cleanly)."""
     where.mkdir(parents=True, exist_ok=True)
     try:
@@ -287,7 +289,8 @@ def build(files: dict[str, str], cc: str, where: Path) -> str | None:
     except OSError as exc:  # e.g. a file name beyond the file system's limit
         return f"error: cannot write the pair: {exc.strerror}"
     src = next(where / n for n in files if n.endswith(".c"))
-    r = subprocess.run([cc, *CFLAGS, str(src), "-o", os.devnull], capture_output=True, text=True)
+    r = subprocess.run([cc, *CFLAGS, opt, str(src), "-o", os.devnull], capture_output=True,
+                       text=True)
     return None if r.returncode == 0 and not r.stderr.strip() else (r.stderr or "exit status")
 
 
@@ -319,14 +322,16 @@ def sweep(n: int, seed: int, compilers: list[str], out: Path | None, jobs: int =
                     tasks.append((k, text, mode, real, cc, files))
         with ThreadPoolExecutor(jobs) as pool:
             results = list(pool.map(
-                lambda t: (t, build(t[5], t[4], work / f"{t[0]}-{t[2]}-{t[3]}-{Path(t[4]).name}")),
+                lambda t: (t, build(t[5], t[4], work / f"{t[0]}-{t[2]}-{t[3]}-{Path(t[4]).name}",
+                                    OPT[t[0] % len(OPT)])),
                 tasks))
         for (k, text, mode, real, cc, _), diag in results:
             counts["builds"] += 1
             if diag is not None:
                 counts["failures"] += 1
                 first = [ln for ln in diag.splitlines() if "error" in ln or "warning" in ln][:2]
-                failures.append(f"system {k} {mode}/{real} {cc}: " + " | ".join(first))
+                failures.append(f"system {k} {mode}/{real} {cc} {OPT[k % len(OPT)]}: "
+                                + " | ".join(first))
                 _keep(out, k, text)
     for f in failures:
         print(f[:400])

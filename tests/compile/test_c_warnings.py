@@ -153,3 +153,33 @@ def test_the_generator_covers_the_language() -> None:
                  *random_systems.SNORMS, *random_systems.HEDGES, *random_systems.MAMDANI_DEFUZZ,
                  "weighted_average", "weighted_sum", "1e+308", "L" + "o" * 4000):
         assert word in text, word
+
+
+def test_max_prod_with_one_line_per_piece_has_no_unreachable_envelope(tmp_path) -> None:
+    """-Warray-bounds (gcc -O2): with at most one line per piece the envelope branch indexed
+    past its one-element arrays; it is not generated any more, and the value is the engine's."""
+    system, pairs = _pairs(tmp_path, """system mp { implication = prod }
+input x [0, 1] { A = triangle(0, 0.5, 1)  B = ramp(0, 1) }
+output y [0, 1] { lo = triangle(0, 0.2, 0.4)  hi = triangle(0.6, 0.8, 1) }
+rules {
+    if x is A then y is lo
+    if x is B then y is hi
+}
+""")
+    _assert_clean(tmp_path, pairs)
+    for opt in ("-O2", "-O3", "-Os"):
+        for cc in COMPILERS:
+            assert random_systems.build(pairs[("exact", "double")], cc, tmp_path / opt, opt) is None
+    d = tmp_path / "so"
+    d.mkdir()
+    for n, text in pairs[("exact", "double")].items():
+        (d / n).write_text(text, encoding="utf-8")
+    subprocess.run([COMPILERS[0], "-std=c99", "-O2", "-shared", "-fPIC", "-o", str(d / "lib.so"),
+                    str(d / "mp.c"), "-lm"], check=True)
+    lib = ctypes.CDLL(str(d / "lib.so"))
+    x = [i / 50 for i in range(51)]
+    want = system.evaluate({"x": x})["y"]
+    for xi, wi in zip(x, want):
+        a, b = ctypes.c_double(xi), ctypes.c_double()
+        lib.fz_mp_eval(ctypes.byref(a), ctypes.byref(b))
+        assert abs(b.value - wi) <= 1e-9, (xi, b.value, wi)
