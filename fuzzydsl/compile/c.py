@@ -43,8 +43,10 @@ its ``static const`` node array (with the inverse cell widths beside it, so no d
 
 from __future__ import annotations
 
+import functools
 import math
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -68,7 +70,8 @@ _EXACT_IDENTITY = {"min", "prod", "drastic_product", "max", "probor", "bounded_s
                    "drastic_sum", "einstein_sum", "hamacher_sum", "nilpotent_maximum"}
 
 
-def _env() -> Environment:
+@functools.lru_cache(maxsize=None)
+def _env() -> Environment:  # one per process: loading and compiling the templates is the cost
     env = Environment(loader=PackageLoader("fuzzydsl.compile", "templates"),
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                       keep_trailing_newline=True, autoescape=False)
@@ -704,9 +707,12 @@ _LOCAL = re.compile(r"const \w+ (\w+) = ")
 _TABLE = re.compile(r"static const \w+ (\w+)\[")
 
 
-def _uses(code: str, name: str) -> int:
-    """How often the identifier occurs in the code (a struct member ``->name`` does not count)."""
-    return len(re.findall(rf"(?<![\w.])(?<!->){re.escape(name)}(?!\w)", code))
+_IDENT_USE = re.compile(r"(?<![\w.])(?<!->)[A-Za-z_]\w*")
+
+
+def _uses(code: str) -> Counter:
+    """How often each identifier occurs in the code (a struct member ``->name`` does not)."""
+    return Counter(_IDENT_USE.findall(code))
 
 
 def _render_pruned(template: Any, ctx: dict[str, Any]) -> str:
@@ -715,19 +721,19 @@ def _render_pruned(template: Any, ctx: dict[str, Any]) -> str:
     -Wall -Wextra -Werror whatever the rules use."""
     while True:
         body = template.render(**ctx)
-        code = _CODE_NOISE.sub(" ", body)
+        uses = _uses(_CODE_NOISE.sub(" ", body))
         changed = False
         for key in ("input_lines", "firing_lines"):
             keep = [ln for ln in ctx[key]
-                    if not ((m := _LOCAL.match(ln)) and _uses(code, m.group(1)) <= 1)]
+                    if not ((m := _LOCAL.match(ln)) and uses[m.group(1)] <= 1)]
             changed |= len(keep) != len(ctx[key])
             ctx[key] = keep
         for tables in [ctx["input_tables"]] + [b["tables"] for b in ctx["blocks"]]:
             keep = [t for t in tables
-                    if not ((m := _TABLE.match(t[0])) and _uses(code, m.group(1)) <= 1)]
+                    if not ((m := _TABLE.match(t[0])) and uses[m.group(1)] <= 1)]
             changed |= len(keep) != len(tables)
             tables[:] = keep
-        unused = {k for k in ctx["needs"] if _uses(code, f"fz_{k}") <= 1}
+        unused = {k for k in ctx["needs"] if uses[f"fz_{k}"] <= 1}
         changed |= bool(unused)
         ctx["needs"] -= unused
         if not changed:
