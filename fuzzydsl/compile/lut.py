@@ -40,7 +40,8 @@ others on nodes; cells and edges are those of the actual, possibly non-uniform, 
 100,000 uniform random points in the box, (d) 10,000 random points on its faces (one
 coordinate at an end of its range, where clamped inputs land), (e) 20,000 points 1e-9 of a
 cell beside a node (a jump that sits on a node shows only there) and (f) 500 points on and
-beside every step of an input term (``fuzzydsl.compile.jumps``). ``measured_max`` is the
+beside every step of an input term (``fuzzydsl.compile.jumps``), plus 5,000 nodes (where the
+engine's no-rule flags show a default taken on nodes only). ``measured_max`` is the
 largest error seen, ``rms_error`` the RMS over (c) (an estimate of the L2 error over the box).
 The recorded ``max_error`` is ``SAFETY`` (1.25) times the measured maximum, and what it is
 worth is recorded in ``meta["error"]["kind"]``:
@@ -92,6 +93,7 @@ N_RANDOM = 100_000
 N_FACES = 10_000
 N_BESIDE = 20_000  # points just beside a node (where a jump at a node shows)
 N_STEP = 500  # points on and beside each step of an input term, per step
+N_NODES = 5_000  # grid nodes among the points (for the no-rule flags there)
 EVAL_BLOCK = 1 << 17  # points per engine call while sampling (bounds the memory used)
 CHUNK = 8192  # points per interpolation block: every temporary stays in the L2 cache
 
@@ -788,6 +790,10 @@ def measurement_points(axes: Sequence[Array], seed: int, scale: float = 1.0,
         gap = np.where(left, -w[np.maximum(k - 1, 0)], w[np.minimum(k, size[i] - 2)]) * 1e-9
         B[i, m] = np.clip(axes[i][k] + gap, low[i], high[i])
     parts.append(B)
+    # nodes themselves (error 0): where the output takes its no-rule value only on nodes (two
+    # terms' feet meeting there), their flags show the jump that the points beside them measure
+    n_n = int(N_NODES * scale)
+    parts.append(np.array([axes[i][rng.integers(0, size[i], n_n)] for i in range(d)]))
     for i, x in steps:  # on a step and on both sides of it
         n_s = max(3, int(N_STEP * scale))
         S = rng.uniform(low[:, None], high[:, None], (d, n_s))

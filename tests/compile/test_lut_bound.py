@@ -195,3 +195,21 @@ def test_the_estimate_holds_on_fresh_points_of_random_continuous_systems(tmp_pat
             mx, *_ = measure(table, system.engine, seed=99, scale=0.4)
         assert np.all(mx <= table.max_error), (k, mx, table.max_error, text)
     assert checked >= 5
+
+
+def test_a_default_taken_on_nodes_only_is_found(tmp_path) -> None:
+    """Two triangles whose feet meet at a node (0.5): no rule fires there and at the range ends
+    only, so the engine jumps to 5 at isolated points; the table, exact at the node, is pulled
+    towards 5 beside it."""
+    system = fuzzydsl.load(_write(tmp_path, """system touch { }
+input x [0, 1] { a = triangle(0, 0.25, 0.5)  b = triangle(0.5, 0.75, 1) }
+output y [0, 10] default 5 { low = triangle(0, 1, 2)  high = triangle(8, 9, 10) }
+rules {
+    if x is a then y is low
+    if x is b then y is high
+}
+"""))
+    table = compile_lut(system)
+    assert any(j.cause.startswith("no rule fires for output 'y'") for j in table.jumps)
+    err = _error_at(system, table, {"x": 0.5 + np.array([-1e-10, 1e-10])})
+    assert err[0] > 3 and table.max_error[0] >= err[0]
