@@ -487,10 +487,11 @@ class _Gen:
         # sampled
         R = len(plan.x)
         if R > MAX_SAMPLES:
-            var = self.system.outputs[o]
-            raise CompileError(f"output '{var.name}' is sampled at {R} points; the C backend "
-                               f"keeps at most {MAX_SAMPLES} samples on the stack",
-                               path=self.system.path)
+            span = var.span if var.resolution is not None else \
+                self.system.settings.spans.get("resolution", var.name_span)
+            raise located(self.system, f"output '{var.name}' is sampled at {R} points; the C "
+                          f"backend keeps at most {MAX_SAMPLES} samples on the stack", span,
+                          hint=f"use resolution = {MAX_SAMPLES} or fewer for --target c")
         blk["kind"] = "sampled"
         blk["R"] = R
         blk["defuzz"] = out.defuzzifier

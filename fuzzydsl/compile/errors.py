@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import FuzzyValueError
+from ..errors import FuzzyError, FuzzyValueError
 
 
 class CompileError(FuzzyValueError):
@@ -17,7 +17,16 @@ class CompileError(FuzzyValueError):
         return self.headline()
 
 
-def located(system: object, message: str, span: object = None, hint: str | None = None) -> FuzzyValueError:
+class SourceCompileError(CompileError):
+    """A compile refused because of one place of the source: ``path:line:col: message``, the
+    line and a caret, like every error about a .fz file."""
+
+    headline = FuzzyError.headline
+    render = FuzzyError.render
+
+
+def located(system: object, message: str, span: object = None,
+            hint: str | None = None) -> SourceCompileError:
     """A refusal about one place of a system's source: ``path:line:col: message``, the line and
     a caret (the text is re-read from the system's file when it has one)."""
     path = getattr(system, "path", None)
@@ -29,5 +38,5 @@ def located(system: object, message: str, span: object = None, hint: str | None 
             text = read_text(path)
         except Exception:  # noqa: BLE001 - the caret is a courtesy; the message stands alone
             text = None
-    return FuzzyValueError(message, span or getattr(system, "name_span", None), path=path,
-                           text=text, hint=hint)
+    return SourceCompileError(message, span or getattr(system, "name_span", None), path=path,
+                              text=text, hint=hint)
