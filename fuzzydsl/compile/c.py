@@ -208,11 +208,10 @@ class _Gen:
             "mode_comment": (f"{self.mode}, {self.real}; {ops}" if self.mode == "exact" else
                              f"lut ({self.real}), multilinear interpolation on a rectilinear grid"),
             "c_string": c_string, "n": n, "fn": n.fn, "big": n.big,
-            "input_names": [self.string(v.name) for v in s.inputs],
-            "input_units": [self.string(v.unit or "") for v in s.inputs],
-            "output_names": [self.string(v.name) for v in s.outputs],
-            "output_units": [self.string(v.unit or "") for v in s.outputs],
-            "long_strings": self.long_strings,
+            "input_names": [c_string(v.name) for v in s.inputs],
+            "input_units": [c_string(v.unit or "") for v in s.inputs],
+            "output_names": [c_string(v.name) for v in s.outputs],
+            "output_units": [c_string(v.unit or "") for v in s.outputs],
         }
 
     def string(self, text: str) -> str:
@@ -236,8 +235,12 @@ class _Gen:
         self.where = (f"term '{v.name}'.{term.name}", term.span)
         if shape in ("triangle", "trapezoid"):
             a, b, c, d = (p[0], p[1], p[1], p[2]) if shape == "triangle" else p
+            ib = 1.0 / (b - a) if b > a else 1e300
+            ic = 1.0 / (d - c) if d > c else 1e300
             self.needs.add("trap")
-            return f"fz_trap({x}, {n(b)}, {n(c)}, {self._slope(b - a)}, {self._slope(d - c)})"
+            big = self.num.big
+            return (f"fz_trap({x}, {n(b)}, {n(c)}, {n(ib) if b > a else big}, "
+                    f"{n(ic) if d > c else big})")
         if shape == "points":
             xs, ys = p[0::2], p[1::2]
             self.needs.add("points")
@@ -299,13 +302,6 @@ class _Gen:
         var = self.system.inputs[i]
         raise CompileError(f"cannot generate C for the '{shape}' membership function of "
                            f"'{var.name}'.{var.terms[t].name}", path=self.system.path)
-
-    def _slope(self, width: float) -> str:
-        """1/width for a side of a trapezoid; a vertical side (or one so steep that its slope
-        does not fit the type) gets the huge slope that makes the step exact."""
-        inv = 1.0 / width if width > 0 else math.inf
-        limit = FLT_MAX if self.real == "float" else 1e300
-        return self.num(inv) if inv < limit else self.num.big
 
     def hedge(self, name: str, e: str) -> str:
         n = self.num
@@ -681,6 +677,13 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     g = _Gen(system, float_type, mode)
     g.check_float_range()
     ctx = g.context()
+    # names and units beyond a C99 string literal's 4095 characters: char arrays (g.string)
+    for key, texts in (("input_names", [v.name for v in system.inputs]),
+                       ("input_units", [v.unit or "" for v in system.inputs]),
+                       ("output_names", [v.name for v in system.outputs]),
+                       ("output_units", [v.unit or "" for v in system.outputs])):
+        ctx[key] = [g.string(t) for t in texts]
+    ctx["long_strings"] = g.long_strings
     env = _env()
     if mode == "exact":
         g.tables = []
