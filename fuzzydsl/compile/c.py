@@ -58,7 +58,7 @@ from .. import defuzz
 from ..ir import AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM
 from ..model import System
 from .atomic import write_files
-from .errors import CompileError, located
+from .errors import CompileError
 from .lut import LookupTable, compiler_version, source_hash
 from .names import c_string, comment_text, unique_idents
 
@@ -153,6 +153,8 @@ class _Gen:
         self.out_cnames = names[1 + len(system.inputs):]
 
     def _literal_error(self, v: float, source: bool = False) -> None:
+        from .errors import located
+
         what, span = self.where
         if source:
             raise located(self.system, f"{what} does not fit in a float (largest "
@@ -483,6 +485,8 @@ class _Gen:
         # sampled
         R = len(plan.x)
         if R > MAX_SAMPLES:
+            from .errors import located
+
             span = var.span if var.resolution is not None else \
                 self.system.settings.spans.get("resolution", var.name_span)
             raise located(self.system, f"output '{var.name}' is sampled at {R} points; the C "

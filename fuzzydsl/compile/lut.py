@@ -76,8 +76,7 @@ from ..errors import FuzzyFileError, FuzzyValueError, Span, did_you_mean
 from ..inputs import InputSpec, check_names, read_arrays
 from ..model import System
 from .atomic import write_bytes
-from .errors import CompileError, located
-from .jumps import ADVICE, Jump, foot_jump, static_jumps
+from .errors import CompileError
 
 FORMAT = "fuzzydsl-lut"
 FORMAT_VERSION = 2
@@ -339,8 +338,8 @@ class LookupTable:
     meta: dict[str, Any] = field(default_factory=dict)
     path: str | None = None
     axes: Sequence[Array] | None = None  # node coordinates per input (None: uniform)
-    #: why max_error is not a bound (``fuzzydsl.compile.jumps``), found when compiled
-    jumps: Sequence[Jump] = ()
+    #: why max_error is not a bound (``fuzzydsl.compile.jumps.Jump``s), found when compiled
+    jumps: Sequence[Any] = ()
 
     def __post_init__(self) -> None:
         self.values = np.ascontiguousarray(self.values, dtype=np.float64)
@@ -816,7 +815,9 @@ def measure(table: LookupTable, engine: Any, seed: int, scale: float = 1.0,
 
 
 def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
-           measure_scale: float = 1.0, jumps: Sequence[Jump] = ()) -> LookupTable:
+           measure_scale: float = 1.0, jumps: Sequence[Any] = ()) -> LookupTable:
+    from .jumps import foot_jump
+
     ir = engine.ir
     low = np.array([v.low for v in ir.inputs])
     high = np.array([v.high for v in ir.inputs])
@@ -868,6 +869,9 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
 def _refuse_jumps(system: System, table: LookupTable, bounds: Mapping[str, float]) -> None:
     """``--max-error`` asks for a bound; where an output can jump the table has none (its error
     near the jump is the jump's size on every grid): refuse, at the source of the jump."""
+    from .errors import located
+    from .jumps import ADVICE
+
     for j in table.jumps:
         hit = [o for o in bounds if j.outputs is None or o in j.outputs]
         if hit:
@@ -902,6 +906,8 @@ def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
         bounds = {o: float(max_error) for o in outs}
     else:
         bounds = dict(max_error or {})
+    from .jumps import static_jumps
+
     where = system.path
     jumps = static_jumps(system, engine.ir)
     last_report = ""  # why the previous grid failed its bound (set before any refinement)
