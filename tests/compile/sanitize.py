@@ -104,7 +104,7 @@ int main(void)
         for i, f in enumerate(e["inputs"]):
             out.append(f"            in[0].{f} = to_real(x[{i}]);")
         out.append(f"            fz_{c}_eval(in, o);\n            fz_{c}_eval_batch(in, b, 1);")
-        out.append(f"            if (memcmp(o, b, sizeof o[0]) != 0) return 3;")
+        out.append("            if (memcmp(o, b, sizeof o[0]) != 0) return 3;")
         vals = ", ".join(f"(double)o[0].{f}" for f in e["outputs"])
         fmt = " ".join(["%a"] * len(e["outputs"]))
         out.append(f"            printf(\"{fmt} %d\\n\", {vals}, fz_{c}_check(in));")
