@@ -299,6 +299,7 @@ def sweep(n: int, seed: int, compilers: list[str], out: Path | None, jobs: int =
     rng = random.Random(seed)
     counts = {"systems": 0, "invalid": 0, "builds": 0, "failures": 0, "refused": 0, "crash": 0}
     failures: list[str] = []
+    reasons: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         tasks = []
@@ -317,6 +318,9 @@ def sweep(n: int, seed: int, compilers: list[str], out: Path | None, jobs: int =
                 _keep(out, k, text)
                 continue
             counts["refused"] += len(res["refused"])
+            for why in res["refused"]:  # by kind: the message without names and numbers
+                kind = re.sub(r"'[^']*'|\S*\d\S*", "_", why.split(": ", 2)[-1])[:90]
+                reasons[kind] = reasons.get(kind, 0) + 1
             for (mode, real), files in res["files"].items():
                 for cc in compilers:
                     tasks.append((k, text, mode, real, cc, files))
@@ -335,6 +339,8 @@ def sweep(n: int, seed: int, compilers: list[str], out: Path | None, jobs: int =
                 _keep(out, k, text)
     for f in failures:
         print(f[:400])
+    for kind, k in sorted(reasons.items(), key=lambda r: -r[1]):
+        print(f"refused {k}x: {kind}")
     return counts
 
 
