@@ -737,6 +737,11 @@ def sample(engine: Any, axes: Sequence[Array]) -> Array:
     return values.reshape(tuple(size) + (len(engine.output_names),))
 
 
+def _mid(a: Array, b: Array) -> Array:
+    """Half-way between a <= b, without the overflow of (a + b)/2 near ±1e308."""
+    return a + (b - a) / 2
+
+
 def measurement_points(axes: Sequence[Array], seed: int, scale: float = 1.0,
                        steps: Sequence[tuple[int, float]] = ()) -> tuple[Array, slice]:
     """The points the error is measured on (see the module docstring), on the cells of the
@@ -756,14 +761,14 @@ def measurement_points(axes: Sequence[Array], seed: int, scale: float = 1.0,
         idx = np.unravel_index(np.arange(n_cells), tuple(cells))
     else:
         idx = tuple(rng.integers(0, c, n_c) for c in cells)
-    parts.append(np.array([(axes[i][idx[i]] + axes[i][idx[i] + 1]) / 2 for i in range(d)]))
+    parts.append(np.array([_mid(axes[i][idx[i]], axes[i][idx[i] + 1]) for i in range(d)]))
     n_e = int(N_EDGES * scale)
     E = np.array([axes[i][rng.integers(0, size[i], n_e)] for i in range(d)])
     along = rng.integers(0, d, n_e)
     for i in range(d):
         m = along == i
         k = rng.integers(0, cells[i], int(m.sum()))
-        E[i, m] = (axes[i][k] + axes[i][k + 1]) / 2
+        E[i, m] = _mid(axes[i][k], axes[i][k + 1])
     parts.append(E)
     n_r = int(N_RANDOM * scale)
     R = rng.uniform(low[:, None], high[:, None], (d, n_r))

@@ -159,13 +159,21 @@ def run(n: int, seed: int, cc: str, jobs: int = 2, verbose: bool = False) -> int
         rng = np.random.default_rng(seed)
         plans: dict[tuple[str, str], list[dict]] = {c: [] for c in COMBOS}
         for name, system in systems:
-            with np.errstate(all="ignore"):
-                grid = 5 if len(system.inputs) >= 3 else 9
-                table = compile_lut(system, grid, measure_scale=0.01)
+            grid = 5 if len(system.inputs) >= 3 else 9
+            try:
+                with np.errstate(all="ignore"):
+                    table = compile_lut(system, grid, measure_scale=0.01)
+            except FuzzyError:
+                table = None  # a located refusal: no lut builds for this system
+            except Exception as exc:  # noqa: BLE001 - a crash is a finding, not the end of the run
+                problems.append(f"{name}: compile_lut crashed: {type(exc).__name__}: {exc}")
+                table = None
             names = unique_idents([system.name] + [v.name for v in system.inputs + system.outputs])
             d = len(system.inputs)
             points = _points(system, rng)
             for mode, real in COMBOS:
+                if mode == "lut" and table is None:
+                    continue
                 try:
                     with np.errstate(all="ignore"):
                         files = generate_c(system, float_type=real, mode=mode, table=table)

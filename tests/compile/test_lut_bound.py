@@ -213,3 +213,19 @@ rules {
     assert any(j.cause.startswith("no rule fires for output 'y'") for j in table.jumps)
     err = _error_at(system, table, {"x": 0.5 + np.array([-1e-10, 1e-10])})
     assert err[0] > 3 and table.max_error[0] >= err[0]
+
+
+def test_a_range_near_dbl_max_measures_without_overflow(tmp_path) -> None:
+    """Cell centres (a + b)/2 overflowed to inf near 1e308, which an out_of_range = error input
+    then rejected: the compile ended in an internal error."""
+    system = fuzzydsl.load(_write(tmp_path, """system big { out_of_range = error }
+input e [1, 1e308] { A = triangle(1, 2, 1e308) }
+output y [0, 1] { lo = triangle(0, 0, 0.5) }
+rules { if e is A then y is lo }
+"""))
+    with np.errstate(all="ignore"):
+        table = compile_lut(system, 33)
+    assert np.all(np.isfinite(table.max_error))
+    x = np.array([1.0, 2.0, 1e300, 5e307, 1e308])
+    assert np.all(np.abs(table.evaluate({"e": x})["y"] - system.evaluate({"e": x})["y"])
+                  <= table.max_error[0] + 1e-12)
