@@ -318,7 +318,10 @@ class _Gen:
         (x − p)/(q − p) = 1 exactly in float too (the double difference rounded to float need
         not be the float difference)."""
         if self.real == "float":
-            return self.num(float(np.float32(q) - np.float32(p)))
+            with np.errstate(over="ignore"):
+                width = float(np.float32(q) - np.float32(p))
+            # a float difference that overflows is refused by num() with the true width
+            return self.num(width if math.isfinite(width) else q - p)
         return self.num(q - p)
 
     def hedge(self, name: str, e: str) -> str:
