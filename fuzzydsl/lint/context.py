@@ -211,16 +211,29 @@ class Context:
         return {v.name: axes[j][idx[:, j]] for j, v in enumerate(self.inputs)}
 
     @cached_property
-    def sample_firing(self) -> np.ndarray:
-        """(rules × sample points) firing strengths."""
+    def sample_strongest(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per output concluded by some rule: at each sample point the strongest firing among
+        the rules concluding it, and the index of that rule (the first on ties).
+
+        Rules are evaluated one at a time, so memory stays O(points) whatever the number of
+        rules (a rules × points matrix took gigabytes on a 100×100 table)."""
         pts = self.sample_points
         n = len(next(iter(pts.values()))) if pts else 0
         # evaluate.firing is the engine's firing (tests/lint/test_evaluate.py) without the
         # defuzzification the engine would do as well, and with propositions shared across rules
         cache: dict = {}
-        rows = [np.broadcast_to(ev.firing(self.system, r, pts, cache), (n,))
-                for r in self.system.rules]
-        return np.vstack(rows) if rows else np.zeros((0, n))
+        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for r, rule in enumerate(self.system.rules):
+            fire = np.broadcast_to(ev.firing(self.system, rule, pts, cache), (n,))
+            for c in rule.consequents:
+                if c.variable not in out:
+                    out[c.variable] = (fire.copy(), np.full(n, r, dtype=np.intp))
+                    continue
+                best, who = out[c.variable]
+                better = fire > best
+                best[better] = fire[better]
+                who[better] = r
+        return out
 
 
 def _dash_span(table: Table, cell, outs: list[str]) -> Span:

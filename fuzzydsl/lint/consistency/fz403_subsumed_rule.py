@@ -23,7 +23,7 @@ Delete the specific rule, or give it the consequent it was meant to have.
 
 from __future__ import annotations
 
-from itertools import product
+from itertools import combinations, product
 from typing import Iterator
 
 from ...model import Expression, Is, Not, Or
@@ -64,15 +64,17 @@ def subsumed_rule(ctx: Context) -> Iterator[Diagnostic]:
     forms = [clauses(r.antecedent, or_is_max) for r in rules]
     keys = [antecedent_key(r.antecedent) for r in rules]
     cons = [frozenset((c.variable, c.term) for c in r.consequents) for r in rules]
+    index = _ClauseIndex(forms)
     for j, b in enumerate(rules):
         if forms[j] is None or b.weight == 0:  # weight 0: FZ404
             continue
-        for i, a in enumerate(rules):
-            if i == j or forms[i] is None or keys[i] == keys[j] or a.weight < b.weight:
+        for i in index.candidates(forms[j]):  # in rule order: the first match is reported
+            a = rules[i]
+            if i == j or keys[i] == keys[j] or a.weight < b.weight:
                 continue
-            if not cons[j] <= cons[i] or not more_general(forms[i], forms[j]):
+            if not cons[j] <= cons[i] or not more_general(forms[i], forms[j]):  # type: ignore[arg-type]
                 continue
-            if i > j and cons[i] == cons[j] and more_general(forms[j], forms[i]):
+            if i > j and cons[i] == cons[j] and more_general(forms[j], forms[i]):  # type: ignore[arg-type]
                 continue  # equivalent rules: reported at the later one only
             yield ctx.diag(
                 "FZ403",
@@ -83,3 +85,34 @@ def subsumed_rule(ctx: Context) -> Iterator[Diagnostic]:
             break
 
 
+MAX_SUBSETS_LITERALS = 12  # clauses longer than this are matched by a scan of every rule
+
+
+class _ClauseIndex:
+    """The rules that could be more general than a given one, without comparing all pairs.
+
+    A more general rule A has, for B's first clause, some clause that is a subset of it; so
+    the candidates are the rules owning a clause equal to one of the subsets of that clause
+    (a clause has few literals). That keeps FZ403 near-linear on 10,000-rule files, where
+    comparing every pair took most of a minute.
+    """
+
+    def __init__(self, forms: list[list[frozenset] | None]) -> None:
+        self.count = len(forms)
+        self.owners: dict[frozenset, list[int]] = {}
+        for i, form in enumerate(forms):
+            for clause in form or ():
+                self.owners.setdefault(clause, []).append(i)
+
+    def candidates(self, form: list[frozenset]) -> list[int]:
+        if not form:
+            return []
+        first = min(form, key=len)  # every clause must be covered; the shortest has fewest subsets
+        if len(first) > MAX_SUBSETS_LITERALS:
+            return list(range(self.count))
+        literals = list(first)
+        found: set[int] = set()
+        for size in range(len(literals) + 1):
+            for subset in combinations(literals, size):
+                found.update(self.owners.get(frozenset(subset), ()))
+        return sorted(found)

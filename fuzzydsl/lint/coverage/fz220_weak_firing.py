@@ -47,16 +47,12 @@ def weak_firing(ctx: Context) -> Iterator[Diagnostic]:
     pts = ctx.sample_points
     if not pts or not system.rules:
         return
-    fire = ctx.sample_firing
-    n = fire.shape[1]
+    n = len(next(iter(pts.values())))
+    strongest = ctx.sample_strongest
     for out in system.outputs:
-        idx = [i for i, r in enumerate(system.rules)
-               if any(c.variable == out.name for c in r.consequents)]
-        if not idx:
+        if out.name not in strongest:
             continue  # FZ503 says the output is never concluded
-        sub = fire[idx]
-        best = sub.max(axis=0)
-        who = np.asarray(idx)[sub.argmax(axis=0)]
+        best, who = strongest[out.name]
         weak = best < ctx.epsilon - TOL
         weak &= ~_reported(ctx, out.name, n)
         points = np.flatnonzero(weak)
