@@ -8,8 +8,35 @@ their span; the loader fills in the path and text (``located``) before they reac
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from typing import Iterable
+
+#: What ends a line, everywhere (parser, caret, formatter, language server): exactly what LSP
+#: counts. Python's ``str.splitlines`` also splits at \v, \f, \x1c-\x1e, U+0085, U+2028 and
+#: U+2029, which editors do not agree on; the parser refuses the last three (see
+#: ``parser.UNSAFE_CHARACTERS``) and reads \v and \f as spaces, so never use ``splitlines`` on
+#: source text.
+LINE_END = re.compile(r"\r\n|\r|\n")
+
+
+def split_lines(text: str) -> list[str]:
+    """The lines of ``text`` without their ends (a final line end adds no empty line)."""
+    lines = LINE_END.split(text)
+    if len(lines) > 1 and lines[-1] == "":
+        lines.pop()
+    return lines
+
+
+def line_column(text: str, offset: int) -> tuple[int, int]:
+    """1-based (line, column in characters) of a character offset."""
+    offset = max(0, min(offset, len(text)))
+    line, start = 1, 0
+    for m in LINE_END.finditer(text, 0, offset):
+        if m.end() > offset:  # offset between \r and \n: still on the \r's line
+            break
+        line, start = line + 1, m.end()
+    return line, offset - start + 1
 
 
 @dataclass(frozen=True)
@@ -78,7 +105,7 @@ class FuzzyError(Exception):
     def source_line(self) -> str | None:
         if self.text is None:
             return None
-        lines = self.text.splitlines()
+        lines = split_lines(self.text)
         if 1 <= self.span.line <= len(lines):
             return lines[self.span.line - 1]
         return None

@@ -34,9 +34,9 @@ from lark import Lark, Token, Tree
 
 from . import printer
 from .atomic import write_text
-from .errors import FuzzyError, Span
+from .errors import FuzzyError, Span, split_lines
 from .model import System
-from .parser import GRAMMAR, TablePostLexer, read_text
+from .parser import GRAMMAR, TablePostLexer, lexable, read_text
 from .parser import loads as _loads
 
 __all__ = ["format_text", "format_file", "FormatError", "comments_of"]
@@ -97,7 +97,7 @@ def _lark() -> Lark:
 
 def _parse(text: str) -> tuple[Tree, list[Token]]:
     _COLLECTOR.tokens = []
-    tree = _lark().parse(text)
+    tree = _lark().parse(lexable(text))  # \r\n and \r read as \n, offsets unchanged
     comments, _COLLECTOR.tokens = _COLLECTOR.tokens, []
     return tree, comments
 
@@ -108,6 +108,7 @@ def comments_of(text: str) -> list[str]:
     A scanner that knows only strings and ``#``: outside a string, ``#`` always starts a comment
     (no other token may contain one), so this agrees with the lexer and costs no parse.
     """
+    text = lexable(text)
     found, i, n = [], 0, len(text)
     while i < n:
         ch = text[i]
@@ -244,7 +245,7 @@ def _attach(items: list[Item], comments: list[Token]) -> list[tuple[Token, bool]
 
 
 def _blank_lines(text: str) -> set[int]:
-    return {i + 1 for i, line in enumerate(text.splitlines()) if not line.strip()}
+    return {i + 1 for i, line in enumerate(split_lines(text)) if not line.strip()}
 
 
 def _has_blank(blanks: set[int], after: int, before: int) -> bool:

@@ -41,6 +41,30 @@ def span_of(s: errors.Span | None) -> Span:
 
 NO_SPAN = Span(1, 1, 1, 2)
 
+# --- limits: what every command can handle, checked when a model is built ------------------------
+
+#: Largest magnitude of any number in a system. Ranges, centroids (Σ x·μ) and the exact centroid's
+#: polynomial terms (x²) must stay finite in double precision, with room for the sums.
+MAX_MAGNITUDE = 1e100
+#: Deepest nesting of an antecedent (`not`, `and`/`or`, parentheses): every stage walks
+#: expressions recursively, and Python's stack is about a thousand frames.
+MAX_NESTING = 64
+#: Most samples of an output's universe: the engine holds points × resolution degrees.
+MAX_RESOLUTION = 100_001
+#: Narrowest range relative to its magnitude: below this the samples of a universe repeat.
+MIN_RELATIVE_WIDTH = 1e-9
+
+
+def check_resolution(value: object, span: "errors.Span") -> None:
+    if isinstance(value, int) and not isinstance(value, bool):
+        if value < 2:
+            raise FuzzyValueError(f"resolution must be at least 2; got {value}", span)
+        if value > MAX_RESOLUTION:
+            raise FuzzyValueError(f"resolution {value} is above the limit of {MAX_RESOLUTION} "
+                                  "samples", span, hint="use resolution = exact for a closed "
+                                  "form, or fewer samples")
+
+
 # --- vocabulary: canonical names and the aliases users may write ------------------------------
 
 TNORMS = ("min", "prod", "bounded_difference", "drastic_product", "einstein_product",
@@ -158,6 +182,7 @@ class Variable(Frozen):
             raise FuzzyValueError(
                 f"range of '{self.name}' must have low < high; got [{self.low:g}, {self.high:g}]",
                 self.range_span)
+        self._check_limits()
         seen: dict[str, Term] = {}
         for t in self.terms:
             if t.name in seen:
@@ -190,6 +215,21 @@ class Variable(Frozen):
                         f"defuzzifier '{self.defuzzifier}' does not apply to {kind} output "
                         f"'{self.name}'; use one of {', '.join(allowed)}", self.span)
         return self
+
+    def _check_limits(self) -> None:
+        """The range and every parameter within ±MAX_MAGNITUDE, and a range wide enough to
+        sample (the parser checks each number it reads; this catches models built in code)."""
+        numbers = [self.low, self.high] + [p for t in self.terms for p in t.params]
+        if any(not abs(x) <= MAX_MAGNITUDE for x in numbers):  # also NaN
+            raise FuzzyValueError(f"'{self.name}': numbers must be finite and lie within "
+                                  f"±{MAX_MAGNITUDE:g}", self.range_span)
+        width = self.high - self.low
+        if width < MIN_RELATIVE_WIDTH * max(abs(self.low), abs(self.high)):
+            raise FuzzyValueError(
+                f"range of '{self.name}' is too narrow for its magnitude: the width "
+                f"{width:g} must be at least {MIN_RELATIVE_WIDTH:g} of the larger end", self.range_span)
+        if self.resolution is not None:
+            check_resolution(self.resolution, self.span)
 
     @property
     def is_sugeno(self) -> bool:
@@ -375,9 +415,7 @@ class Settings(Frozen):
                 raise FuzzyValueError(
                     f"unknown {name} operator '{value}'; expected one of {', '.join(allowed)}",
                     self.spans.get(name, NO_SPAN), hint=did_you_mean(value, allowed))
-        if isinstance(self.resolution, int) and self.resolution < 2:
-            raise FuzzyValueError(f"resolution must be at least 2; got {self.resolution}",
-                                  self.spans.get("resolution", NO_SPAN))
+        check_resolution(self.resolution, self.spans.get("resolution", NO_SPAN))
         return self
 
 
@@ -503,6 +541,25 @@ class System(Frozen):
     # -- validation --
 
     def _check_output(self, out: Variable) -> None:
+        defuzz = self.defuzzifier_of(out)
+        if not out.is_sugeno and defuzz not in MAMDANI_DEFUZZIFIERS:
+            raise FuzzyValueError(
+                f"defuzzifier '{defuzz}' is for Takagi-Sugeno outputs, but output '{out.name}' is "
+                f"Mamdani; use one of {', '.join(MAMDANI_DEFUZZIFIERS)}",
+                self.settings.spans.get("defuzzifier", out.span),
+                hint=f"or give '{out.name}' its own: output {out.name} [...] defuzzifier centroid")
+        if self.resolution_of(out) == "exact":
+            # The lowering decides what has a closed form; asking it here makes `check` refuse
+            # exactly what `eval` and `compile` would (imported late: ir builds on this module).
+            from .ir import exact_obstacle
+
+            why = exact_obstacle(self, out)
+            if why is not None:
+                span = (self.settings.spans.get("resolution", out.span) if out.resolution is None
+                        else out.span)
+                raise FuzzyValueError(f"resolution = exact is impossible for output "
+                                      f"'{out.name}': {why}", span,
+                                      hint="give a number of samples, e.g. resolution = 101")
         for t in out.terms:
             if t.shape == "linear" and len(t.params) != len(self.inputs) + 1:
                 raise FuzzyValueError(

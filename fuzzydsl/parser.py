@@ -8,18 +8,19 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterator
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken,
                              VisitError)
 from lark.lexer import PatternStr
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
-                     did_you_mean)
-from .model import (HEDGES, And, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, Span, System,
+                     did_you_mean, line_column, split_lines)
+from .model import (HEDGES, MAX_MAGNITUDE, MAX_NESTING, And, check_resolution, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, Span, System,
                     Table, TableRow, Term, Variable, canonical, span_of)
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
@@ -81,6 +82,10 @@ def _number(tok: Token) -> float:
     value = float(tok)
     if not math.isfinite(value):
         raise FuzzyValueError(f"number '{tok}' is not finite", _span(tok))
+    if abs(value) > MAX_MAGNITUDE:
+        raise FuzzyValueError(f"number '{tok}' is too large: numbers must lie within "
+                              f"±{MAX_MAGNITUDE:g}", _span(tok),
+                              hint="a range this wide cannot be sampled in double precision")
     return value
 
 
@@ -143,7 +148,7 @@ class ToModel(Transformer):
         tok = children[1]
         text = str(tok)
         if tok.type == "STRING":
-            text = _unquote(text)
+            text = _unquote(tok)
         return ("unit", text, tok)
 
     def default(self, children: list[Token]) -> tuple[str, Any, Token]:
@@ -210,7 +215,7 @@ class ToModel(Transformer):
             field = {"and": "and_", "or": "or_"}.get(key, key)
             values[field] = _option_value(key, val)
         settings_model = _build(Settings, spans=spans, **values)
-        return {"name": str(name), "doc": _unquote(str(doc)) if doc is not None else None,
+        return {"name": str(name), "doc": _unquote(doc) if doc is not None else None,
                 "settings": settings_model, "span": _span(meta), "name_span": _span(name)}
 
     # -- rules --
@@ -298,21 +303,37 @@ def _not_keyword(tok: Token) -> None:
         raise FuzzyNameError(f"'{tok}' is a keyword and cannot name a variable or term", _span(tok))
 
 
-def _unquote(text: str) -> str:
-    body = text[1:-1]
-    return body.encode("latin-1", "backslashreplace").decode("unicode_escape") if "\\" in body else body
+def _unquote(tok: Token) -> str:
+    """A string literal's value: Python's escapes (\\n, \\t, \\", \\\\, \\xNN, \\uNNNN,
+    \\UNNNNNNNN), refused when malformed or when they make something that is not a Unicode scalar
+    value (a lone surrogate \\uD800 cannot be written as UTF-8, so no backend could emit it)."""
+    body = str(tok)[1:-1]
+    if "\\" in body:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # '\\q' stays '\\q'
+                body = body.encode("latin-1", "backslashreplace").decode("unicode_escape")
+        except UnicodeDecodeError as exc:
+            raise FuzzySyntaxError(f"bad escape in string: {exc.reason}", _span(tok),
+                                   hint="escapes are \\n, \\t, \\\", \\\\, \\xNN, \\uNNNN and "
+                                   "\\UNNNNNNNN; write \\\\ for a backslash") from None
+    bad = next((ch for ch in body if 0xD800 <= ord(ch) <= 0xDFFF or ord(ch) == 0), None)
+    if bad is not None:
+        raise FuzzyValueError(f"string contains U+{ord(bad):04X}, which is not a Unicode scalar "
+                              "value (a lone surrogate or NUL)", _span(tok))
+    return body
 
 
 def _option_value(key: str, tok: Token) -> Any:
     """A setting's or option's value, checked for its kind (number, name, 'exact')."""
     if key == "resolution":
         if tok.type == "NUMBER":
-            value = _number(tok)
-            if value != int(value):
+            value = float(tok)
+            if value != int(value) if math.isfinite(value) else True:
                 raise FuzzyValueError(f"resolution must be a whole number; got {tok}", _span(tok))
-            if value < 2:
-                raise FuzzyValueError(f"resolution must be at least 2; got {tok}", _span(tok))
-            return int(value)
+            whole = int(str(tok)) if re.fullmatch(r"[+-]?\d+", str(tok)) else int(value)
+            check_resolution(whole, _span(tok))
+            return whole
         if str(tok).lower() == "exact":
             return "exact"
         raise FuzzyValueError(f"resolution must be a whole number or 'exact'; got '{tok}'",
@@ -465,16 +486,10 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
     parser = _lark()
     if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
         exc = UnexpectedEOF(exc.expected)  # type: ignore[assignment]
-        line_count = text.count("\n") + 1
-        last = text.splitlines()[-1] if text.splitlines() else ""
-        exc.line, exc.column = line_count, len(last) + 1  # type: ignore[attr-defined]
     if isinstance(exc, UnexpectedEOF):
         expected = _expected(parser, set(exc.expected))
-        lines = text.splitlines() or [""]
-        line = len(lines) if not text.endswith("\n") else len(lines) + 1
-        col = len(lines[-1]) + 1 if not text.endswith("\n") else 1
-        if text.endswith("\n"):
-            line, col = len(lines), len(lines[-1]) + 1
+        lines = split_lines(text) or [""]  # at the end of the last line, not after its line end
+        line, col = len(lines), len(lines[-1]) + 1
         hint = "an opening brace is never closed" if "'}'" in expected else None
         return FuzzySyntaxError(f"unexpected end of file; expected {_join_words(expected)}",
                                 Span(line, col, line, col + 1), hint=hint)
@@ -528,19 +543,45 @@ def loads(text: str, path: str | None = None, *, validate: bool = True) -> Syste
         raise err.located(path, text) from None
 
 
+#: Characters refused anywhere in a file, even in comments and strings: NUL (a binary file),
+#: lone surrogates (not Unicode scalar values: no UTF-8, no C string can hold them) and the
+#: Unicode line breaks that some editors show as a new line and others (and LSP) do not, so that
+#: line numbers would disagree (``errors.LINE_END``; docs/language.md, "Lines and whitespace").
+UNSAFE_CHARACTERS = re.compile("[\x00\x85\u2028\u2029\ud800-\udfff]")
+_UNSAFE_NAMES = {"\x00": "a NUL byte (U+0000): is it a binary file?",
+                 "\x85": "NEXT LINE (U+0085), a line break to some editors but not to others",
+                 "\u2028": "LINE SEPARATOR (U+2028), a line break to some editors but not to others",
+                 "\u2029": "PARAGRAPH SEPARATOR (U+2029), a line break to some editors but not to "
+                 "others"}
+
+
+def _check_characters(text: str) -> None:
+    m = UNSAFE_CHARACTERS.search(text)
+    if m is None:
+        return
+    ch = m.group()
+    line, col = line_column(text, m.start())
+    what = _UNSAFE_NAMES.get(ch) or f"U+{ord(ch):04X}, a lone surrogate (not a Unicode character)"
+    hint = "end lines with \\n, \\r\\n or \\r" if ch in "\x85\u2028\u2029" else None
+    raise FuzzySyntaxError(f"the file contains {what}", Span(line, col, line, col + 1,
+                                                             m.start(), m.start() + 1), hint=hint)
+
+
+def lexable(text: str) -> str:
+    """The text with every line end (\\r\\n, \\r, \\n) made a \\n, offsets unchanged: Lark
+    counts lines by \\n only, so its line:col then agree with ``errors.line_column``."""
+    return text.replace("\r\n", " \n").replace("\r", "\n")
+
+
 def _loads(text: str, path: str | None) -> System:
-    if "\x00" in text:
-        pos = text.index("\x00")
-        line = text.count("\n", 0, pos) + 1
-        col = pos - (text.rfind("\n", 0, pos) + 1) + 1
-        raise FuzzySyntaxError("the file contains a NUL byte: is it a binary file?",
-                               Span(line, col, line, col + 1))
-    if not text.strip() or all(not l.strip() or l.lstrip().startswith("#") for l in text.splitlines()):
+    _check_characters(text)
+    if all(not l.strip() or l.lstrip().startswith("#") for l in split_lines(text)):
         raise FuzzySyntaxError("empty file: expected a 'system' block", Span(1, 1, 1, 2))
     try:
-        tree = _lark().parse(text)
+        tree = _lark().parse(lexable(text))
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text) from None
+    _check_nesting(tree)
     try:
         items = ToModel().transform(tree)
     except VisitError as exc:
@@ -548,6 +589,29 @@ def _loads(text: str, path: str | None) -> System:
             raise exc.orig_exc from None
         raise
     return _assemble(items.children, path)
+
+
+_EXPRESSION_NODES = frozenset({"negation", "and_expr", "or_expr", "proposition"})
+
+
+def _check_nesting(tree: Tree) -> None:
+    """Refuse antecedents nested deeper than MAX_NESTING before anything recurses into them
+    (Lark's transformer, pydantic, the engine and the printer all do); walked with a stack."""
+    stack: list[tuple[Any, int]] = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if not isinstance(node, Tree):
+            continue
+        if node.data in _EXPRESSION_NODES:
+            depth += 1
+            if depth > MAX_NESTING:
+                first = node
+                while isinstance(first, Tree):  # its first token (Tree.scan_values recurses)
+                    first = first.children[0]
+                raise FuzzyValueError(f"this rule nests deeper than the limit of {MAX_NESTING} "
+                                      "levels of not, and, or and parentheses", _span(first),
+                                      hint="split it into several rules")
+        stack.extend((child, depth) for child in node.children)
 
 
 def _assemble(items: list[Any], path: str | None) -> System:
@@ -590,10 +654,8 @@ def read_text(path: str | Path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        prefix = data[: exc.start]
-        line = prefix.count(b"\n") + 1
-        col = exc.start - (prefix.rfind(b"\n") + 1) + 1
         text = data.decode("utf-8", errors="replace")
+        line, col = line_column(text, len(data[: exc.start].decode("utf-8", errors="replace")))
         raise FuzzySyntaxError(f"byte 0x{data[exc.start]:02x} is not UTF-8 text: is it a binary "
                                "file?", Span(line, col, line, col + 1), path=str(path),
                                text=text) from None

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from fuzzydsl.errors import FuzzyValueError
 from fuzzydsl import load
 from fuzzydsl import loads as _loads
 from fuzzydsl.model import And, Is, System, Term, Variable
@@ -296,6 +297,10 @@ def random_systems(n: int, seed: int = 0, comments: bool = True) -> list[str]:
         text = random_fz(rng, comments)
         try:
             loads(text)
+        except FuzzyValueError as exc:
+            if "resolution = exact is impossible" not in exc.message:
+                raise AssertionError(f"generator made an invalid file: {exc}\n{text}") from None
+            continue  # 'resolution exact' next to a sampled defuzzifier or a smooth term: redraw
         except Exception as exc:  # the generator must only make valid files
             raise AssertionError(f"generator made an invalid file: {exc}\n{text}") from None
         texts.append(text)

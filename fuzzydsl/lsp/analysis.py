@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterator
 
 from .. import printer
-from ..errors import FuzzyError, Span
+from ..errors import LINE_END, FuzzyError, Span
 from ..model import System, Table, propositions
 from ..parser import KEYWORDS, loads
 
@@ -27,18 +27,25 @@ NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 class LineIndex:
-    """Offsets ↔ (0-based line, UTF-16 column), and 1-based spans → offsets."""
+    """Offsets ↔ (0-based line, UTF-16 column), and 1-based spans → offsets.
+
+    Lines end at \\n, \\r\\n or \\r (``errors.LINE_END``, what LSP counts), so these positions
+    agree with the parser's line:col on any file."""
 
     def __init__(self, text: str) -> None:
         self.text = text
-        self.starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        self.starts = [0]
+        self.ends = []  # where each line's text ends (before its line end)
+        for m in LINE_END.finditer(text):
+            self.ends.append(m.start())
+            self.starts.append(m.end())
+        self.ends.append(len(text))
 
     def offset(self, line: int, column16: int) -> int:
         """Offset of an LSP position (line 0-based, column in UTF-16 code units)."""
         if line >= len(self.starts):
             return len(self.text)
-        start = self.starts[line]
-        end = self.starts[line + 1] - 1 if line + 1 < len(self.starts) else len(self.text)
+        start, end = self.starts[line], self.ends[line]
         units = 0
         i = start
         while i < end and units < column16:
@@ -50,7 +57,7 @@ class LineIndex:
         offset = max(0, min(offset, len(self.text)))
         line = bisect.bisect_right(self.starts, offset) - 1
         start = self.starts[line]
-        segment = self.text[start:offset]
+        segment = self.text[start:min(offset, self.ends[line])]  # inside \\r\\n: the line's end
         return line, len(segment) + sum(1 for ch in segment if ord(ch) > 0xFFFF)
 
     def span_offsets(self, span: Span) -> tuple[int, int]:
@@ -59,18 +66,15 @@ class LineIndex:
         def at(line: int, col: int) -> int:
             if line - 1 >= len(self.starts):
                 return len(self.text)
-            base = self.starts[max(line - 1, 0)]
-            line_end = self.starts[line] - 1 if line < len(self.starts) else len(self.text)
-            return min(base + max(col - 1, 0), line_end)
+            k = max(line - 1, 0)
+            return min(self.starts[k] + max(col - 1, 0), self.ends[k])
 
         start = at(span.line, span.column)
         end = at(span.end_line, span.end_column)
         return start, max(start, end)
 
     def line_text(self, line0: int) -> str:
-        start = self.starts[line0]
-        end = self.starts[line0 + 1] - 1 if line0 + 1 < len(self.starts) else len(self.text)
-        return self.text[start:end]
+        return self.text[self.starts[line0]:self.ends[line0]]
 
 
 # --- the index of names -----------------------------------------------------------------------
@@ -263,6 +267,9 @@ def analyse(text: str, path: str | None = None, *, lint: bool = True) -> Analysi
         system = loads(text, path, validate=False)  # the linter reports the rest
     except FuzzyError as err:
         error = err
+    except Exception as exc:  # a parser bug: say so on the first line rather than publish nothing
+        error = FuzzyError(f"internal error while reading the file: {type(exc).__name__}: "
+                           f"{str(exc)[:200]}", path=path, text=text)
     a = Analysis(text, path, system, error, lines)
     if system is not None:
         a.occurrences = _index(system, lines)
@@ -377,7 +384,7 @@ def _table_at(a: Analysis, offset: int) -> Table | None:
 def _add_row(a: Analysis, table: Table, term: str) -> Fix:
     _, end = a.lines.span_offsets(table.span)
     brace = a.text.rfind("}", 0, end)
-    line_start = a.text.rfind("\n", 0, brace) + 1
+    line_start = a.lines.starts[a.lines.position(brace)[0]]
     last = table.rows[-1] if table.rows else None
     ref = last.term.span if last is not None else table.header[0].span
     indent = " " * (ref.column - 1)

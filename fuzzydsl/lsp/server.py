@@ -9,12 +9,14 @@ a parse of the current text (no lint), cached per document version.
 from __future__ import annotations
 
 import asyncio
+import functools
 import logging
-from typing import Any
+from typing import Any, Callable
 
 from lsprotocol import types as T
-from pygls.exceptions import JsonRpcInvalidParams
+from pygls.exceptions import JsonRpcException, JsonRpcInternalError, JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
+from pygls.protocol import LanguageServerProtocol
 from pygls.uris import to_fs_path
 
 from .. import __version__
@@ -32,10 +34,55 @@ KIND = {"variable": T.CompletionItemKind.Variable, "term": T.CompletionItemKind.
         "shape": T.CompletionItemKind.Function, "value": T.CompletionItemKind.Value}
 
 
+_ANSWERED = object()  # a request already answered with an error while it was being read
+
+
+class FzProtocol(LanguageServerProtocol):
+    """pygls, except that a request whose params do not fit its method gets the JSON-RPC error
+    "invalid params" (pygls logs it and never answers, so the client waits forever)."""
+
+    def structure_message(self, data: Any) -> Any:
+        try:
+            return super().structure_message(data)
+        except JsonRpcException as exc:
+            if not (isinstance(data, dict) and "id" in data and "method" in data):
+                raise  # a notification or a response: nobody to answer
+            error = JsonRpcInvalidParams(f"invalid params for {data['method']}") \
+                if isinstance(exc, JsonRpcInvalidParams) else JsonRpcInternalError(
+                    f"cannot read the request {data['method']}")
+            self._send_response(data["id"], error=error.to_response_error())
+            return _ANSWERED
+
+    def handle_message(self, message: Any) -> None:
+        if message is _ANSWERED:
+            return
+        super().handle_message(message)
+
+
+def guarded(handler: Callable[..., Any]) -> Callable[..., Any]:
+    """A handler whose unexpected failure is answered with one line ("internal error: ..."),
+    never with the traceback pygls would put in the response (200 KB for a RecursionError);
+    the traceback goes to the server's log."""
+
+    @functools.wraps(handler)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return handler(*args, **kwargs)
+        except JsonRpcException:
+            raise
+        except Exception as exc:
+            log.exception("fuzzyc-lsp: %s failed", handler.__name__)
+            raise JsonRpcInternalError(f"internal error in {handler.__name__}: "
+                                       f"{type(exc).__name__}: {str(exc)[:200]}") from None
+
+    return run
+
+
 class FzServer(LanguageServer):
     def __init__(self, debounce: float = 0.3) -> None:
         super().__init__("fuzzyc-lsp", __version__,
-                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
+                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental,
+                         protocol_cls=FzProtocol)
         self.debounce = debounce
         self.linted: dict[str, Analysis] = {}  # uri → the last full analysis (with lint)
         self.parsed: dict[str, tuple[int | None, Analysis]] = {}  # uri → (version, parse only)
@@ -79,6 +126,9 @@ class FzServer(LanguageServer):
             loop = asyncio.get_running_loop()
             a = await loop.run_in_executor(None, analyse, text, self.path_of(uri))
         except asyncio.CancelledError:
+            return
+        except Exception:  # analyse reports its own failures; this is a last resort
+            log.exception("fuzzyc-lsp: analysing %s failed", uri)
             return
         doc = self.workspace.get_text_document(uri)
         if doc.source != text:
@@ -139,6 +189,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
         ls.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @server.feature(T.TEXT_DOCUMENT_HOVER)
+    @guarded
     def hover(ls: FzServer, params: T.HoverParams) -> T.Hover | None:
         a, occ = ls.occurrence(params.text_document.uri, params.position)
         if occ is None:
@@ -148,6 +199,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
 
     @server.feature(T.TEXT_DOCUMENT_COMPLETION,
                     T.CompletionOptions(trigger_characters=[" ", "/", "("]))
+    @guarded
     def completion(ls: FzServer, params: T.CompletionParams) -> T.CompletionList:
         uri = params.text_document.uri
         a = ls.current(uri)
@@ -159,6 +211,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
             for i in items])
 
     @server.feature(T.TEXT_DOCUMENT_DEFINITION)
+    @guarded
     def definition(ls: FzServer, params: T.DefinitionParams) -> T.Location | None:
         a, occ = ls.occurrence(params.text_document.uri, params.position)
         target = a.definition(occ) if occ is not None else None
@@ -167,6 +220,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
         return T.Location(uri=params.text_document.uri, range=ls.range(a, target.start, target.end))
 
     @server.feature(T.TEXT_DOCUMENT_REFERENCES)
+    @guarded
     def references(ls: FzServer, params: T.ReferenceParams) -> list[T.Location]:
         a, occ = ls.occurrence(params.text_document.uri, params.position)
         if occ is None:
@@ -175,6 +229,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
                 for o in a.references(occ, params.context.include_declaration)]
 
     @server.feature(T.TEXT_DOCUMENT_PREPARE_RENAME)
+    @guarded
     def prepare_rename(ls: FzServer, params: T.PrepareRenameParams) -> T.PrepareRenamePlaceholder | None:
         a, occ = ls.occurrence(params.text_document.uri, params.position)
         if occ is None:
@@ -183,6 +238,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
                                           placeholder=occ.term if occ.term else occ.variable)
 
     @server.feature(T.TEXT_DOCUMENT_RENAME)
+    @guarded
     def rename(ls: FzServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
         a, occ = ls.occurrence(params.text_document.uri, params.position)
         if occ is None:
@@ -196,6 +252,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
         return ls.edit(params.text_document.uri, a, Fix("rename", tuple(edits)))
 
     @server.feature(T.TEXT_DOCUMENT_FORMATTING)
+    @guarded
     def formatting(ls: FzServer, params: T.DocumentFormattingParams) -> list[T.TextEdit] | None:
         from ..fmt import format_text
 
@@ -212,6 +269,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
 
     @server.feature(T.TEXT_DOCUMENT_CODE_ACTION,
                     T.CodeActionOptions(code_action_kinds=[T.CodeActionKind.QuickFix]))
+    @guarded
     def code_action(ls: FzServer, params: T.CodeActionParams) -> list[T.CodeAction]:
         uri = params.text_document.uri
         doc = ls.workspace.get_text_document(uri)
@@ -232,6 +290,7 @@ def build_server(debounce: float = 0.3) -> FzServer:
         return actions
 
     @server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+    @guarded
     def document_symbol(ls: FzServer, params: T.DocumentSymbolParams) -> list[T.DocumentSymbol]:
         a = ls.current(params.text_document.uri)
         if a.system is None:
