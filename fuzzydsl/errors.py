@@ -28,6 +28,12 @@ def split_lines(text: str) -> list[str]:
     return lines
 
 
+def shown_line(line: str) -> str:
+    """A source line as printed above a caret: one column per character (a tab, form feed or
+    vertical tab shows as one space), so the caret lands under the reported column."""
+    return line.expandtabs(1).replace("\f", " ").replace("\v", " ")
+
+
 def line_column(text: str, offset: int) -> tuple[int, int]:
     """1-based (line, column in characters) of a character offset."""
     offset = max(0, min(offset, len(text)))
@@ -120,7 +126,7 @@ class FuzzyError(Exception):
         out = [self.headline()]
         src = self.source_line()
         if src is not None:
-            shown = src.expandtabs(1)
+            shown = shown_line(src)
             width = 1
             if self.span.end_line == self.span.line:
                 width = max(1, self.span.end_column - self.span.column)

@@ -35,7 +35,8 @@ KEYWORDS = {"system", "input", "output", "unit", "default", "rules", "if", "then
 
 
 class TablePostLexer:
-    """Passes newlines to the parser only inside a table body, where a line is a row.
+    """Passes newlines to the parser only inside a table body, where a line is a row, and
+    refuses parentheses nested deeper than MAX_NESTING.
 
     Runs of newlines become one; a newline right after the opening brace or right before the
     closing one is dropped, so the grammar reads ``{ header (NEWLINE row)* }``.
@@ -48,7 +49,15 @@ class TablePostLexer:
         in_table = False
         pending: Token | None = None
         just_opened = False
+        parens = 0
         for tok in stream:
+            if tok.type == "LPAR":  # redundant parentheses leave no trace in the tree: count here
+                parens += 1
+                if parens > MAX_NESTING:
+                    raise FuzzyValueError(f"parentheses nest deeper than the limit of "
+                                          f"{MAX_NESTING}", _span(tok))
+            elif tok.type == "RPAR":
+                parens -= 1
             if tok.type == "_NEWLINE":
                 if in_table and not just_opened:
                     pending = pending or tok
