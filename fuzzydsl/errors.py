@@ -35,13 +35,16 @@ def shown_line(line: str) -> str:
 
 
 def line_column(text: str, offset: int) -> tuple[int, int]:
-    """1-based (line, column in characters) of a character offset."""
+    """1-based (line, column in characters) of a character offset (one between the \\r and the
+    \\n of a \\r\\n is the end of its line, as for LSP)."""
     offset = max(0, min(offset, len(text)))
     line, start = 1, 0
-    for m in LINE_END.finditer(text, 0, offset):
-        if m.end() > offset:  # offset between \r and \n: still on the \r's line
-            break
-        line, start = line + 1, m.end()
+    for m in LINE_END.finditer(text):
+        if m.end() <= offset:
+            line, start = line + 1, m.end()
+            continue
+        offset = min(offset, m.start())
+        break
     return line, offset - start + 1
 
 

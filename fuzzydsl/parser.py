@@ -527,7 +527,13 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
         hint = "is a 'then' missing before this?"
     if tok.type == "_NEWLINE" and "'/'" in expected or (tok.type == "RBRACE" and "the end of the line" in expected):
         hint = hint or "a table row ends early"
-    return FuzzySyntaxError(f"unexpected {found}; expected {_join_words(expected)}", _span(tok),
+    span = _span(tok)
+    if tok.type == "_NEWLINE":  # the line's end: where its \r\n, \r or \n starts
+        at = tok.start_pos - 1 if tok.start_pos > 0 and text[tok.start_pos - 1] == "\r" \
+            else tok.start_pos
+        line, col = line_column(text, at)
+        span = Span(line, col, line, col + 1, at, at + 1)
+    return FuzzySyntaxError(f"unexpected {found}; expected {_join_words(expected)}", span,
                             hint=hint)
 
 
