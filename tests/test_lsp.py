@@ -382,6 +382,56 @@ def test_code_action_completes_a_short_row_with_dashes(client: Client) -> None:
     assert [c.empty for c in nm.cells][-2:] == [True, True]
 
 
+def _raw(client: Client, method: str, params: Any, timeout: float = 20) -> dict:
+    """The whole response message (result or error) to one request."""
+    client.next_id += 1
+    rid = client.next_id
+    box = client.responses.setdefault(rid, queue.Queue())
+    client._send({"jsonrpc": "2.0", "id": rid, "method": method, "params": params})
+    return box.get(timeout=timeout)
+
+
+@pytest.mark.parametrize("params", [{}, {"textDocument": {"uri": 5}, "position": "x"},
+                                    {"textDocument": {"uri": "file:///a.fz"},
+                                     "position": {"line": -3, "character": 0}}])
+def test_a_request_with_invalid_params_gets_an_invalid_params_error(client: Client,
+                                                                    params: dict) -> None:
+    msg = _raw(client, "textDocument/hover", params, timeout=10)
+    assert msg["error"]["code"] == -32602 and "hover" in msg["error"]["message"]
+
+
+def test_a_failing_handler_answers_one_line_not_a_traceback(client: Client) -> None:
+    msg = _raw(client, "textDocument/documentSymbol",
+               {"textDocument": {"uri": (ROOT / "tests" / "_lsp_never_opened.fz").as_uri()}})
+    assert msg["error"]["code"] == -32603
+    assert len(json.dumps(msg)) < 600 and "traceback" not in json.dumps(msg).lower()
+    assert client.request("textDocument/documentSymbol", {"textDocument": {
+        "uri": client.open("after_failure.fz", FUZZY_PI)}})  # the server still works
+
+
+def test_500_chained_nots_publish_the_limit_and_requests_still_answer(client: Client) -> None:
+    text = ("system s { }\ninput x [0, 1] { lo = triangle(0, 0, 1) }\n"
+            "output y [0, 1] { a = triangle(0, 0, 1) }\n"
+            "rules { if " + "not " * 500 + "x is lo then y is a }\n")
+    uri = client.open("deep.fz", text)
+    diags = client.wait_diagnostics(uri, lambda d: len(d) > 0)
+    assert any("limit of 64" in d["message"] for d in diags)
+    msg = _raw(client, "textDocument/hover", {"textDocument": {"uri": uri},
+                                              "position": {"line": 0, "character": 2}})
+    assert "error" not in msg and len(json.dumps(msg)) < 2000
+
+
+@pytest.mark.parametrize("end", ["\r\n", "\r"])
+def test_positions_are_the_same_whatever_the_line_ends(client: Client, end: str) -> None:
+    broken = FUZZY_PI.replace("output dKp [-0.3, 0.3] default 0 {", "output dKp [-0.3, 0.3] {")
+    broken = broken.replace("PB/NB", "PB/XX", 1)
+    want = client.wait_diagnostics(client.open("lf.fz", broken), lambda d: len(d) > 0)
+    got = client.wait_diagnostics(client.open("cr.fz", broken.replace("\n", end)),
+                                  lambda d: len(d) > 0)
+    assert [(d["range"], d["message"]) for d in got] == [(d["range"], d["message"]) for d in want]
+    assert want[0]["range"]["start"]["line"] == line_of(broken, "PB/XX")
+
+
 def test_shutdown_and_exit(client: Client) -> None:
     assert client.request("shutdown", None) is None
     client.notify("exit", None)
