@@ -3,7 +3,7 @@
     python benchmarks/large_files.py            # 50x50, 100x100, 200x200 tables; 10,000 rules
     python benchmarks/large_files.py --sizes 100 --rules 10000
 
-Prints wall time and peak memory (RSS growth, from a child process per case so cases do not
+Prints wall and CPU time (CPU is what to compare on a shared machine) and peak memory (RSS growth, from a child process per case so cases do not
 share their high-water mark) and, per case, the ratio to the smallest table: validation should
 grow about linearly with the number of rules.
 """
@@ -45,23 +45,23 @@ def rules_text(n: int) -> str:
     return "\n".join(head + ["rules {"] + body + ["}"]) + "\n"
 
 
-def _run(what: str, text: str, queue: "mp.Queue[tuple[float, float]]") -> None:
+def _run(what: str, text: str, queue: "mp.Queue[tuple[float, float, float]]") -> None:
     from fuzzydsl.lint import lint, parse
     from fuzzydsl.parser import loads
 
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if what == "load":
         loads(text)
     else:
         lint(parse(text), text=text)
-    dt = time.perf_counter() - t0
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
-    queue.put((dt, peak / 1024.0))
+    queue.put((dt, cpu, peak / 1024.0))
 
 
-def measure(what: str, text: str, timeout: float) -> tuple[float, float] | None:
-    queue: "mp.Queue[tuple[float, float]]" = mp.Queue()
+def measure(what: str, text: str, timeout: float) -> tuple[float, float, float] | None:
+    queue: "mp.Queue[tuple[float, float, float]]" = mp.Queue()
     proc = mp.Process(target=_run, args=(what, text, queue))
     proc.start()
     proc.join(timeout)
@@ -81,18 +81,19 @@ def main() -> None:
     cases = [(f"{n}x{n} table", n * n, table_text(n)) for n in args.sizes]
     cases += [(f"{n} rules", n, rules_text(n)) for n in args.rules]
     base: float | None = None
-    print(f"{'case':>16} {'rules':>7} {'step':>5} {'seconds':>8} {'peak MB':>8} {'µs/rule':>8}")
+    print(f"{'case':>16} {'rules':>7} {'step':>5} {'wall s':>8} {'CPU s':>8} {'peak MB':>8} "
+          f"{'CPU µs/rule':>11}")
     for label, n_rules, text in cases:
         for what in ("load", "lint"):
             got = measure(what, text, args.timeout)
             if got is None:
                 print(f"{label:>16} {n_rules:>7} {what:>5} {'timeout/failed':>17}")
                 continue
-            dt, mb = got
-            per = dt / n_rules * 1e6
+            dt, cpu, mb = got
+            per = cpu / n_rules * 1e6
             base = base or per
-            print(f"{label:>16} {n_rules:>7} {what:>5} {dt:8.2f} {mb:8.0f} {per:8.0f}"
-                  f"  (×{per / base:.1f} per rule vs first case)")
+            print(f"{label:>16} {n_rules:>7} {what:>5} {dt:8.2f} {cpu:8.2f} {mb:8.0f} {per:11.0f}"
+                  f"  (×{per / base:.1f} per rule vs the first)")
 
 
 if __name__ == "__main__":
