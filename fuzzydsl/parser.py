@@ -326,10 +326,13 @@ def _unquote(tok: Token) -> str:
             raise FuzzySyntaxError(f"bad escape in string: {exc.reason}", _span(tok),
                                    hint="escapes are \\n, \\t, \\\", \\\\, \\xNN, \\uNNNN and "
                                    "\\UNNNNNNNN; write \\\\ for a backslash") from None
-    bad = next((ch for ch in body if 0xD800 <= ord(ch) <= 0xDFFF or ord(ch) == 0), None)
+    bad = UNSAFE_CHARACTERS.search(body)  # what the file may not hold, its strings may not make
     if bad is not None:
-        raise FuzzyValueError(f"string contains U+{ord(bad):04X}, which is not a Unicode scalar "
-                              "value (a lone surrogate or NUL)", _span(tok))
+        ch = bad.group()
+        what = ("a lone surrogate, not a Unicode scalar value" if 0xD800 <= ord(ch) <= 0xDFFF
+                else "which no .fz file may contain (docs/language.md, 'Lines, whitespace and "
+                "strings')")
+        raise FuzzyValueError(f"string contains U+{ord(ch):04X}, {what}", _span(tok))
     return body
 
 

@@ -50,7 +50,8 @@ def test_a_bad_escape_is_a_located_syntax_error() -> None:
     assert (err.line, err.column) == (1, 9) and "bad escape" in err.message
 
 
-@pytest.mark.parametrize("escape", ["\\uD800", "\\uDFFF", "\\udbff", "\\U0000DC00", "\\x00"])
+@pytest.mark.parametrize("escape", ["\\uD800", "\\uDFFF", "\\udbff", "\\U0000DC00", "\\x00", "\\x85",
+                                    "\\u2028", "\\u2029"])
 def test_a_string_that_no_backend_can_write_is_refused(escape: str) -> None:
     text = system(x=f'input x [0, 1] unit "m{escape}" {{ lo = triangle(0, 0, 1) }}\n')
     err = refused(text)
@@ -60,11 +61,13 @@ def test_a_string_that_no_backend_can_write_is_refused(escape: str) -> None:
 @settings(max_examples=60, deadline=None)
 @given(st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters='"\\\n\r\x00'
                              "\x85\u2028\u2029"), max_size=12))
-def test_any_other_unit_string_loads_and_survives_the_c_generator(unit: str) -> None:
+def test_any_other_unit_string_loads_prints_back_and_survives_the_c_generator(unit: str) -> None:
     from fuzzydsl.compile.c import generate_c
+    from fuzzydsl.printer import to_fz
 
     s = loads(system(x=f'input x [0, 1] unit "{unit}" {{ lo = triangle(0, 0, 1) }}\n'))
     assert s.inputs[0].unit == unit
+    assert loads(to_fz(s)) == s
     generate_c(s)
 
 
