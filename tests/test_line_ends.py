@@ -147,3 +147,16 @@ def test_an_error_at_a_line_end_points_at_the_end_of_the_line(end: str) -> None:
         loads(text)
     assert (info.value.line, info.value.column) == (6, 4)
     assert info.value.render().split("\n")[1:] == ["     lo", "       ^"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(source=st.sampled_from(range(len(SOURCES))), data=st.data())
+def test_completion_is_the_same_whatever_the_line_ends(source: int, data: st.DataObject) -> None:
+    """\\r is as long as \\n, so the same offset is the same place in both texts."""
+    from fuzzydsl.lsp.complete import complete
+
+    text = SOURCES[source]
+    k = data.draw(st.integers(0, len(text)))
+    system = loads(text, validate=False)
+    labels = [i.label for i in complete(text[:k], system)]
+    assert [i.label for i in complete(text.replace("\n", "\r")[:k], system)] == labels

@@ -136,6 +136,12 @@ class Analysis:
 
     # -- questions --
 
+    @property
+    def newline(self) -> str:
+        """The document's own line end (its first), for the text that fixes insert."""
+        m = LINE_END.search(self.text)
+        return m.group() if m else "\n"
+
     def at(self, offset: int) -> Occurrence | None:
         """The name under the cursor (a cursor just after a name counts as on it)."""
         best = None
@@ -390,9 +396,9 @@ def _add_row(a: Analysis, table: Table, term: str) -> Fix:
     indent = " " * (ref.column - 1)
     row = indent + term + "  -" * len(table.header)
     if a.text[line_start:brace].strip() == "":
-        edit = Edit(line_start, line_start, row + "\n")
+        edit = Edit(line_start, line_start, row + a.newline)
     else:
-        edit = Edit(brace, brace, "\n" + row + "\n")
+        edit = Edit(brace, brace, a.newline + row + a.newline)
     return Fix(f"Add the row '{term}' with '-' cells", (edit,))
 
 
@@ -424,9 +430,10 @@ def _add_layer(a: Analysis, table: Table, term: str) -> Fix | None:
                       for r in last.rows)})
     _, end = a.lines.span_offsets(last.span)
     indent = " " * (last.span.column - 1)
-    body = "\n".join((indent + line) if line else line for line in printer.table_lines(empty))
+    nl = a.newline
+    body = nl.join((indent + line) if line else line for line in printer.table_lines(empty))
     return Fix(f"Add the table for {table.when_variable.value} is {term} with '-' cells",
-               (Edit(end, end, "\n\n" + body),))
+               (Edit(end, end, nl + nl + body),))
 
 
 def _noqa_fix(a: Analysis, code: str, start: int) -> Fix | None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ..membership import SHAPES
 from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS, System)
-from ..parser import PARTITION_SHAPES, SETTING_KEYS
+from ..parser import PARTITION_SHAPES, SETTING_KEYS, lexable
 
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"?|->|[A-Za-z_][A-Za-z0-9_]*|[+-]?\d[\d.eE+-]*|\n|\S')
 
@@ -38,7 +38,7 @@ def _strip_comments(text: str) -> str:
 
 
 def _tokens(text: str) -> list[str]:
-    return [t for t in TOKEN.findall(_strip_comments(text))]
+    return [t for t in TOKEN.findall(_strip_comments(lexable(text)))]  # \r\n, \r: as \n
 
 
 def complete(text_before: str, system: System | None) -> list[Item]:
