@@ -23,7 +23,7 @@ def table_text(n: int) -> str:
              f"input a [0, 1] {{ {' '.join(names)} = partition(triangle) }}",
              f"input b [0, 1] {{ {' '.join(names)} = partition(triangle) }}",
              f"output y [0, 1] {{ {' '.join(names)} = partition(triangle) }}",
-             "rules {", f"  table a \\ b -> y {{", "    " + " ".join(names)]
+             "rules {", "  table a \\ b -> y {", "    " + " ".join(names)]
     for i in range(n):
         lines.append(f"    t{i} " + " ".join(names[(i + j) % n] for j in range(n)))
     lines += ["  }", "}"]
