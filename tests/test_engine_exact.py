@@ -137,23 +137,21 @@ input a [0, 1] { high = ramp(0, 1) }
 output y [0, 10] { G = gaussian(3, 1) }
 rules { if a is high then y is G }
 """
-    system = fuzzydsl.loads(text)
-    with pytest.raises(fuzzydsl.FuzzyValueError) as err:
-        system.evaluate({"a": 0.5})
+    with pytest.raises(fuzzydsl.FuzzyValueError) as err:  # refused at load time, as by `check`
+        fuzzydsl.loads(text)
     assert err.value.span.line == 2  # the `resolution = exact` line
     assert "piecewise-linear" in err.value.message
     assert "'y'" in err.value.message
 
 
 def test_exact_with_a_sampled_defuzzifier_is_an_error() -> None:
-    system = fuzzydsl.loads("""
+    with pytest.raises(fuzzydsl.FuzzyValueError, match="bisector"):  # at load time
+        fuzzydsl.loads("""
     system g { defuzzifier = bisector  resolution = exact }
     input a [0, 1] { high = ramp(0, 1) }
     output y [0, 10] { T = triangle(1, 2, 6) }
     rules { if a is high then y is T }
     """)
-    with pytest.raises(fuzzydsl.FuzzyValueError, match="bisector"):
-        system.evaluate({"a": 0.5})
 
 
 def _random_term(rng: np.random.Generator) -> str:
