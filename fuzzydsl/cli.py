@@ -16,6 +16,7 @@ from types import ModuleType
 from typing import Sequence
 
 from . import __version__, commands
+from .commands._common import EXIT_CODES_HELP, EXIT_USAGE, exit_status, gather_lists
 from .errors import FuzzyError
 
 
@@ -33,15 +34,18 @@ def _command_modules() -> list[ModuleType]:
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType],
                           dict[str, argparse.ArgumentParser]]:
     parser = argparse.ArgumentParser(
-        prog="fuzzyc", description="Compile, lint, evaluate and simulate .fz fuzzy rule bases.")
+        prog="fuzzyc", description="Compile, lint, evaluate and simulate .fz fuzzy rule bases.",
+        epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"fuzzyc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     found: dict[str, ModuleType] = {}
     subparsers: dict[str, argparse.ArgumentParser] = {}
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "__doc__", None),
+                           epilog=EXIT_CODES_HELP,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
         mod.add_arguments(p)
+        p.list_flags = tuple(getattr(mod, "LIST_FLAGS", ()))  # type: ignore[attr-defined]
         found[mod.NAME] = mod
         subparsers[mod.NAME] = p
     return parser, found, subparsers
@@ -52,6 +56,11 @@ def parse(argv: Sequence[str] | None, parser: argparse.ArgumentParser,
     """Parse the command line; options and positionals may come in any order after the command
     (``fuzzyc eval FILE --json e=0.3`` as well as ``fuzzyc eval FILE e=0.3 --json``)."""
     words = list(sys.argv[1:] if argv is None else argv)
+    command = next((w for w in words if not w.startswith("-")), None)
+    if command in subparsers:  # NAME=VALUE list flags take one word each (see _common)
+        at = words.index(command) + 1
+        flags = getattr(subparsers[command], "list_flags", ())
+        words = words[:at] + gather_lists(words[at:], flags)
     args, extra = parser.parse_known_args(words)
     if extra and args.command in subparsers:
         # argparse stops a subcommand's positionals at the first option; re-read the
@@ -73,12 +82,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse(argv, parser, subparsers)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
-        return 2
+        return EXIT_USAGE
     try:
         return int(found[args.command].run(args) or 0)
     except FuzzyError as err:
         print(err.render(), file=sys.stderr)
-        return 2 if err.kind == "file" else 1
+        return exit_status(err)
     except KeyboardInterrupt:
         print("fuzzyc: interrupted", file=sys.stderr)
         return 130

@@ -460,12 +460,16 @@ class System(Frozen):
         if self.tables:
             cells = len(self.rules) - free
             parts.append(f"{len(self.tables)} table{'s' if len(self.tables) != 1 else ''}, "
-                         f"{cells} cells")
+                         f"{cells} cell{'s' if cells != 1 else ''}")
         if free:
             parts.append(f"{free} free-form")
         detail = f" ({'; '.join(parts)})" if parts else ""
-        return (f"system {self.name}: {len(self.inputs)} inputs ({ins}), {len(self.outputs)} "
-                f"outputs ({outs}), {len(self.rules)} rules{detail}")
+        def count(n: int, word: str) -> str:
+            return f"{n} {word}{'s' if n != 1 else ''}"
+
+        return (f"system {self.name}: {count(len(self.inputs), 'input')} ({ins}), "
+                f"{count(len(self.outputs), 'output')} ({outs}), "
+                f"{count(len(self.rules), 'rule')}{detail}")
 
     def __repr__(self) -> str:
         return f"<{self.summary()}>"
@@ -484,7 +488,7 @@ class System(Frozen):
             extra = f" default {v.default:g}" if v.default is not None else ""
             lines.append(f"  {v.kind} {v.name} [{v.low:g}, {v.high:g}]{unit}{extra}: "
                          + ", ".join(t.name for t in v.terms))
-        lines.append(f"  {len(self.rules)} rules")
+        lines.append(f"  {len(self.rules)} rule{'s' if len(self.rules) != 1 else ''}")
         return "\n".join(lines)
 
     # -- evaluation: a convenience that hands the model down the pipeline (model → IR → engine) --
@@ -575,7 +579,8 @@ class System(Frozen):
                     continue
                 if len(cell.values) != len(outs):
                     raise FuzzyValueError(
-                        f"cell has {len(cell.values)} values but the table has {len(outs)} outputs "
+                        f"cell has {len(cell.values)} values but the table has {len(outs)} "
+                        f"output{'s' if len(outs) != 1 else ''} "
                         f"({' / '.join(o.name for o in outs)})", cell.span)
                 spans = cell.value_spans or (cell.span,) * len(cell.values)
                 for out, value, at in zip(outs, cell.values, spans):

@@ -50,8 +50,8 @@ def test_missing_and_unreadable_files_are_one_line_and_exit_2(tmp_path: Path) ->
     r = fuzzyc("check", str(tmp_path / "nope.fz"))
     assert r.returncode == 2
     assert r.stderr.strip() == f"{tmp_path / 'nope.fz'}: no such file"
-    r = fuzzyc("check", str(tmp_path))
-    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    r = fuzzyc("check", str(tmp_path))  # a folder without .fz files: a warning, as ruff
+    assert r.returncode == 0 and "no .fz files" in r.stderr
 
 
 def test_binary_file_is_a_located_error_not_a_crash(tmp_path: Path) -> None:

@@ -61,7 +61,7 @@ def test_text_firing_report_has_file_line_col(capsys: pytest.CaptureFixture[str]
 def test_bad_points_are_one_line_errors(capsys: pytest.CaptureFixture[str], argv: list[str],
                                         message: str) -> None:
     code, out, err = run(capsys, PI, *argv)
-    assert code == 1 and out == "" and message in err
+    assert code == 2 and out == "" and message in err  # a usage error (fuzzyc --help)
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 

@@ -267,7 +267,7 @@ def test_fmt_check_lists_files_and_changes_nothing(tmp_path: Path, capsys: pytes
 def test_fmt_diff_prints_a_unified_diff(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a = tmp_path / "a.fz"
     a.write_text(MESSY)
-    assert main(["fmt", "--diff", str(a)]) == 1
+    assert main(["fmt", "--diff", str(a)]) == 0  # as black: --diff alone is not a failure
     out = capsys.readouterr().out
     assert out.startswith(f"--- {a} (original)\n+++ {a} (formatted)\n")
     assert "-system s {and=min}\n" in out and "+    and = min\n" in out

@@ -69,7 +69,7 @@ CASES = [
      table("        lo  high\n    lo  lo  hi\n    hi  hi  hi\n"), "name", 18, 13,
      "did you mean 'hi'"),
     ("cell with two values for one output",
-     table("        lo  hi\n    lo  lo/hi  hi\n    hi  hi  hi\n"), "value", 19, 9, "1 outputs"),
+     table("        lo  hi\n    lo  lo/hi  hi\n    hi  hi  hi\n"), "value", 19, 9, "1 output (y)"),
     ("missing then", rules("  if x is lo y is hi"), "syntax", 13, 16, "'then'"),
     ("output tested in an antecedent", rules("  if y is lo then y is hi"), "name", 13, 6,
      "is an output"),

@@ -6,10 +6,11 @@
     fuzzyc eval rules/fuzzy_pi.fz --csv in.csv -o out.csv  a whole table (header = input names)
     fuzzyc eval rules/angular_pi.fz d=0.2 --csv in.csv     d fixed, e and de from the table
 
-``name=value`` points come before the options. With --csv they fix inputs the table does not
-have as columns. The output table has one column per output (``--keep-inputs`` puts the input
+``name=value`` points (separated by spaces or commas) fix inputs; with --csv they fix the inputs
+the table does not have as columns, and --json prints the results as a list of row objects
+instead of CSV. The output table has one column per output (``--keep-inputs`` puts the input
 columns first) and is written atomically: on any error nothing is written. Errors are one line;
-exit status 1, or 2 for a file that cannot be read.
+exit status 1 for a bad .fz or table, 2 for a bad argument or a file that cannot be read.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ..atomic import write_text
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
 from ..model import And, Expression, Is, Not, Rule, System
 from ..parser import load
+from ._common import UsageError, name_values, plural, print_json
 
 NAME = "eval"
 HELP = "evaluate a system at points (name=value ...) or over a CSV table"
@@ -36,14 +38,11 @@ HELP = "evaluate a system at points (name=value ...) or over a CSV table"
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
-class ArgumentError(FuzzyValueError):
-    """A bad command-line argument: reported as ``fuzzyc eval: message``, without a location."""
+class ArgumentError(UsageError):
+    """A bad command-line argument: reported as ``fuzzyc eval: message``, exit 2."""
 
-    def headline(self) -> str:
-        return f"fuzzyc eval: {self.message}" + (f" ({self.hint})" if self.hint else "")
-
-    def render(self) -> str:
-        return self.headline()
+    def __init__(self, message: str, *, hint: str | None = None) -> None:
+        super().__init__(message, command=NAME, hint=hint)
 
 
 class TableError(FuzzyValueError):
@@ -64,7 +63,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="with --csv: write the results here (default: stdout)")
     p.add_argument("--keep-inputs", action="store_true",
                    help="with --csv: repeat the input columns before the outputs")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON (with --csv: a list of row objects, written to -o if given)")
     p.add_argument("--firing", action="store_true",
                    help="also show the rules that fired (index, file:line:col, strength)")
 
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
             doc["firing"] = [{"rule": r, "line": rule.span.line, "column": rule.span.column,
                               "strength": float(res.firing[r]), "text": describe(rule)}
                              for r, rule in _fired(system, res.firing)]
-        print(json.dumps(doc, indent=2))
+        print_json(doc)
         return 0
     width = max(len(o.name) for o in system.outputs)
     for out in system.outputs:
@@ -99,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{out.name:<{width}} = {res[out.name]:.10g}{unit}{note}")
     if args.firing:
         fired = _fired(system, res.firing)
-        print(f"{len(fired)} of {len(system.rules)} rules fired:")
+        print(f"{len(fired)} of {plural(len(system.rules), 'rule')} fired:")
         where = system.path or "<string>"
         for r, rule in fired:
             print(f"  rule {r:>3}  {where}:{rule.span.line}:{rule.span.column}  "
@@ -113,17 +113,14 @@ def run(args: argparse.Namespace) -> int:
 def _parse_points(points: Sequence[str], system: System) -> dict[str, float]:
     names = [v.name for v in system.inputs]
     values: dict[str, float] = {}
-    for arg in points:
-        name, sep, text = arg.partition("=")
-        name = name.strip()
-        if not sep or not _IDENT.match(name):
-            raise ArgumentError(f"expected name=value, got '{arg}'",
-                                hint=f"inputs are {', '.join(names)}")
+    try:
+        pairs = name_values(points, "input point", command=NAME)
+    except UsageError as err:
+        raise ArgumentError(err.message, hint=f"inputs are {', '.join(names)}") from None
+    for name, text in pairs.items():
         if name not in names:
             raise ArgumentError(f"'{name}' is not an input of {system.name}; inputs are "
                                 f"{', '.join(names)}", hint=did_you_mean(name, names))
-        if name in values:
-            raise ArgumentError(f"'{name}' is given twice")
         try:
             value = float(text)
         except ValueError:
@@ -211,12 +208,17 @@ def _run_table(system: System, args: argparse.Namespace, fixed: dict[str, float]
         o.name: np.zeros(0) for o in system.outputs}
     names = [o.name for o in system.outputs]
     ins = [v.name for v in system.inputs] if args.keep_inputs else []
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(ins + names)
+    header = ins + names
     cols = [columns[n] for n in ins] + [np.asarray(result[n]) for n in names]
-    for row in zip(*cols):
-        writer.writerow([repr(float(v)) for v in row])
+    buf = io.StringIO()
+    if args.json:  # the same table as a list of row objects
+        rows = [dict(zip(header, (float(v) for v in row))) for row in zip(*cols)]
+        buf.write(json.dumps(rows, indent=2) + "\n")
+    else:
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(header)
+        for row in zip(*cols):
+            writer.writerow([repr(float(v)) for v in row])
     if args.output:
         write_text(args.output, buf.getvalue())
     else:

@@ -7,11 +7,14 @@ writing) and leaves a file that does not parse untouched, printing the error.
 
     fuzzyc fmt rules/              format every .fz file under rules/ in place
     fuzzyc fmt --check rules/      exit 1 and list the files that would change (CI)
-    fuzzyc fmt --diff a.fz         print a unified diff, change nothing
+    fuzzyc fmt --diff a.fz         print a unified diff, change nothing (exit 0)
+    fuzzyc fmt --check --diff a.fz print the diff and exit 1 if it is not empty
+    fuzzyc fmt --json rules/       change nothing; one JSON object per file
     fuzzyc fmt -  < a.fz           read stdin, write the formatted text to stdout
 
-Exit status: 0 when nothing changed (or everything was written), 1 when --check/--diff found
-files to change or a file does not parse, 2 when a file cannot be read.
+Folders are searched for *.fz as by ``fuzzyc lint`` (default excludes, .gitignore).
+Exit status (as black): 0 when nothing changed, everything was written, or --diff alone printed a
+diff; 1 when --check found files to change or a file does not parse; 2 when a file cannot be read.
 """
 
 from __future__ import annotations
@@ -19,10 +22,11 @@ from __future__ import annotations
 import argparse
 import difflib
 import sys
-from pathlib import Path
 
 from ..errors import FuzzyError
 from ..fmt import format_file, format_text
+from ..sources import find_sources
+from ._common import EXIT_FINDINGS, error_json, exit_status, plural, print_json
 
 NAME = "fmt"
 HELP = "format .fz files in place (canonical layout, comments kept)"
@@ -35,24 +39,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="change nothing; list the files that would change and exit 1 if any")
     p.add_argument("--diff", action="store_true",
                    help="change nothing; print a unified diff of what would change")
-
-
-def _expand(paths: list[str]) -> list[str]:
-    out: list[str] = []
-    for p in paths:
-        path = Path(p)
-        if p != "-" and path.is_dir():
-            out.extend(str(f) for f in sorted(path.rglob("*.fz")))
-        else:
-            out.append(p)
-    return out
+    p.add_argument("--json", action="store_true",
+                   help="change nothing; print a JSON list: per file its path, whether it "
+                        "would change, or its error")
+    p.add_argument("--exclude", action="append", default=[], metavar="PATTERN",
+                   help="skip files and folders matching this glob (besides the defaults)")
 
 
 def run(args: argparse.Namespace) -> int:
     status = 0
-    write = not (args.check or args.diff)
+    write = not (args.check or args.diff or args.json)
     changed_count = 0
-    for path in _expand(args.files):
+    report: list[dict[str, object]] = []
+    for path in find_sources(args.files, exclude=args.exclude):
         try:
             if path == "-":
                 text = sys.stdin.read()
@@ -63,9 +62,14 @@ def run(args: argparse.Namespace) -> int:
             else:
                 text, new = format_file(path, write=write)
         except FuzzyError as err:
-            print(err.render(), file=sys.stderr)
-            status = max(status, 2 if err.kind == "file" else 1)
+            status = max(status, exit_status(err))
+            if args.json:
+                report.append({"path": path, "changed": None, "error": error_json(err)})
+            else:
+                print(err.render(), file=sys.stderr)
             continue
+        if args.json:
+            report.append({"path": path, "changed": new != text, "error": None})
         if new == text:
             continue
         changed_count += 1
@@ -74,11 +78,15 @@ def run(args: argparse.Namespace) -> int:
                 text.splitlines(keepends=True), new.splitlines(keepends=True),
                 fromfile=f"{path} (original)", tofile=f"{path} (formatted)"))
         if args.check:
-            print(f"would reformat {path}")
-        if not write:
-            status = max(status, 1)
-        elif path != "-":
+            if not args.json:
+                print(f"would reformat {path}")
+            status = max(status, EXIT_FINDINGS)
+        elif write and path != "-":
             print(f"formatted {path}", file=sys.stderr)
-    if args.check and not changed_count and status == 0:
+    if args.json:
+        print_json(report)
+    elif args.check and status == 0:
         print("all files are formatted", file=sys.stderr)
+    elif args.check and changed_count:
+        print(f"{plural(changed_count, 'file')} would be reformatted", file=sys.stderr)
     return status

@@ -13,11 +13,13 @@ from __future__ import annotations
 import bisect
 import re
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 from .. import printer
 from ..errors import FuzzyError, Span
-from ..model import System, Table, propositions
+from ..lint import fixes as quickfix
+from ..lint.fixes import Edit, Fix  # noqa: F401  (the server's and rename's edit types)
+from ..model import System, propositions
 from ..parser import KEYWORDS, loads
 
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -91,19 +93,6 @@ class Occurrence:
     @property
     def key(self) -> tuple[str, str, str | None]:
         return (self.kind, self.variable, self.term)
-
-
-@dataclass(frozen=True)
-class Edit:
-    start: int
-    end: int
-    text: str
-
-
-@dataclass(frozen=True)
-class Fix:
-    title: str
-    edits: tuple[Edit, ...]
 
 
 @dataclass(frozen=True)
@@ -303,131 +292,18 @@ def _from_error(a: Analysis, err: FuzzyError) -> Finding:
     start, end = a.lines.span_offsets(err.span)
     msg = err.message + (f" ({err.hint})" if err.hint else "")
     return Finding(start, max(end, start + 1), "error", err.kind, msg, "fuzzyc",
-                   tuple(_error_fixes(a, err)))
+                   tuple(quickfix.for_error(a.text, err)))
 
 
 def _from_lint(a: Analysis, d: Any) -> Finding:
     start, end = a.lines.span_offsets(d.span)
     msg = d.message + (f" ({d.fix})" if d.fix and d.code.startswith("FZ1") else "")
-    fixes = list(_lint_fixes(a, d, start))
     if d.code.startswith("FZ1"):
-        fixes = list(_error_fixes(a, a.error)) if a.error is not None else []
-    else:
-        noqa = _noqa_fix(a, d.code, start)
+        fixes = quickfix.for_error(a.text, a.error) if a.error is not None else []
+    else:  # the fixes `fuzzyc lint --fix` applies, then "mark as deliberate"
+        fixes = quickfix.for_diagnostic(a.text, a.system, d)
+        noqa = quickfix.noqa(a.text, d.code, start)
         if noqa is not None:
             fixes.append(noqa)
     return Finding(start, max(end, start + 1), d.severity, d.code, msg, "fuzzyc lint",
                    tuple(fixes))
-
-
-_SHORT_ROW = re.compile(r"row '(\w+)' has (\d+) cells but the header has (\d+) columns")
-
-
-def _error_fixes(a: Analysis, err: FuzzyError) -> Iterator[Fix]:
-    """A table row with too few cells: add the missing cells as '-'."""
-    m = _SHORT_ROW.search(err.message)
-    if m and int(m.group(2)) < int(m.group(3)):
-        k = int(m.group(3)) - int(m.group(2))
-        _, end = a.lines.span_offsets(err.span)
-        yield Fix(f"Add {k} missing cell{'s' if k > 1 else ''} as '-' to row '{m.group(1)}'",
-                  (Edit(end, end, "  -" * k),))
-
-
-_MISSING = re.compile(r"has no (row|column|table) for (\w+) is (\w+)")
-
-
-def _lint_fixes(a: Analysis, d: Any, start: int) -> Iterator[Fix]:
-    system = a.system
-    if system is None:
-        return
-    if d.code == "FZ505":
-        var = next((v for v in system.outputs if a.lines.span_offsets(v.name_span)[0] == start),
-                   None)
-        if var is not None:
-            value = 0.0 if var.low <= 0.0 <= var.high else (var.low + var.high) / 2
-            _, at = a.lines.span_offsets(var.range_span)  # the range's numbers; then its ']'
-            at = a.text.find("]", at) + 1 or at
-            yield Fix(f"Add 'default {printer.number(value)}' to output '{var.name}'",
-                      (Edit(at, at, f" default {printer.number(value)}"),))
-    elif d.code == "FZ212":
-        m = _MISSING.search(d.message)
-        table = _table_at(a, start)
-        if m is None or table is None:
-            return
-        what, term = m.group(1), m.group(3)
-        if what == "row":
-            yield _add_row(a, table, term)
-        elif what == "column":
-            yield _add_column(a, table, term)
-        else:
-            fix = _add_layer(a, table, term)
-            if fix is not None:
-                yield fix
-
-
-def _table_at(a: Analysis, offset: int) -> Table | None:
-    assert a.system is not None
-    for t in a.system.tables:
-        s, e = a.lines.span_offsets(t.span)
-        if s <= offset < e:
-            return t
-    return None
-
-
-def _add_row(a: Analysis, table: Table, term: str) -> Fix:
-    _, end = a.lines.span_offsets(table.span)
-    brace = a.text.rfind("}", 0, end)
-    line_start = a.text.rfind("\n", 0, brace) + 1
-    last = table.rows[-1] if table.rows else None
-    ref = last.term.span if last is not None else table.header[0].span
-    indent = " " * (ref.column - 1)
-    row = indent + term + "  -" * len(table.header)
-    if a.text[line_start:brace].strip() == "":
-        edit = Edit(line_start, line_start, row + "\n")
-    else:
-        edit = Edit(brace, brace, "\n" + row + "\n")
-    return Fix(f"Add the row '{term}' with '-' cells", (edit,))
-
-
-def _add_column(a: Analysis, table: Table, term: str) -> Fix:
-    edits = [Edit(*(2 * [a.lines.span_offsets(table.header[-1].span)[1]]), "  " + term)]
-    for row in table.rows:
-        at = a.lines.span_offsets(row.cells[-1].span)[1] if row.cells else \
-            a.lines.span_offsets(row.term.span)[1]
-        edits.append(Edit(at, at, "  -"))
-    return Fix(f"Add the column '{term}' with '-' cells", tuple(edits))
-
-
-def _add_layer(a: Analysis, table: Table, term: str) -> Fix | None:
-    """A stack of tables without a layer for ``when X is term``: add it after the last one."""
-    from ..model import Cell, Name, TableRow
-
-    assert a.system is not None
-    stack = [t for t in a.system.tables
-             if t.when_variable is not None and table.when_variable is not None
-             and t.when_variable.value == table.when_variable.value
-             and t.row_variable.value == table.row_variable.value
-             and t.column_variable.value == table.column_variable.value]
-    if not stack:
-        return None
-    last = max(stack, key=lambda t: a.lines.span_offsets(t.span)[1])
-    empty = last.model_copy(update={
-        "when_term": Name(value=term),
-        "rows": tuple(TableRow(term=r.term, cells=tuple(Cell(values=(None,)) for _ in r.cells))
-                      for r in last.rows)})
-    _, end = a.lines.span_offsets(last.span)
-    indent = " " * (last.span.column - 1)
-    body = "\n".join((indent + line) if line else line for line in printer.table_lines(empty))
-    return Fix(f"Add the table for {table.when_variable.value} is {term} with '-' cells",
-               (Edit(end, end, "\n\n" + body),))
-
-
-def _noqa_fix(a: Analysis, code: str, start: int) -> Fix | None:
-    """Mark a finding as deliberate: ``# noqa: CODE`` at the end of its line (if it has no comment)."""
-    line0, _ = a.lines.position(start)
-    text = a.lines.line_text(line0)
-    if "#" in text:
-        return None
-    end = a.lines.starts[line0] + len(text.rstrip("\r"))
-    return Fix(f"Mark as deliberate: add '# noqa: {code}' to the line",
-               (Edit(end, end, f"  # noqa: {code} <reason>"),))
