@@ -18,7 +18,7 @@ import inspect
 from pathlib import Path
 from typing import Iterable, Iterator
 
-from ..errors import FuzzyError, FuzzyValueError
+from ..errors import FuzzyError, FuzzyValueError, Span
 from ..model import System
 from .config import ConfigError, LintConfig, config_for, suppressions
 from .context import Context
@@ -51,7 +51,13 @@ def lint(system: System, *, config: LintConfig | None = None, text: str | None =
             continue
         found.extend(chk.func(ctx))
     quiet = suppressions(text)
-    return sorted((d for d in found if not quiet.suppresses(d)), key=Diagnostic.sort_key)
+    found = [d for d in found if not quiet.suppresses(d)]
+    for line, col, end, code in quiet.unknown:
+        found.append(Diagnostic("FZ105", "error", f"noqa names an unknown rule code '{code}'",
+                                Span(line, col, line, end), system.path,
+                                fix="use a code from fuzzyc lint's output or remove it",
+                                name=CHECKS["FZ105"].name))
+    return sorted(found, key=Diagnostic.sort_key)
 
 
 def validate(system: System, *, text: str | None = None, config: LintConfig | None = None
@@ -107,25 +113,36 @@ def lint_file(path: str | Path, *, config: LintConfig | None = None) -> list[Dia
     return lint_text(text, str(path), config=cfg)
 
 
-def discover(paths: Iterable[str | Path]) -> Iterator[str]:
-    """Files as given; directories recursively, their ``*.fz`` files in sorted order."""
-    for p in paths:
-        path = Path(p)
-        if path.is_dir():
-            yield from (str(f) for f in sorted(path.rglob("*.fz")) if f.is_file())
-        else:
-            yield str(p)
+def discover(paths: Iterable[str | Path], *, exclude: Iterable[str] = ()) -> Iterator[str]:
+    """Files as given; folders recursively, their ``*.fz`` files in sorted order, skipping the
+    default excludes, ``exclude`` and what ``.gitignore`` ignores (``fuzzydsl.sources``)."""
+    from ..sources import find_sources
+
+    yield from find_sources(paths, exclude=exclude)
 
 
 def lint_paths(paths: Iterable[str | Path], *, config: LintConfig | None = None,
                select: Iterable[str] | None = None, ignore: Iterable[str] | None = None,
-               epsilon: float | None = None) -> list[Diagnostic]:
-    """Lint files and directories; each file uses its nearest pyproject.toml unless ``config`` is
-    given, with ``select``/``ignore``/``epsilon`` (the command line) on top."""
+               epsilon: float | None = None, extend_select: Iterable[str] | None = None,
+               exclude: Iterable[str] = ()) -> list[Diagnostic]:
+    """Lint files and folders; each file uses its nearest pyproject.toml unless ``config`` is
+    given, with ``select``/``extend_select``/``ignore``/``epsilon`` (the command line) on top.
+    Folders skip ``exclude``, the configuration's ``exclude`` and the defaults."""
     out: list[Diagnostic] = []
-    for f in discover(paths):
+    for f in lint_files(paths, config=config, exclude=exclude):
         base = config if config is not None else config_for(f)
-        out.extend(lint_file(f, config=base.with_options(select, ignore, epsilon)))
+        out.extend(lint_file(f, config=base.with_options(select, ignore, epsilon, extend_select)))
     return out
 
 
+def lint_files(paths: Iterable[str | Path], *, config: LintConfig | None = None,
+               exclude: Iterable[str] = ()) -> list[str]:
+    """The files ``lint_paths`` lints: per given folder, the configuration's ``exclude`` (from
+    the pyproject.toml above it) joins ``exclude``."""
+    out: list[str] = []
+    for p in paths:
+        cfg = config if config is not None else (config_for(p) if Path(p).exists() else
+                                                 LintConfig())
+        out.extend(f for f in discover([p], exclude=tuple(exclude) + cfg.exclude)
+                   if f not in out)
+    return out

@@ -7,6 +7,10 @@ Configuration lives in the nearest ``pyproject.toml`` (searched upwards from eac
     ignore = ["FZ306"]
     epsilon = 0.5               # ε of the coverage checks
     per-file-ignores = { "rules/legacy/*.fz" = ["FZ210"] }   # globs relative to pyproject.toml
+    extend-select = ["FZ3"]     # added to select (as --extend-select)
+    exclude = ["legacy/"]       # skipped when a folder is searched, besides the defaults
+
+An unknown key is an error at its line (a misspelt ``ignroe`` would otherwise silence nothing).
 
 A code is enabled by the most specific matching entry of ``select``/``ignore`` (ties: ignore
 wins), as in ruff. FZ1xx (the parser's errors) cannot be switched off.
@@ -14,6 +18,7 @@ wins), as in ruff. FZ1xx (the parser's errors) cannot be switched off.
 In the ``.fz`` source, ``# noqa: FZ211 <reason>`` suppresses the listed codes for diagnostics
 whose span starts on that line (a bare ``# noqa`` suppresses every code there), and
 ``# fuzzyc: noqa: FZ210 <reason>`` anywhere in a file suppresses the codes for the whole file.
+A ``noqa`` code that names no rule is reported (FZ105) instead of silencing nothing.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..errors import FuzzyError
+from ..errors import FuzzyError, did_you_mean
 from .diagnostic import Diagnostic
 from .registry import load_all
 
@@ -43,10 +48,12 @@ class ConfigError(FuzzyError):
     kind = "config"
 
     def headline(self) -> str:
+        if self.text is not None:  # located in the pyproject.toml: path:line:col
+            return super().headline()
         return f"{self.path}: {self.message}" if self.path else self.message
 
     def render(self) -> str:
-        return self.headline()
+        return super().render() if self.text is not None else self.headline()
 
 
 def check_codes(codes: Iterable[str], where: str, path: str | None = None) -> tuple[str, ...]:
@@ -69,6 +76,7 @@ class LintConfig:
     ignore: tuple[str, ...] = ()
     epsilon: float = 0.5
     per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    exclude: tuple[str, ...] = ()  # globs skipped when searching folders (sources.py)
     root: Path | None = None  # the directory of the pyproject.toml it came from
     source: str | None = None  # that file, for messages
 
@@ -99,11 +107,15 @@ class LintConfig:
         return tuple(out)
 
     def with_options(self, select: Iterable[str] | None = None, ignore: Iterable[str] | None = None,
-                     epsilon: float | None = None) -> "LintConfig":
-        """Command-line options over the file's: --select replaces, --ignore adds."""
+                     epsilon: float | None = None, extend_select: Iterable[str] | None = None
+                     ) -> "LintConfig":
+        """Command-line options over the file's: --select replaces, --extend-select and --ignore
+        add."""
         cfg = self
         if select:
             cfg = replace(cfg, select=check_codes(select, "--select"))
+        if extend_select:
+            cfg = replace(cfg, select=cfg.select + check_codes(extend_select, "--extend-select"))
         if ignore:
             cfg = replace(cfg, ignore=cfg.ignore + check_codes(ignore, "--ignore"))
         if epsilon is not None:
@@ -149,22 +161,37 @@ def config_for(path: str | Path) -> LintConfig:
 def read_pyproject(pyproject: Path) -> LintConfig:
     where = str(pyproject)
     try:
-        data = tomllib.loads(pyproject.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as exc:
+        source = pyproject.read_text(encoding="utf-8")
+        data = tomllib.loads(source)
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"cannot read the configuration: {exc}", path=where) from None
     table = data.get("tool", {}).get("fuzzyc", {})
     if not isinstance(table, dict):
         return LintConfig(root=pyproject.parent, source=where)
-    merged = {k: v for k, v in table.items() if not isinstance(v, dict) or k == "per-file-ignores"}
     lint = table.get("lint", {})
+    for section, keys in (("tool.fuzzyc", table), ("tool.fuzzyc.lint", lint)):
+        for key in keys if isinstance(keys, dict) else ():
+            if key.replace("_", "-") not in KNOWN_KEYS and not (key == "lint" and
+                                                                section == "tool.fuzzyc"):
+                raise _unknown_key(source, where, section, key)
+    merged = {k: v for k, v in table.items() if not isinstance(v, dict) or k == "per-file-ignores"}
     if isinstance(lint, dict):
         merged.update(lint)
     cfg = LintConfig(root=pyproject.parent, source=where)
     for key, value in merged.items():
         name = key.replace("_", "-")
-        if name in ("select", "ignore"):
+        if name in ("select", "ignore", "extend-select"):
             codes = [value] if isinstance(value, str) else list(value)
-            cfg = replace(cfg, **{name: check_codes(codes, f"[tool.fuzzyc] {name}", where)})
+            checked = check_codes(codes, f"[tool.fuzzyc] {name}", where)
+            if name == "extend-select":
+                cfg = replace(cfg, select=cfg.select + checked)
+            else:
+                cfg = replace(cfg, **{name: checked})
+        elif name == "exclude":
+            globs = [value] if isinstance(value, str) else value
+            if not isinstance(globs, list) or not all(isinstance(g, str) for g in globs):
+                raise ConfigError("[tool.fuzzyc] exclude must be a list of globs", path=where)
+            cfg = replace(cfg, exclude=tuple(globs))
         elif name == "epsilon":
             cfg = replace(cfg, epsilon=_epsilon(value, "[tool.fuzzyc] epsilon", where))
         elif name == "per-file-ignores":
@@ -175,8 +202,31 @@ def read_pyproject(pyproject: Path) -> LintConfig:
                                                  f"[tool.fuzzyc] per-file-ignores '{glob}'", where))
                         for glob, codes in value.items())
             cfg = replace(cfg, per_file_ignores=pfi)
-        # other keys belong to other fuzzyc commands
     return cfg
+
+
+KNOWN_KEYS = ("select", "extend-select", "ignore", "epsilon", "per-file-ignores", "exclude")
+
+
+def _unknown_key(source: str, where: str, section: str, key: str) -> ConfigError:
+    """An unknown key, located at its line in the pyproject.toml (the first ``key =`` after the
+    section's header; the section header when it is written as a dotted key)."""
+    from ..errors import Span
+
+    lines = source.splitlines()
+    header = re.compile(r"^\s*\[\s*" + re.escape(section).replace(r"\.", r"\s*\.\s*") + r"\s*\]")
+    start = next((n for n, line in enumerate(lines) if header.match(line)), 0)
+    pattern = re.compile(r"^\s*[\"']?(" + re.escape(key) + r")[\"']?\s*=")
+    span = None
+    for n in range(start, len(lines)):
+        m = pattern.match(lines[n])
+        if m:
+            span = Span(n + 1, m.start(1) + 1, n + 1, m.end(1) + 1)
+            break
+    hint = did_you_mean(key.replace("_", "-"), KNOWN_KEYS)
+    return ConfigError(f"[{section}]: unknown key '{key}'; known keys are "
+                       f"{', '.join(KNOWN_KEYS)}", span, path=where,
+                       text=source if span is not None else None, hint=hint)
 
 
 # --- suppression comments -------------------------------------------------------------------
@@ -191,6 +241,8 @@ ALL = frozenset({"ALL"})
 class Suppressions:
     file: frozenset[str] = frozenset()
     lines: dict[int, frozenset[str]] = field(default_factory=dict)
+    #: codes that name no rule: (line, column, end column, code), 1-based, for FZ105
+    unknown: tuple[tuple[int, int, int, str], ...] = ()
 
     def suppresses(self, d: Diagnostic) -> bool:
         if d.code.startswith("FZ1"):
@@ -215,18 +267,27 @@ def suppressions(text: str | None) -> Suppressions:
         return Suppressions()
     file: set[str] = set()
     lines: dict[int, frozenset[str]] = {}
+    unknown: list[tuple[int, int, int, str]] = []
+    known = load_all()
     for n, line in enumerate(text.splitlines(), start=1):
         if "#" not in line or "noqa" not in line.lower():
             continue
-        comment = line[_comment_start(line):]
+        at = _comment_start(line)
+        comment = line[at:]
         fm = FILE_NOQA.search(comment)
+        m = fm or LINE_NOQA.search(comment)
+        if m is None:
+            continue
+        if m.group("codes"):
+            base = at + m.start("codes")
+            for c in re.finditer(r"FZ\d{1,3}", m.group("codes"), re.IGNORECASE):
+                if not any(k.startswith(c.group().upper()) for k in known):
+                    unknown.append((n, base + c.start() + 1, base + c.end() + 1, c.group()))
         if fm:
             file |= _codes(fm)
-            continue
-        lm = LINE_NOQA.search(comment)
-        if lm:
-            lines[n] = lines.get(n, frozenset()) | _codes(lm)
-    return Suppressions(frozenset(file), lines)
+        else:
+            lines[n] = lines.get(n, frozenset()) | _codes(m)
+    return Suppressions(frozenset(file), lines, tuple(unknown))
 
 
 def _comment_start(line: str) -> int:

@@ -148,7 +148,9 @@ def _add_row(src: Source, table: Table, term: str) -> Fix:
     line_start = src.text.rfind("\n", 0, brace) + 1
     last = table.rows[-1] if table.rows else None
     ref = last.term.span if last is not None else table.header[0].span
-    row = " " * (ref.column - 1) + term + "  -" * len(table.header)
+    row = " " * (ref.column - 1) + term
+    for head in table.header:  # each '-' under its column's name, as the formatter aligns them
+        row += " " * max(2, head.span.column - 1 - len(row)) + "-"
     if src.text[line_start:brace].strip() == "":
         edit = Edit(line_start, line_start, row + "\n")
     else:
@@ -221,12 +223,13 @@ class FixResult:
     applied: tuple[Fix, ...]
 
 
-MAX_PASSES = 10  # a fix can make another one possible (a row, then a layer)
+MAX_PASSES = 100  # one fix per pass: more than any real file needs
 
 
 def fix_text(text: str, path: str | None = None, *, config: Any = None) -> FixResult:
-    """Apply every available fix to a source text, pass after pass, until none is left; a pass
-    whose result would not parse is dropped (so a fix never breaks a file)."""
+    """Apply every available fix to a source text, one per pass (two fixes of one table — a row
+    and a column — each assume the other is not there), re-linting after each, until none is
+    left; a fix whose result would not parse is skipped (so a fix never breaks a file)."""
     from . import lint_text, parse
 
     applied: list[Fix] = []
@@ -243,13 +246,14 @@ def fix_text(text: str, path: str | None = None, *, config: Any = None) -> FixRe
         fixes = [f for f in fixes if (f.code, f.title) not in seen]
         if not fixes:
             break
-        new, chosen = apply(text, fixes)
+        fix = fixes[0]
+        seen.add((fix.code, fix.title))
+        new, _ = apply(text, [fix])
         try:
             parse(new, path)
         except FuzzyError:
             if error is None:
-                break  # the file parsed before: keep it as it was
-        seen.update((f.code, f.title) for f in chosen)
-        applied.extend(chosen)
+                continue  # the file parsed before: this fix would break it; try the next
+        applied.append(fix)
         text = new
     return FixResult(text, tuple(applied))

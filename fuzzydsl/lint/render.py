@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path, PurePath
-from typing import Callable, Iterable, Mapping, Sequence
+from typing import Callable, Collection, Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 from .diagnostic import Diagnostic
@@ -33,15 +33,25 @@ def _source_line(path: str | None, line: int, texts: dict[str, list[str] | None]
     return lines[line - 1]
 
 
+def _key(d: Diagnostic) -> tuple[object, ...]:
+    return (d.path, d.span.line, d.span.column, d.code)
+
+
 def text(diagnostics: Sequence[Diagnostic], *, sources: Mapping[str, str] | None = None,
-         summary: bool = True, **_: object) -> str:
-    """``path:line:col: CODE severity: message``, the source line with a caret, then the witness,
-    related places and the fix; a closing count."""
+         summary: bool = True, fixable: Collection[tuple[object, ...]] = (), fixed: int = 0,
+         **_: object) -> str:
+    """``path:line:col: CODE severity: message`` (``CODE [*]`` when ``fuzzyc lint --fix`` can
+    fix it), the source line with a caret, then the witness, related places and the fix; a
+    closing count."""
     texts: dict[str, list[str] | None] = {k: v.splitlines() for k, v in (sources or {}).items()}
     out: list[str] = []
+    n_fixable = 0
     for d in diagnostics:
         where = f"{d.path or '<string>'}:{d.span.line}:{d.span.column}"
-        out.append(f"{where}: {d.code} {d.severity}: {d.message}")
+        mark = ""
+        if _key(d) in fixable:
+            mark, n_fixable = " [*]", n_fixable + 1
+        out.append(f"{where}: {d.code}{mark} {d.severity}: {d.message}")
         src = _source_line(d.path, d.span.line, texts)
         if src is not None:
             shown = src.expandtabs(1)
@@ -64,11 +74,40 @@ def text(diagnostics: Sequence[Diagnostic], *, sources: Mapping[str, str] | None
                        f"({', '.join(parts)}).")
         else:
             out.append("All checks passed.")
+        if fixed:
+            out.append(f"Fixed {_plural(fixed, 'finding')}.")
+        if n_fixable:
+            out.append(f"[*] {_plural(n_fixable, 'finding')} fixable with `fuzzyc lint --fix`.")
     return "\n".join(out) + "\n"
 
 
-def as_json(diagnostics: Sequence[Diagnostic], **_: object) -> str:
-    return json.dumps([d.to_dict() for d in diagnostics], indent=2, ensure_ascii=False) + "\n"
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
+
+
+def as_json(diagnostics: Sequence[Diagnostic], *, fixable: Collection[tuple[object, ...]] = (),
+            **_: object) -> str:
+    """A list of ``Diagnostic.to_dict()`` objects, each with ``fixable``."""
+    return json.dumps([{**d.to_dict(), "fixable": _key(d) in fixable} for d in diagnostics],
+                      indent=2, ensure_ascii=False) + "\n"
+
+
+def statistics(diagnostics: Sequence[Diagnostic], *, fixable: Collection[tuple[object, ...]] = (),
+               fmt: str = "text") -> str:
+    """One line per rule code, most frequent first (as ``ruff check --statistics``):
+    ``count  CODE  [*]  name``; ``fmt="json"`` gives a list of objects."""
+    rows: dict[str, dict[str, object]] = {}
+    for d in diagnostics:
+        row = rows.setdefault(d.code, {"code": d.code, "name": d.name, "count": 0,
+                                       "fixable": False, "severity": d.severity})
+        row["count"] = int(row["count"]) + 1  # type: ignore[call-overload]
+        row["fixable"] = bool(row["fixable"]) or _key(d) in fixable
+    ordered = sorted(rows.values(), key=lambda r: (-int(r["count"]), str(r["code"])))  # type: ignore[call-overload]
+    if fmt == "json":
+        return json.dumps(ordered, indent=2) + "\n"
+    width = max((len(str(r["count"])) for r in ordered), default=1)
+    return "".join(f"{r['count']:>{width}}\t{r['code']}\t{'[*]' if r['fixable'] else '   '}\t"
+                   f"{r['name']}\n" for r in ordered)
 
 
 def _uri(path: str | None) -> str:

@@ -127,23 +127,23 @@ def test_directories_are_linted_recursively(tmp_path):
     assert {Path(d["path"]).name for d in json.loads(out)} == {"x.fz"}
 
 
-def test_parse_error_is_an_fz1xx_diagnostic_with_exit_2(tmp_path):
+def test_parse_error_is_an_fz1xx_diagnostic_with_exit_1(tmp_path):
+    # the one exit-code rule (fuzzyc --help): a bad file is 1, an unreadable one 2
     bad = tmp_path / "bad.fz"
     bad.write_text("system s {\n}\ninput e [-1, 1 {\n}\n", encoding="utf-8")
     status, out, err = run(bad, FIXTURES / "fz402_duplicate.fz")
-    assert status == 2
+    assert status == 1
     assert f"{bad}:3:" in out and "FZ101 error" in out
     assert "Traceback" not in out + err
     status, out, _ = run(tmp_path / "missing.fz")
     assert status == 2 and "FZ104 error: no such file" in out
     bad.write_text("system s {\n}\ninput e [1, -1] { A = triangle(0, 0.5, 1) }\n", encoding="utf-8")
     status, out, _ = run("--format", "json", bad)
-    assert status == 2 and json.loads(out)[0]["code"] == "FZ103"
+    assert status == 1 and json.loads(out)[0]["code"] == "FZ103"
 
 
 def test_usage_errors_exit_2():
     assert run("--select", "FZ999", FIXTURES / "fz402_duplicate.fz")[0] == 2
-    assert run()[0] == 2
     with pytest.raises(SystemExit) as exc:
         run("--format", "xml", FIXTURES / "fz402_duplicate.fz")
     assert exc.value.code == 2

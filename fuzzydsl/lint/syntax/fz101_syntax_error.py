@@ -6,7 +6,7 @@ row that ends early) as a diagnostic, at the token where the parser gave up.
 
 ## Why it matters
 Nothing else can be checked until the file parses: the linter stops at the first syntax error of
-a file and exits with status 2.
+a file and exits with status 1 (a bad file; an unreadable one is 2).
 
 ## Example
 ```
