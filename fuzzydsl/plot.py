@@ -48,7 +48,10 @@ FINE = 1001  # samples of an aggregated set
 
 
 class PlotError(FuzzyValueError):
-    """A bad plotting request (unknown input, bad value, unknown format): one line, no location."""
+    """A bad plotting request (unknown input, bad value, unknown format): one line, no location,
+    and a usage error under fuzzyc's exit-code rule (exit 2)."""
+
+    kind = "usage"
 
     def headline(self) -> str:
         return f"fuzzyc plot: {self.message}" + (f" ({self.hint})" if self.hint else "")
@@ -294,8 +297,10 @@ def _place_labels(ax: Any, lo: float, hi: float, items: list[tuple[float, str, A
             ends.append(-1.0)
         ends[row] = left + 2 * half
         rows = max(rows, row + 1)
-        ax.text(x, base + 0.13 * row, name, ha=ha, va="bottom", fontsize=fontsize, color=color,
-                clip_on=False)
+        # labels at an end of the range sit a few points inside the frame, not on its edge
+        nudge = {"left": 2.5, "right": -2.5, "center": 0.0}[ha]
+        ax.annotate(name, (x, base + 0.13 * row), xytext=(nudge, 0), textcoords="offset points",
+                    ha=ha, va="bottom", fontsize=fontsize, color=color, annotation_clip=False)
     return rows
 
 
@@ -622,72 +627,108 @@ def draw_aggregate(ax: Any, system: System, output: str, point: Mapping[str, Any
 # --- the whole page -----------------------------------------------------------------------------
 
 
+KINDS = ("all", "mf", "surface", "rules")
+
+
+def _selection(system: System, variables: Sequence[str] | None,
+               outputs: Sequence[str] | None) -> tuple[list[str], list[str]]:
+    """(variables drawn as membership panels, outputs with a surface and an output panel):
+    ``variables`` picks both (its outputs pick the output panels; none: every output)."""
+    every = [v.name for v in system.inputs + system.outputs]
+    if variables:
+        for name in variables:
+            if name not in system.variables:
+                raise PlotError(f"--variables: '{name}' is not a variable of {system.name}; "
+                                f"variables are {', '.join(every)}",
+                                hint=did_you_mean(name, every))
+        chosen = [n for n in every if n in set(variables)]
+    else:
+        chosen = every
+    names = list(outputs) if outputs else [n for n in chosen if n in
+                                           {o.name for o in system.outputs}]
+    for name in names:
+        _output(system, name)
+    return chosen, list(dict.fromkeys(names or [o.name for o in system.outputs]))
+
+
 def figure(system: System, *, surface_over: str | Sequence[str] | None = None,
            at: Mapping[str, Any] | None = None, point: Mapping[str, Any] | None = None,
            outputs: Sequence[str] | None = None, grid: int = GRID, style: str = "contour",
-           columns: int = 4) -> Any:
+           columns: int = 4, kind: str = "all", variables: Sequence[str] | None = None,
+           size: tuple[float, float] | None = None) -> Any:
     """One Figure: membership functions, control surfaces, and the rules and outputs at a point.
 
+    ``kind``: ``all`` (the three sections), ``mf`` (membership functions, as MATLAB's plotmf),
+    ``surface`` (control surfaces, gensurf) or ``rules`` (the rules fired and each output's
+    aggregated set at ``point``, ruleview). ``variables`` the variables to draw (their outputs
+    also pick the surfaces and output panels; default all), ``outputs`` the outputs alone,
     ``surface_over`` one or two inputs (default: the first two), ``at`` the values of the other
     inputs (default: mid-range), ``point`` the input point of the firing and output panels
-    (default: mid-range), ``outputs`` which outputs get a surface and an output panel (default:
-    all), ``style`` ``contour`` or ``3d``."""
+    (default: mid-range), ``style`` ``contour`` or ``3d``, ``size`` (width, height) in inches
+    (default: from the number of panels). Panels are as wide as the page allows: a system with
+    few variables gets fewer, wider columns."""
     from matplotlib.figure import Figure
 
     if style not in ("contour", "3d"):
         raise PlotError(f"style must be 'contour' or '3d', not {style!r}")
-    names = list(outputs) if outputs else [o.name for o in system.outputs]
-    for name in names:
-        _output(system, name)
-    names = list(dict.fromkeys(names))
+    if kind not in KINDS:
+        raise PlotError(f"--kind must be one of {', '.join(KINDS)}, not {kind!r}")
+    chosen, names = _selection(system, variables, outputs)
     pt = point_of(system, point)
     surf = None
-    if system.inputs:
+    if system.inputs and kind in ("all", "surface"):
         two = len(surface_inputs(system, surface_over)) == 2
         surf = surface(system, surface_over, at, grid if two else max(grid, 201))
     bars = min(MAX_BARS, int(fired_rules(system, pt, None)[2]))
 
-    ncols = max(1, columns)
-    variables = [v.name for v in system.inputs + system.outputs]
-    sections = [("Membership functions", len(variables), 2.5)]
-    # a section of ncols + 1 panels goes on one row (narrower panels) rather than leave a row
-    # with one panel; the others keep ncols slots so panels line up from section to section
+    sections: list[tuple[str, str, int, float]] = []  # (what, heading, panels, row height)
+    if kind in ("all", "mf") and chosen:
+        sections.append(("mf", "Membership functions", len(chosen), 2.5))
     if surf is not None:
         over = f"{surf.x_name} × {surf.y_name}" if surf.y_name else surf.x_name
         held = _held_text(system, surf.at)
-        kind = "Control surface" if surf.y_name else "Control curve"
-        sections.append((f"{kind}{'s' if len(names) > 1 else ''} over {over}"
+        head = "Control surface" if surf.y_name else "Control curve"
+        sections.append(("surface", f"{head}{'s' if len(names) > 1 else ''} over {over}"
                          + (f", with {held}" if held else ""), len(names),
                          3.6 if style == "contour" else 4.0))
-    sections.append(("At the point " + _held_text(system, pt), 1 + len(names),
-                     max(3.0, 0.17 * bars + 1.3)))
-    cols = [k if k == ncols + 1 else ncols for _, k, _ in sections]
-    rows = [math.ceil(k / c) for (_, k, _), c in zip(sections, cols)]
-    heights = [r * h for r, (_, _, h) in zip(rows, sections)]
-    fig = Figure(figsize=(3.7 * ncols, sum(heights) + 0.4 * len(sections) + 0.5),
-                 layout="constrained")
+    if kind in ("all", "rules"):
+        sections.append(("rules", "At the point " + _held_text(system, pt), 1 + len(names),
+                         max(3.0, 0.17 * bars + 1.3)))
+    if not sections:
+        raise PlotError(f"nothing to draw: --kind {kind} of {system.name} has no panels")
+    # as many columns as the widest section needs, at most ``columns``: few variables, wide
+    # panels. A section of ncols + 1 panels goes on one row (narrower panels) rather than leave
+    # a row with one panel; the others keep ncols slots so panels line up across sections
+    ncols = max(1, min(columns, max(k for _, _, k, _ in sections)))
+    cols = [k if k == ncols + 1 else ncols for _, _, k, _ in sections]
+    rows = [math.ceil(k / c) for (_, _, k, _), c in zip(sections, cols)]
+    heights = [r * h for r, (_, _, _, h) in zip(rows, sections)]
+    width = 3.7 * ncols if ncols > 1 else 5.5
+    figsize = size or (width, sum(heights) + 0.4 * len(sections) + 0.5)
+    fig = Figure(figsize=figsize, layout="constrained")
     title = system.name + (f" — {system.doc}" if system.doc else "")
     fig.suptitle(title, fontsize=11, fontweight="bold")
     subs = fig.subfigures(len(sections), 1, height_ratios=heights) if len(sections) > 1 else [fig]
-    panels: list[list[Any]] = []
-    for sub, (head, count, _), nrows, nc in zip(subs, sections, rows, cols):
-        sub.suptitle(head, fontsize=9.5, x=0.01, ha="left")
-        gs = sub.add_gridspec(nrows, nc)
-        panels.append([(sub, gs[k // nc, k % nc]) for k in range(count)])
-
-    for (sub, cell), name in zip(panels[0], variables):
-        ax = sub.add_subplot(cell)
-        draw_memberships(ax, system, name, pt.get(name))
-    k = 1
-    if surf is not None:
-        for (sub, cell), name in zip(panels[1], names):
-            ax = sub.add_subplot(cell, projection="3d" if style == "3d" and surf.y_name else None)
-            draw_surface(ax, system, name, surf)
-        k = 2
-    (sub, cell), *rest = panels[k]
-    draw_firing(sub.add_subplot(cell), system, pt)
-    for (sub, cell), name in zip(rest, names):
-        draw_aggregate(sub.add_subplot(cell), system, name, pt)
+    for sub, (what, head, count, _), nrows, nc in zip(subs, sections, rows, cols):
+        if len(sections) > 1 or kind == "all":
+            sub.suptitle(head, fontsize=9.5, x=0.01, ha="left")
+        if count < nc:  # a short section spreads its panels, equally wide, over the page
+            gs = sub.add_gridspec(1, count)
+            cells = [gs[0, k] for k in range(count)]
+        else:
+            gs = sub.add_gridspec(nrows, nc)
+            cells = [gs[k // nc, k % nc] for k in range(count)]
+        if what == "mf":
+            for cell, name in zip(cells, chosen):
+                draw_memberships(sub.add_subplot(cell), system, name, pt.get(name))
+        elif what == "surface":
+            for cell, name in zip(cells, names):
+                projection = "3d" if style == "3d" and surf is not None and surf.y_name else None
+                draw_surface(sub.add_subplot(cell, projection=projection), system, name, surf)
+        else:
+            draw_firing(sub.add_subplot(cells[0]), system, pt)
+            for cell, name in zip(cells[1:], names):
+                draw_aggregate(sub.add_subplot(cell), system, name, pt)
     return fig
 
 
@@ -718,15 +759,16 @@ def plot_system(system: System, path: str | os.PathLike[str], *,
                 surface_over: str | Sequence[str] | None = None,
                 at: Mapping[str, Any] | None = None, point: Mapping[str, Any] | None = None,
                 outputs: Sequence[str] | None = None, grid: int = GRID, style: str = "contour",
-                dpi: int = 110) -> Path:
+                dpi: int = 110, kind: str = "all", variables: Sequence[str] | None = None,
+                size: tuple[float, float] | None = None) -> Path:
     """Draw :func:`figure` and write it to ``path`` (png, svg or pdf) atomically."""
     format_of(path)  # a bad name fails before any work
     fig = figure(system, surface_over=surface_over, at=at, point=point, outputs=outputs,
-                 grid=grid, style=style)
+                 grid=grid, style=style, kind=kind, variables=variables, size=size)
     return save(fig, path, dpi=dpi)
 
 
-__all__ = ["Aggregate", "PlotError", "Surface", "SugenoRules", "aggregated_set", "draw_aggregate",
+__all__ = ["KINDS", "Aggregate", "PlotError", "Surface", "SugenoRules", "aggregated_set", "draw_aggregate",
            "draw_curve", "draw_firing", "draw_memberships", "draw_surface", "figure", "fired_rules",
            "format_of", "label", "plot_system", "point_of", "rule_label", "rule_text", "save", "sugeno_rules",
            "surface", "surface_inputs"]

@@ -261,7 +261,7 @@ BAD = [
     (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--point", "e=nan"], "finite number"),
     (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--point", "e=3"], "outside the range of e"),
     (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--point", "e"], "expected name=value"),
-    (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--output", "dKx"], "did you mean 'dKp'"),
+    (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--variables", "dKx"], "did you mean 'dKp'"),
     (["rules/fuzzy_pi.fz", "-o", "{out}.png", "--grid", "1"], "--grid 1"),
     (["{one}", "-o", "{out}.png", "--surface", "temp,temp"], "one has one input"),
     (["rules/missing.fz", "-o", "{out}.png"], "no such file"),

@@ -78,8 +78,13 @@ def gather_lists(words: Sequence[str], flags: Iterable[str]) -> list[str]:
     that each flag takes exactly one word and a following positional is never swallowed."""
     flags = set(flags)
     out: list[str] = []
-    current: str | None = None
+    current: str | None = None  # the list flag whose items are being read
+    owed = False  # the word after the flag is its own argument, whatever it looks like
     for word in words:
+        if owed:
+            out.append(word)
+            owed = False
+            continue
         if current is not None and PAIR.match(word):
             out += [current, word]
             continue
@@ -87,9 +92,7 @@ def gather_lists(words: Sequence[str], flags: Iterable[str]) -> list[str]:
         name = word.split("=", 1)[0]
         if name in flags:
             current = name
-            if "=" in word and word.startswith("--"):  # --point=e=0.3
-                out += [name, word[len(name) + 1:]]
-                continue
+            owed = "=" not in word  # --point=e=0.3 carries its first item
         out.append(word)
     return out
 

@@ -28,6 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--allow-lossy", action="store_true",
                    help="write even when the target computes different numbers somewhere "
                         "(the differences are listed)")
+    p.add_argument("--json", action="store_true",
+                   help="print the result (written or not, and every difference) as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
 
         summary = loads(out_text, args.output).summary()
     lost = [l for l in losses if l.severity == LOST]
+    if getattr(args, "json", False):
+        return _json(args, src, dst, system, losses, lost, out_text)
     for loss in losses:
         if loss.severity != LOST or args.allow_lossy:
             print(loss.render(args.input), file=sys.stderr)
@@ -70,3 +74,18 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+
+
+def _json(args: argparse.Namespace, src: object, dst: object, system: object, losses: list,
+          lost: list, out_text: str) -> int:
+    """--json: one object; the file is written under the same rule as without --json."""
+    from ._common import EXIT_FINDINGS, print_json
+
+    written = not lost or args.allow_lossy
+    if written:
+        write_text(args.output, out_text)
+    print_json({"input": args.input, "output": args.output, "from": src.name,  # type: ignore
+                "to": dst.name, "written": written, "system": system.name,  # type: ignore
+                "differences": [{"severity": l.severity, "message": l.render(args.input)}
+                                for l in losses]})
+    return 0 if written else EXIT_FINDINGS

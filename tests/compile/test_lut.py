@@ -161,7 +161,10 @@ def test_user_errors_are_one_line_and_leave_the_old_output(tmp_path, capsys, mon
     monkeypatch.chdir(ROOT)
     out = tmp_path / "fp.npz"
     out.write_bytes(b"earlier output")
-    assert main(["compile", "rules/fuzzy_pi.fz", "--target", "lut", "-o", str(out), *args]) == 1
+    status = main(["compile", "rules/fuzzy_pi.fz", "--target", "lut", "-o", str(out), *args])
+    # the one exit-code rule: a malformed flag is a usage error (2); a table that cannot be made
+    # as asked is a finding about the file (1)
+    assert status == (1 if message.startswith("rules/") else 2)
     err = capsys.readouterr().err
     assert err.startswith(message), err
     assert len(err.strip().splitlines()) == 1
@@ -174,7 +177,7 @@ def test_missing_file_is_exit_2_and_no_traceback(tmp_path, fuzzyc) -> None:
     assert r.returncode == 2 and r.stderr.strip() == f"{tmp_path / 'nope.fz'}: no such file"
     r = fuzzyc("compile", "rules/fuzzy_pi.fz", "--target", "lut", "-o", str(tmp_path / "x"),
                "--grid", "e=abc")
-    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert r.returncode == 2 and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
 
 
