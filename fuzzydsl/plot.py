@@ -710,8 +710,7 @@ def figure(system: System, *, surface_over: str | Sequence[str] | None = None,
     fig.suptitle(title, fontsize=11, fontweight="bold")
     subs = fig.subfigures(len(sections), 1, height_ratios=heights) if len(sections) > 1 else [fig]
     for sub, (what, head, count, _), nrows, nc in zip(subs, sections, rows, cols):
-        if len(sections) > 1 or kind == "all":
-            sub.suptitle(head, fontsize=9.5, x=0.01, ha="left")
+        sub.suptitle(head, fontsize=9.5, x=0.01, ha="left")
         if count < nc:  # a short section spreads its panels, equally wide, over the page
             gs = sub.add_gridspec(1, count)
             cells = [gs[0, k] for k in range(count)]

@@ -85,7 +85,13 @@ class Progress:
 
 
 def _columns() -> int:
+    """The terminal's width ($COLUMNS first, as shutil does; 80 when it says nothing)."""
     try:
-        return max(20, os.get_terminal_size(sys.stderr.fileno()).columns)
+        return max(20, int(os.environ["COLUMNS"]))
+    except (KeyError, ValueError):
+        pass
+    try:
+        cols = os.get_terminal_size(sys.stderr.fileno()).columns
     except (OSError, ValueError, AttributeError):
-        return 80
+        cols = 0
+    return max(20, cols) if cols else 80

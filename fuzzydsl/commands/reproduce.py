@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 NAME = "reproduce"
+LIST_FLAGS = ("--param",)
 HELP = "reproduce the paper's tables (table2, table3, quadrants, obstacles, best)"
 
 _SETS = ("table2", "table3", "quadrants", "obstacles", "best")

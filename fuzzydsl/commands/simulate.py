@@ -7,13 +7,15 @@ paper's kind of figure (path with obstacles and robot outline; x, y, φ; IR volt
 
 Controllers: pi, fuzzy_pi (section 3), two_fuzzy_pi (section 4), avoidance (section 5),
 straight and best (ours). ``--param KEY=VALUE`` (repeatable; VALUE is JSON, else a string)
-overrides the scenario's [controller.params]. Exit status: 0 reached the target, 1 stopped
-elsewhere (bumper, step limit), 2 bad input.
+overrides the scenario's [controller.params] (several may follow one --param: ``--param a=1
+b=2``). Exit status: 0 reached the target, 1 stopped elsewhere (bumper, step limit) or an
+invalid scenario, 2 a bad argument or an unreadable scenario.
 """
 
 from __future__ import annotations
 
 from ..atomic import write_text
+from ._common import EXIT_FINDINGS, EXIT_USAGE, split_items
 import argparse
 import csv
 import io
@@ -24,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 NAME = "simulate"
+LIST_FLAGS = ("--param",)
 HELP = "run one scenario in the Robotino simulator"
 
 
@@ -44,7 +47,7 @@ def _error(msg: str) -> int:
 
 def parse_params(items: list[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for item in items:
+    for item in split_items(items):  # "a=1,b=[1,2]" is two items
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--param expects KEY=VALUE, got {item!r}")
@@ -166,7 +169,9 @@ def run(args: argparse.Namespace) -> int:
             ctrl = sc.make_controller(robot)
     except ScenarioError as e:
         print(f"fuzzyc simulate: {e}", file=sys.stderr)
-        return 2
+        # the one exit-code rule: unreadable input 2, a bad scenario (a bad file) 1
+        unreadable = bool(e.issues) and not e.issues[0].key
+        return EXIT_USAGE if unreadable else EXIT_FINDINGS
     traj = run_scenario(sc, ctrl)
     res = results(traj, compute_metrics(traj), sc.name or Path(args.scenario).stem, name)
     try:
