@@ -105,7 +105,9 @@ def test_bad_input_is_one_clean_message(argv, message, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text('[target]\nx = 1000.0\ny = "a"\nphi = 0.0\n')
     argv = [str(bad) if a == "BAD" else a for a in argv]
-    assert main(argv) == 2
+    # the one exit-code rule: an invalid scenario is a bad file (1); the rest are usage errors or
+    # unreadable input (2)
+    assert main(argv) == (1 if "BAD" in argv or str(bad) in argv else 2)
     cap = capsys.readouterr()
     assert message in cap.err and "Traceback" not in cap.err and cap.out == ""
 
