@@ -131,6 +131,10 @@ class ToModel(Transformer):
             _not_keyword(n)
         if str(call.name) == "partition":
             return _partition(names, call)
+        if str(call.name).lower() == "partition":  # keywords ignore case; function names do not
+            raise FuzzyNameError(f"'{call.name}' is written 'partition': keywords are "
+                                 "case-insensitive, but shape and function names are not",
+                                 call.span, hint="write partition(triangle)")
         if len(names) > 1:
             raise FuzzyValueError(
                 f"{len(names)} names share one '{call.name}(...)'; only partition(...) makes "

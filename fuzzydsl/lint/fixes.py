@@ -73,6 +73,7 @@ class Source:
 
 _SHORT_ROW = re.compile(r"row '(\w+)' has (\d+) cells but the header has (\d+) columns")
 _MISSING = re.compile(r"has no (row|column|table) for (\w+) is (\w+)")
+_UNIT = re.compile(r'[ \t]+unit[ \t]+(?:"(?:[^"\\]|\\.)*"|[^\s{]+)', re.IGNORECASE)
 
 
 def for_error(text: str, err: FuzzyError) -> list[Fix]:
@@ -103,6 +104,8 @@ def _fixes(src: Source, system: System, d: Any, start: int) -> Iterator[Fix]:
             value = printer.number((var.low + var.high) / 2)  # the fallback it has today
             _, at = src.span_offsets(var.range_span)  # the range's numbers; then its ']'
             at = src.text.find("]", at) + 1 or at
+            unit = _UNIT.match(src.text, at)  # after the unit, where the formatter puts it
+            at = unit.end() if unit else at
             yield Fix(f"Add 'default {value}' to output '{var.name}'",
                       (Edit(at, at, f" default {value}"),))
     elif d.code == "FZ212":
