@@ -3,7 +3,7 @@
 Sets: table2 (single fuzzy-PI, Table 2), table3 (two fuzzy-PI, Table 3), quadrants (Fig. 9),
 obstacles (sections 5.2 and 6), best (our controller on all twelve scenarios, with the bounds
 we hold it to). ``--controller`` runs a set with another controller (e.g. ``table3
---controller best``). A progress bar goes to stderr when it is a terminal.
+--controller best``). A progress bar goes to stderr when it is a terminal (fuzzydsl.progress).
 """
 
 from __future__ import annotations
@@ -34,7 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim.reproduce import ScenarioError, format_result, progress_bar, result_json, run_set
+    from ..progress import Progress
+    from ..sim.reproduce import ScenarioError, format_result, result_json, run_set
     from .simulate import parse_params
 
     def error(msg: str) -> int:
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         return error(str(e))
     try:
         res = run_set(args.set, args.controller, params, args.scenarios,
-                      progress=None if args.no_progress else progress_bar())
+                      progress=None if args.no_progress else Progress().step)
     except KeyError as e:
         return error(str(e.args[0]))
     except ScenarioError as e:

@@ -178,9 +178,11 @@ def run(args: argparse.Namespace) -> int:
         if args.csv:
             write_csv(traj, args.csv)
         if args.plot:
+            from ..progress import Progress
             from ..sim.plotting import plot_run
 
-            plot_run(traj, args.plot, title=f"{res['scenario']} — {name}")
+            with Progress().stage(f"drawing {args.plot}"):
+                plot_run(traj, args.plot, title=f"{res['scenario']} — {name}")
     except OSError as e:
         return _error(f"cannot write output: {e}")
     print(json.dumps(res, indent=2) if args.json else format_text(res))
