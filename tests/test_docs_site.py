@@ -126,3 +126,16 @@ def test_language_page_states_what_the_issue_asked() -> None:
         import fuzzydsl
 
         fuzzydsl.loads(snippet)
+
+
+def test_the_commands_page_covers_every_command_and_the_exit_rule() -> None:
+    from fuzzydsl.cli import build_parser
+
+    text = (DOCS / "commands.md").read_text(encoding="utf-8")
+    headings = re.findall(r"^## (.*)$", text, re.M)
+    _, found, _ = build_parser()
+    for name in found:
+        assert any(f"fuzzyc {name}" in h for h in headings), name
+    rows = dict(re.findall(r"^\| ([012]) \| (.*) \|$", text, re.M))
+    assert rows["0"].startswith("clean") and rows["1"].startswith("findings")
+    assert rows["2"].startswith("a usage error")
