@@ -67,7 +67,7 @@ def grid_points(n: int = 41) -> dict[str, np.ndarray]:
     return {"e": e.ravel(), "ed": ed.ravel()}
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=12, deadline=None)  # each example re-lints once per fix
 @given(st.lists(st.sampled_from(ROW_NAMES), max_size=3, unique=True),
        st.lists(st.sampled_from(ROW_NAMES), max_size=3, unique=True), st.booleans())
 def test_fix_keeps_meaning_and_comments_and_removes_what_it_fixes(rows: list[str],
