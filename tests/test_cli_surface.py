@@ -81,6 +81,7 @@ def _cases(tmp: Path) -> dict[str, dict[str, list[object] | None]]:
                                                "--no-progress"],
                       "flag": ["table2", "--nope"]},
         "lsp": {"bad": None, "missing": None, "flag": ["--nope"]},
+        "demo": {"bad": None, "missing": None, "flag": ["--nope"]},
     }
 
 

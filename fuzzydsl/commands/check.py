@@ -16,7 +16,7 @@ import sys
 from typing import Any
 
 from ..errors import FuzzyError
-from ..parser import load
+from ..loading import load
 from ..sources import find_sources
 from ._common import EXIT_CLEAN, error_json, exit_status, print_json
 

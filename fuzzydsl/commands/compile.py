@@ -32,7 +32,7 @@ from pathlib import Path
 
 from ..compile.errors import CompileError
 from ..compile.lut import DEFAULT_MAX_BYTES, compile_lut, parse_bytes, parse_grid, parse_max_error
-from ..parser import load
+from ..loading import load
 from ..progress import Progress
 from ._common import UsageError, print_json, split_items
 

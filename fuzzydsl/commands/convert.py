@@ -3,14 +3,24 @@
 The formats are chosen by the file extensions. Converting to .fz writes a readable file (rules
 that fill a grid come back as tables). What the target format cannot express is refused with a
 message naming it (exit 1); what it can express only approximately is a lossy conversion, refused
-unless --allow-lossy is given, and then listed. Notes (differences only for inputs outside the
-declared ranges, renamed identifiers) are always printed. The output file is written atomically
-and only when the conversion succeeds.
+unless --allow-lossy is given, and then listed. Notes — what changes no number inside the
+declared ranges: a unit or a description the target has no place for, a renamed identifier,
+differences only for inputs outside the ranges — are always printed and never block. The output
+file is written atomically and only when the conversion succeeds; an output that is the input
+itself (the same path, a symlink to it, a hard link) is refused.
+
+Why ``.fz`` → ``.fis`` of the paper's rule bases is a loss: they use the exact centroid, and a
+``.fis`` file has no resolution field, so MATLAB's evalfis computes the discrete centroid on 101
+points. The numbers change (the message measures by how much on random inputs: about 0.4 % of the
+range for fuzzy_pi); writing ``resolution 101`` on the outputs makes both tools compute the same
+sums, and then the conversion is exact. An output ``default`` other than the middle of its range
+is a loss too: evalfis returns the middle where no rule fires.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from ..atomic import write_text
@@ -32,6 +42,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="print the result (written or not, and every difference) as JSON")
 
 
+def _same_file(a: str, b: str) -> bool:
+    """``b`` is ``a`` under another name: the same path, a symlink to it, a hard link."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): it cannot be the other
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
 def run(args: argparse.Namespace) -> int:
     src, dst = format_of(args.input), format_of(args.output)
     known = ", ".join(FORMATS)
@@ -40,6 +58,10 @@ def run(args: argparse.Namespace) -> int:
                              path=args.input)
     if dst is None:
         raise FuzzyFileError(f"unknown format; the extension must be one of {known}",
+                             path=args.output)
+    if _same_file(args.input, args.output):
+        raise FuzzyFileError(f"is the input file itself (convert {args.input} -> "
+                             f"{args.output}); give another output name, nothing was written",
                              path=args.output)
     text = read_text(args.input)
     imported = src.load(text, args.input)
@@ -52,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     out_text = exported.text
     summary = system.summary()
     if dst.name == "fz":  # prove the file we are about to write reads back
-        from ..parser import loads
+        from ..loading import loads
 
         summary = loads(out_text, args.output).summary()
     lost = [l for l in losses if l.severity == LOST]

@@ -27,7 +27,7 @@ import argparse
 import sys
 from typing import Sequence
 
-from ..parser import load
+from ..loading import load
 from ..plot import GRID, KINDS, PlotError, format_of, plot_system
 from ..progress import Progress
 from ._common import UsageError, name_values
@@ -83,6 +83,9 @@ def _size(text: str | None) -> tuple[float, float] | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..extras import require
+
+    require("matplotlib", "fuzzyc plot")
     if args.old_out is not None:
         print("fuzzyc plot: warning: --out is deprecated; use -o/--output", file=sys.stderr)
         args.output = args.output or args.old_out

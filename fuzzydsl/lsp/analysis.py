@@ -20,7 +20,7 @@ from ..errors import FuzzyError, Span
 from ..lint import fixes as quickfix
 from ..lint.fixes import Edit, Fix  # noqa: F401  (the server's and rename's edit types)
 from ..model import System, propositions
-from ..parser import KEYWORDS, loads
+from ..parser import KEYWORDS, parse
 
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -249,7 +249,7 @@ def analyse(text: str, path: str | None = None, *, lint: bool = True) -> Analysi
     system: System | None = None
     error: FuzzyError | None = None
     try:
-        system = loads(text, path, validate=False)  # the linter reports the rest
+        system = parse(text, path)  # the linter reports the rest
     except FuzzyError as err:
         error = err
     a = Analysis(text, path, system, error, lines)
@@ -283,7 +283,7 @@ def declarations(text: str) -> System | None:
     if m is None:
         return None
     try:
-        return loads(text[: m.start()], validate=False)
+        return parse(text[: m.start()])
     except FuzzyError:
         return None
 
