@@ -98,7 +98,7 @@ def test_wheel_ships_the_rule_bases_and_scenarios_once(dist: dict[str, Path]) ->
     core = [line for line in meta.splitlines() if line.startswith("Requires-Dist:")
             and "extra ==" not in line]
     assert sorted(line.split()[1].split(">")[0].split(";")[0] for line in core) == \
-        ["jinja2", "lark", "numpy", "pydantic", "tomli"]
+        ["jinja2", "lark", "numpy", "pathspec", "pydantic", "tomli"]
 
 
 def test_the_installed_wheel_runs_everything_outside_the_checkout(venv: Path,

@@ -48,7 +48,7 @@ def test_license_and_metadata() -> None:
 def test_core_dependencies_and_extras() -> None:
     project = PYPROJECT["project"]
     core = {re.split(r"[<>=;\s]", d)[0].lower() for d in project["dependencies"]}
-    assert core == {"lark", "pydantic", "numpy", "jinja2", "tomli"}
+    assert core == {"lark", "pydantic", "numpy", "jinja2", "pathspec", "tomli"}  # pathspec: .gitignore
     extras = project["optional-dependencies"]
     assert [d.split(">")[0] for d in extras["plot"]] == ["matplotlib"]
     assert [d.split(">")[0] for d in extras["lsp"]] == ["pygls"]
