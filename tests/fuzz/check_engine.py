@@ -1,0 +1,131 @@
+"""Engine against the exact reference, point by point, in one batch and one point at a time.
+
+Tolerances (``scale`` = the output's range width; for Takagi-Sugeno outputs the largest of that,
+|value| and the |z| of the rules that fired, since a weighted average of z values is only as
+accurate as their size):
+- every output value: |engine − reference| ≤ 1e-9 · scale, exact and sampled modes alike (the
+  sampled defuzzifiers are computed on the engine's own grid, so only rounding separates them);
+- ``fallback`` (no rule fired) must equal the reference's "nothing fired" exactly;
+- every rule's firing strength: |engine − reference| ≤ 1e-9 (degrees live in [0, 1]);
+- out_of_range = error: the engine raises FuzzyValueError exactly where the reference does.
+The batch (all points in one call) and the single-point path are checked separately, because
+they are different code paths in the engine.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .failures import Failure, tie_note
+from .reference import OutOfRange, Reference, Result
+
+VALUE_TOL = 1e-9
+FIRING_TOL = 1e-9
+
+
+def reference_results(ref: Reference, pts: list[dict[str, float]]) -> list[Result | OutOfRange]:
+    out: list[Result | OutOfRange] = []
+    for p in pts:
+        try:
+            out.append(ref.evaluate(p))
+        except OutOfRange as exc:
+            out.append(exc)
+    return out
+
+
+def check(system: Any, pts: list[dict[str, float]],
+          expected: list[Result | OutOfRange]) -> list[Failure]:
+    from fuzzydsl import FuzzyValueError
+
+    fails: list[Failure] = []
+    engine = system.engine
+    good = [i for i, r in enumerate(expected) if isinstance(r, Result)]
+    for i, r in enumerate(expected):
+        if isinstance(r, OutOfRange):
+            try:
+                engine.evaluate(pts[i])
+            except FuzzyValueError:
+                continue
+            except Exception as exc:  # noqa: BLE001 - any other exception is the finding
+                fails.append(Failure("engine", "exception", f"{type(exc).__name__}: {exc}",
+                                     point=pts[i]))
+                continue
+            fails.append(Failure("engine", "error-mode", f"no error for input '{r.name}' "
+                                 "outside its range with out_of_range = error", point=pts[i]))
+    if not good:
+        return fails
+    batch: dict[str, Any] | None = None
+    try:
+        cols = {v.name: np.array([pts[i][v.name] for i in good]) for v in system.inputs}
+        ev = engine.evaluate(cols, firing=True)
+        batch = {"values": {k: np.asarray(ev[k]) for k in ev}, "firing": np.asarray(ev.firing),
+                 "fallback": {k: np.asarray(v) for k, v in ev.fallback.items()}}
+    except Exception as exc:  # noqa: BLE001
+        fails.append(Failure("engine", "exception", f"batch: {type(exc).__name__}: {exc}"))
+    for j, i in enumerate(good):
+        r = expected[i]
+        assert isinstance(r, Result)
+        try:
+            one = engine.evaluate(pts[i], firing=True)
+            single = {"values": dict(one), "firing": np.asarray(one.firing),
+                      "fallback": dict(one.fallback)}
+        except Exception as exc:  # noqa: BLE001
+            fails.append(Failure("engine", "exception", f"{type(exc).__name__}: {exc}",
+                                 point=pts[i]))
+            single = None
+        seen: set[tuple[str, str]] = set()
+        for path, got in (("point", single), ("batch", batch)):
+            if got is None:
+                continue
+            at = (lambda a: a) if path == "point" else (lambda a, j=j: a[j])  # noqa: E731
+            for f in _compare(system, r, pts[i], at(got["values"]) if path == "point" else
+                              {k: v[j] for k, v in got["values"].items()},
+                              got["firing"] if path == "point" else got["firing"][j],
+                              got["fallback"] if path == "point" else
+                              {k: v[j] for k, v in got["fallback"].items()}):
+                if (f.category, f.output or "") in seen:
+                    continue  # the same disagreement on both paths: report it once
+                seen.add((f.category, f.output or ""))
+                if path == "batch":
+                    f.extra["path"] = "batch only"
+                fails.append(f)
+    return fails
+
+
+def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, Any],
+             firing: Any, fallback: dict[str, Any]) -> list[Failure]:
+    fails = []
+    tie = tie_note(r.near, r.ties)
+    for o in system.outputs:
+        want = r.outputs[o.name]
+        got = float(values[o.name])
+        construct = f"{want.mode.split(' ')[0]}/{want.defuzzifier}"
+        scale = float(max(want.scale, abs(want.value)))
+        exp_f = float(want.value)
+        if not math.isfinite(got) or abs(got - exp_f) > VALUE_TOL * scale:
+            fails.append(Failure("engine", "value", f"engine {got!r}, reference {exp_f!r} "
+                                 f"(|diff| {abs(got - exp_f):.3g} > {VALUE_TOL:g}·{scale:.3g}; "
+                                 f"{want.mode}, reference {'fired' if want.fired else 'fell back'})",
+                                 o.name, point, exp_f, got, construct, tie))
+        if bool(fallback[o.name]) != (not want.fired):
+            fails.append(Failure("engine", "fired", f"engine fallback={bool(fallback[o.name])}, "
+                                 f"reference {'fired' if want.fired else 'nothing fired'}",
+                                 o.name, point, construct=construct, tie=tie))
+    firing = np.asarray(firing, dtype=float)
+    want_f = [float(w) for w in r.firing]
+    if firing.shape != (len(want_f),):
+        fails.append(Failure("engine", "firing", f"firing has shape {firing.shape}, "
+                             f"{len(want_f)} rules", point=point))
+        return fails
+    bad = [k for k in range(len(want_f))
+           if not math.isfinite(firing[k]) or abs(firing[k] - want_f[k]) > FIRING_TOL]
+    if bad:
+        k = bad[0]
+        fails.append(Failure("engine", "firing", f"rule {k + 1} (line {system.rules[k].span.line}): "
+                             f"engine {firing[k]!r}, reference {want_f[k]!r}"
+                             + (f" (and {len(bad) - 1} more rules)" if len(bad) > 1 else ""),
+                             point=point, expected=want_f[k], got=float(firing[k]), tie=tie))
+    return fails
