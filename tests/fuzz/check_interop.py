@@ -1,0 +1,106 @@
+"""``.fz → .fis / .fcl / .fll → .fz``: the same system back, or a refusal that says why.
+
+Per format: export (``UnsupportedError``: refused, with its reason; a ``lost`` entry: the exporter
+says the result computes other numbers, which ``fuzzyc convert`` refuses without --allow-lossy:
+also a refusal), import the text, print the imported model as ``.fz`` and parse that. The result
+must be the same model (``System`` equality ignores where things were written), or compute the
+same values: at every test point inside the ranges (outside too unless a ``note`` says that the
+other tool clamps differently) each output within 1e-9 · its range of the original, with the same
+"nothing fired" flags. Any other exception, at any step, is a failure: an export that the same
+tool's importer rejects, or an import the printer cannot write, is a bug of the converters.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .failures import Failure
+
+FORMATS = ("fis", "fcl", "fll")
+TOL = 1e-9
+
+
+def round_trip(system: Any, fmt: str) -> tuple[Any | None, str | None, bool, list[Failure]]:
+    """(system back, refusal reason, values may differ outside the ranges, failures)."""
+    from fuzzydsl import FuzzyError
+    from fuzzydsl.interop.formats import FORMATS as ALL, NOTE, UnsupportedError, lost
+    from fuzzydsl.parser import loads
+
+    f = ALL[f".{fmt}"]
+    try:
+        out = f.dump(system)
+    except UnsupportedError as exc:
+        return None, str(exc).splitlines()[0], False, []
+    except Exception as exc:  # noqa: BLE001 - the finding
+        return None, None, False, [Failure(fmt, "exception",
+                                           f"export: {type(exc).__name__}: {exc}")]
+    if lost(out.losses):
+        return None, "lossy: " + "; ".join(l.message for l in lost(out.losses)), False, []
+    notes = [l for l in out.losses if l.severity == NOTE]
+    try:
+        imp = f.load(out.text, f"roundtrip.{fmt}")
+    except Exception as exc:  # noqa: BLE001
+        kind = "refused-own-export" if isinstance(exc, FuzzyError) else "exception"
+        return None, None, False, [Failure(fmt, kind, f"import of our own export: "
+                                           f"{type(exc).__name__}: {str(exc).splitlines()[0]}",
+                                           extra={"text": out.text})]
+    if lost(imp.losses):
+        return None, "lossy import: " + "; ".join(l.message for l in lost(imp.losses)), False, []
+    notes += [l for l in imp.losses if l.severity == NOTE]
+    try:
+        fz = ALL[".fz"].dump(imp.system).text
+        back = loads(fz, "roundtrip.fz", validate=False)
+    except Exception as exc:  # noqa: BLE001
+        return None, None, False, [Failure(fmt, "exception", f"print/read back: "
+                                           f"{type(exc).__name__}: {str(exc).splitlines()[0]}",
+                                           extra={"text": out.text})]
+    outside = any("range" in l.message or "clamp" in l.message for l in notes)
+    return back, None, outside, []
+
+
+def check(system: Any, pts: list[dict[str, float]]) -> tuple[list[Failure], dict[str, str]]:
+    """(failures, refusals by format)."""
+    from fuzzydsl import FuzzyValueError
+
+    fails: list[Failure] = []
+    refused: dict[str, str] = {}
+    for fmt in FORMATS:
+        back, why, outside_differs, fs = round_trip(system, fmt)
+        fails.extend(fs)
+        if why is not None:
+            refused[fmt] = why
+        if back is None or back == system:
+            continue
+        if [v.name for v in back.inputs] != [v.name for v in system.inputs] or \
+                [v.name for v in back.outputs] != [v.name for v in system.outputs]:
+            fails.append(Failure(fmt, "variables", "the round trip renamed or reordered "
+                                 "variables without saying so"))
+            continue
+        use = [p for p in pts if not outside_differs or all(
+            v.low <= p[v.name] <= v.high for v in system.inputs)]
+        for p in use:
+            try:
+                a = system.engine.evaluate(p, firing=True)
+            except FuzzyValueError:
+                continue
+            except Exception:  # noqa: BLE001 - the engine check reports it
+                continue
+            try:
+                b = back.engine.evaluate(p, firing=True)
+            except Exception as exc:  # noqa: BLE001
+                fails.append(Failure(fmt, "exception", f"evaluating the round trip: "
+                                     f"{type(exc).__name__}: {exc}", point=p))
+                break
+            bad = [o for o in system.outputs
+                   if not np.isclose(a[o.name], b[o.name], rtol=0, atol=TOL * (o.high - o.low))
+                   or a.fallback[o.name] != b.fallback[o.name]]
+            if bad:
+                o = bad[0]
+                fails.append(Failure(fmt, "value", f"after .fz → .{fmt} → .fz: {b[o.name]!r} "
+                                     f"(fallback {b.fallback[o.name]}), original {a[o.name]!r} "
+                                     f"(fallback {a.fallback[o.name]})", o.name, p,
+                                     float(a[o.name]), float(b[o.name])))
+                break  # one point per format and system is enough to shrink from
+    return fails, refused

@@ -1,0 +1,56 @@
+"""Runs inside the isolated peers venv (``.peers/venv``, pyfuzzylite 8.0.6, numpy < 2): evaluates
+FLL engines at given points and prints the raw outputs. Never imports fuzzydsl.
+
+    .peers/venv/bin/python tests/fuzz/peer_eval.py JOBS.json OUT.json
+
+JOBS.json: ``[{"key": ..., "fll": text, "points": {input: [x, ...]}}, ...]``. OUT.json:
+``{key: {"outputs": {output: [y, ...]}}}`` with NaN (as null) where no rule fired (the FLL
+default is switched off so that "nothing fired" stays visible), or ``{"error": message}``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+
+
+def run(job: dict) -> dict:
+    import fuzzylite as fl
+    import numpy as np
+
+    engine = fl.FllImporter().from_string(job["fll"])
+    for rb in engine.rule_blocks:
+        for rule in rb.rules:
+            if not rule.is_loaded():
+                return {"error": f"rule not loaded: {rule.text}"}
+    for ov in engine.output_variables:
+        ov.default_value = float("nan")
+    for iv in engine.input_variables:
+        iv.value = np.asarray(job["points"][iv.name], dtype=float)
+    engine.process()
+    n = len(next(iter(job["points"].values())))
+    out = {}
+    for ov in engine.output_variables:
+        v = np.broadcast_to(np.asarray(ov.value, dtype=float), (n,))
+        out[ov.name] = [None if math.isnan(x) else float(x) for x in v]
+    return {"outputs": out}
+
+
+def main(jobs_path: str, out_path: str) -> None:
+    warnings.simplefilter("ignore")
+    with open(jobs_path, encoding="utf-8") as fh:
+        jobs = json.load(fh)
+    results = {}
+    for job in jobs:
+        try:
+            results[job["key"]] = run(job)
+        except Exception as exc:  # noqa: BLE001 - reported back, per system
+            results[job["key"]] = {"error": f"{type(exc).__name__}: {exc}"}
+    with open(out_path, "w", encoding="utf-8") as fh:
+        json.dump(results, fh)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
