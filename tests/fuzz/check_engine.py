@@ -99,6 +99,7 @@ def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, 
              firing: Any, fallback: dict[str, Any]) -> list[Failure]:
     fails = []
     tie = tie_note(r.near, r.ties)
+    norm_tie = tie_note(r.near_norm, r.ties_norm)  # whether a rule fires depends on these only
     for o in system.outputs:
         want = r.outputs[o.name]
         got = float(values[o.name])
@@ -113,7 +114,7 @@ def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, 
         if bool(fallback[o.name]) != (not want.fired):
             fails.append(Failure("engine", "fired", f"engine fallback={bool(fallback[o.name])}, "
                                  f"reference {'fired' if want.fired else 'nothing fired'}",
-                                 o.name, point, construct=construct, tie=tie))
+                                 o.name, point, construct=construct, tie=norm_tie))
     firing = np.asarray(firing, dtype=float)
     want_f = [float(w) for w in r.firing]
     if firing.shape != (len(want_f),):
@@ -127,5 +128,5 @@ def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, 
         fails.append(Failure("engine", "firing", f"rule {k + 1} (line {system.rules[k].span.line}): "
                              f"engine {firing[k]!r}, reference {want_f[k]!r}"
                              + (f" (and {len(bad) - 1} more rules)" if len(bad) > 1 else ""),
-                             point=point, expected=want_f[k], got=float(firing[k]), tie=tie))
+                             point=point, expected=want_f[k], got=float(firing[k]), tie=norm_tie))
     return fails

@@ -4,8 +4,8 @@ The reference evaluates the parsed model, so a parser that misreads a precedence
 cell or builds a partition wrongly would fool it. This check closes that gap: every variable,
 option, term and setting, and every rule in source order (tables expanded row by row, cell by
 cell, as docs/language.md defines them) must match the spec. Partitions are computed here from
-the docs' definition in exact arithmetic and compared within 1e-12 of the range (the parser
-computes them in doubles).
+the docs' definition in exact arithmetic and compared within 1e-12 of the range plus 8 ulps of
+the range ends (the parser computes them in doubles).
 """
 
 from __future__ import annotations
@@ -148,7 +148,9 @@ def check(spec: SystemSpec, system: Any) -> list[Failure]:
                 fail(f"{vs.name}: terms {[t[0] for t in want_terms]} parsed as "
                      f"{list(vm.term_names)}")
                 continue
-            tol = PARTITION_TOL * (vs.high - vs.low)
+            # the parser computes partitions in doubles: a few roundings at the size of the ends
+            tol = PARTITION_TOL * (vs.high - vs.low) + 8 * 2.0 ** -52 * max(abs(vs.low),
+                                                                             abs(vs.high))
             for (name, shape, params, made), tm in zip(want_terms, vm.terms):
                 close = (len(params) == len(tm.params) and all(
                     (abs(float(p) - q) <= tol) if made else (Fraction(q) == p)

@@ -56,8 +56,10 @@ def load(case: Case) -> bool:
 
 
 def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path | None = None,
-              points: list[dict[str, float]] | None = None, lut_every: int = 1) -> list[Case]:
-    """Run the checks on prepared cases (``points`` overrides every case's test points)."""
+              points: list[dict[str, float]] | None = None, lut_every: int = 1,
+              reals: tuple[str, ...] = ("double", "float"), c_every: int = 1) -> list[Case]:
+    """Run the checks on prepared cases (``points`` overrides every case's test points; ``reals``
+    the C float types built; ``lut_every`` k: the LUT check on every k-th seed only)."""
     checks = set(checks)
     warnings.simplefilter("ignore")  # numpy's overflow warnings on nasty ranges are not findings
     live: list[Case] = []
@@ -67,7 +69,8 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
             continue
         if case.system is None:
             continue
-        case.points = points if points is not None else test_points(case.system, case.seed)
+        case.points = (test_points(case.system, case.seed) if points is None else
+                       [{v.name: p[v.name] for v in case.system.inputs} for p in points])
         case.n_points = len(case.points)
         if "spec" in checks:
             case.failures += check_spec.check(case.spec, case.system)
@@ -89,9 +92,11 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
             case.refused.update(refused)
         case.seconds += time.perf_counter() - t0
         live.append(case)
-    if "c" in checks and live:
+    with_c = [c for c in live if c.seed % c_every == 0]
+    if "c" in checks and with_c:
+        live_all, live = live, with_c
         with tempfile.TemporaryDirectory(dir=workdir) as d:
-            for real in ("double", "float"):
+            for real in reals:
                 t0 = time.perf_counter()
                 built, fails, refused = check_c.build([(str(c.seed), c.system) for c in live],
                                                       real, Path(d))
@@ -113,6 +118,7 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
                 share = (time.perf_counter() - t0) / len(live)
                 for c in live:
                     c.seconds += share
+        live = live_all
     if "peer" in checks and live and check_peers.available() is None:
         t0 = time.perf_counter()
         jobs, owner = [], {}
@@ -143,5 +149,6 @@ def _float_system(case: Case) -> Any:
 
 
 def run_batch(seeds: Iterable[int], checks: Iterable[str] = CHECKS,
-              workdir: Path | None = None, lut_every: int = 1) -> list[Case]:
-    return run_cases([make_case(s) for s in seeds], checks, workdir, lut_every=lut_every)
+              workdir: Path | None = None, lut_every: int = 1, c_every: int = 1) -> list[Case]:
+    return run_cases([make_case(s) for s in seeds], checks, workdir, lut_every=lut_every,
+                     c_every=c_every)

@@ -66,6 +66,8 @@ class Result:
     firing: list[Fraction]  # per rule, weights applied
     near: float | None  # closest nonzero call of a rounding-sensitive comparison (Margin)
     ties: int  # exact ties rounding could tip (Margin)
+    near_norm: float | None = None  # the same, of the norms alone (what firing depends on)
+    ties_norm: int = 0
     degrees: dict[str, dict[str, Fraction]] = field(default_factory=dict)  # input → term → μ
 
 
@@ -153,7 +155,8 @@ class Reference:
         outputs = {}
         for k, o in enumerate(self.outputs):
             outputs[o["name"]] = self._defuzzify(k, o, firing, xs, margin)
-        return Result(outputs, firing, margin.near, margin.ties, degrees)
+        return Result(outputs, firing, margin.near, margin.ties, margin.near_norm, margin.ties_norm,
+                      degrees)
 
     def _expr(self, e: Any, degrees: dict[str, dict[str, Fraction]], m: Margin) -> Fraction:
         kind = e.kind

@@ -122,13 +122,18 @@ class Margin:
     def __init__(self) -> None:
         self.near: float | None = None
         self.ties = 0
+        self.near_norm: float | None = None  # the same, for the norms alone (firing strengths)
+        self.ties_norm = 0
 
-    def see(self, diff: Fraction) -> None:
+    def see(self, diff: Fraction, norm: bool = False) -> None:
         if diff == 0:
             return
         d = abs(float(diff))  # diagnostic only: a float is plenty
         if self.near is None or d < self.near:
             self.near = d
+        if norm and (self.near_norm is None or d < self.near_norm):
+            self.near_norm = d
 
-    def tie(self) -> None:
+    def tie(self, norm: bool = False) -> None:
         self.ties += 1
+        self.ties_norm += norm

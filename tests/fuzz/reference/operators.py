@@ -19,7 +19,7 @@ Norm = Callable[[Fraction, Fraction, "Margin | None"], Fraction]
 
 def _see(m: Margin | None, d: Fraction) -> None:
     if m is not None:
-        m.see(d)
+        m.see(d, norm=True)
 
 
 def _threshold(m: Margin | None, a: Fraction, b: Fraction) -> None:
@@ -27,9 +27,9 @@ def _threshold(m: Margin | None, a: Fraction, b: Fraction) -> None:
     if m is None:
         return
     if a + b == 1 and a not in (0, 1):
-        m.tie()
+        m.tie(norm=True)
     else:
-        m.see(a + b - 1)
+        m.see(a + b - 1, norm=True)
 
 
 def t_min(a: Fraction, b: Fraction, m: Margin | None = None) -> Fraction:

@@ -1,0 +1,76 @@
+"""The seeded differential corpus of the default test run (the long run: ``python -m tests.fuzz``).
+
+``SYSTEMS`` generated systems (seeds 0, 1, ...; ``tests/fuzz/generate.py``), each checked at ~35
+points (feet, peaks, their neighbouring doubles, range ends, beyond the ends, random):
+parser against what was written (spec), engine against the exact reference, generated C
+(double and float, every ``C_EVERY``-th seed: compilation dominates), the LUT's recorded bound
+(every ``LUT_EVERY``-th seed), ``.fis``/``.fcl``/``.fll`` round trips, and pyfuzzylite (when the
+peers venv exists; ``bash peers/setup.sh``, else those tests skip with that reason). Tolerances
+are in each check module's docstring. One test per (seed, check), so a failure names its system:
+``python -m tests.fuzz --start SEED --systems 1 --out DIR`` writes its minimal reproducer.
+
+``KNOWN`` lists the (seed, check) cases that fail on account of defects other work is fixing
+(issue 11's items; marked ``xfail(strict=True)`` so that a fix shows up as an unexpected pass).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from tests.fuzz import check_peers  # noqa: E402
+from tests.fuzz.run import Case, run_batch  # noqa: E402
+
+SYSTEMS = int(os.environ.get("FUZZDSL_FUZZ_SYSTEMS", "200"))
+C_EVERY = 5
+LUT_EVERY = 8
+FAMILIES = ("spec", "engine", "c", "lut", "interop", "peer")
+OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
+             "c": ("c-double", "c-float"), "lut": ("lut",), "interop": ("fis", "fcl", "fll"),
+             "peer": ("peer",)}
+
+# (seed, family) -> why it fails today (the reproducer and the area that owns the fix)
+KNOWN: dict[tuple[int, str], str] = {}
+
+
+@pytest.fixture(scope="session")
+def corpus(tmp_path_factory: pytest.TempPathFactory) -> dict[int, Case]:
+    work = tmp_path_factory.mktemp("fuzz")
+    cases = run_batch(range(SYSTEMS), workdir=work, lut_every=LUT_EVERY, c_every=C_EVERY)
+    return {c.seed: c for c in cases}
+
+
+def _params() -> list:
+    out = []
+    for seed in range(SYSTEMS):
+        for fam in FAMILIES:
+            if fam == "c" and seed % C_EVERY:
+                continue
+            if fam == "lut" and seed % LUT_EVERY:
+                continue
+            marks = []
+            if (seed, fam) in KNOWN:
+                marks.append(pytest.mark.xfail(strict=True, reason=KNOWN[(seed, fam)]))
+            out.append(pytest.param(seed, fam, id=f"{fam}-{seed}", marks=marks))
+    return out
+
+
+@pytest.mark.parametrize("seed, family", _params())
+def test_generated_system(corpus: dict[int, Case], seed: int, family: str) -> None:
+    if family == "peer":
+        why = check_peers.available()
+        if why:
+            pytest.skip(why)
+    case = corpus[seed]
+    mine = [f for f in case.failures if f.check in OF_FAMILY[family]]
+    if family != "spec" and any(f.check == "load" for f in case.failures):
+        pytest.fail("the generated system does not load: see the spec test")
+    assert not mine, (f"seed {seed}: {len(mine)} disagreement(s); reproduce and shrink with "
+                      f"`python -m tests.fuzz --start {seed} --systems 1 --out fuzz-failures`\n"
+                      + "\n".join(f.line() for f in mine[:8]) + "\n--- system:\n" + case.text)
