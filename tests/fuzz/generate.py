@@ -51,6 +51,12 @@ SMOOTH = ("gaussian", "gaussian2", "bell", "sigmoid", "sigmoid_difference", "sig
           "s_shape", "z_shape", "pi_shape", "cosine", "spike")
 SHAPES = PIECEWISE_LINEAR + SMOOTH + ("singleton",)
 PARTITION_SHAPES = ("triangle", "trapezoid", "gaussian", "cosine")
+# What MATLAB's .fis (and so every exchange format) can carry: the 'portable' profile keeps to it
+# so that the round-trip checks compare systems instead of collecting refusals.
+PORTABLE_SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
+                   "sigmoid", "sigmoid_difference", "sigmoid_product", "s_shape", "z_shape",
+                   "pi_shape")
+PORTABLE_PL = ("triangle", "trapezoid", "rectangle", "ramp")
 RESOLUTIONS = (2, 3, 4, 5, 7, 11, 16, 33, 50, 100, 101, 201, 256, 501)
 
 
@@ -240,8 +246,10 @@ def _strict(a: _Anchors, n: int) -> list[float]:
 # --- names -------------------------------------------------------------------------------------
 
 
-def _term_names(ch: Chooser, n: int, var_index: int) -> list[str]:
+def _term_names(ch: Chooser, n: int, var_index: int, portable: bool = False) -> list[str]:
     style = ch.integer(0, 9)
+    if portable and style in (1, 2):
+        style = 3
     if style == 0:  # the paper's labels
         base = ["NB", "NM", "NS", "Z", "PS", "PM", "PB"]
         if n <= len(base):
@@ -258,14 +266,15 @@ def _term_names(ch: Chooser, n: int, var_index: int) -> list[str]:
 
 
 def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[str],
-           max_terms: int) -> tuple[tuple[TermSpec | PartitionSpec, ...], bool]:
+           max_terms: int, portable: bool = False
+           ) -> tuple[tuple[TermSpec | PartitionSpec, ...], bool]:
     """Terms of a membership variable; returns (items, every term piecewise-linear)."""
     anchors = _Anchors(ch, lo, hi)
     items: list[TermSpec | PartitionSpec] = []
     if ch.chance(0.35):
         n = ch.integer(2, 7)
-        names = tuple(_term_names(ch, n, var_index))
-        shape = ch.choice((None,) + PARTITION_SHAPES)
+        names = tuple(_term_names(ch, n, var_index, portable))
+        shape = ch.choice((None,) + (PARTITION_SHAPES[:3] if portable else PARTITION_SHAPES))
         shoulders = ch.choice((None, True, False))
         items.append(PartitionSpec(names, shape, shoulders))
         pl = shape in (None, "triangle", "trapezoid")
@@ -276,7 +285,7 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
             pl = pl and sh in PIECEWISE_LINEAR
         return tuple(items), pl
     n = ch.integer(1, max_terms)
-    names = _term_names(ch, n, var_index)
+    names = _term_names(ch, n, var_index, portable)
     pl = True
     for name in names:
         sh = ch.choice(shapes)
@@ -286,8 +295,12 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
     return tuple(items), pl
 
 
-def _input(ch: Chooser, i: int) -> VarSpec:
+def _input(ch: Chooser, i: int, portable: bool = False) -> VarSpec:
     lo, hi = _range(ch)
+    if portable:
+        shapes = ch.choice((PORTABLE_SHAPES, PORTABLE_PL, ("triangle", "trapezoid")))
+        items, _ = _terms(ch, i, lo, hi, shapes, 5, portable)
+        return VarSpec("input", f"x{i}", lo, hi, items)
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
     items, _ = _terms(ch, i, lo, hi, shapes, 5)
     oor = ch.choice((None, None, None, "clamp", "error"))
@@ -295,26 +308,33 @@ def _input(ch: Chooser, i: int) -> VarSpec:
     return VarSpec("input", f"x{i}", lo, hi, items, unit=unit, out_of_range=oor)
 
 
-def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool) -> tuple[VarSpec, bool]:
+def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = False
+            ) -> tuple[VarSpec, bool]:
     lo, hi = _range(ch)
     name = f"y{o}"
     default = None
-    if ch.chance(0.6):
+    if portable:  # MATLAB's no-rule value: the middle of the range
+        default = lo + (hi - lo) / 2
+    elif ch.chance(0.6):
         default = ch.choice((lo, hi, lo + (hi - lo) / 2, _round(ch, lo + (hi - lo) * ch.unit())))
         default = min(max(default, lo), hi)
     if sugeno:
         n = ch.integer(1, 5)
         items: list[TermSpec] = []
-        for k, tn in enumerate(_term_names(ch, n, 10 + o)):
+        for k, tn in enumerate(_term_names(ch, n, 10 + o, portable)):
             if ch.chance(0.5):
                 items.append(TermSpec(tn, "constant", (_round(ch, lo + (hi - lo) * ch.uniform(-0.2, 1.2)),)))
             else:
                 coef = tuple(_round(ch, ch.uniform(-2, 2)) if ch.chance(0.8) else 0.0
                              for _ in range(n_inputs))
                 items.append(TermSpec(tn, "linear", coef + (_round(ch, lo + (hi - lo) * ch.unit()),)))
-        defuzz = ch.choice((None, None) + SUGENO)
+        defuzz = None if portable else ch.choice((None, None) + SUGENO)
         return VarSpec("output", name, lo, hi, tuple(items), default=default,
                        defuzzifier=defuzz), True
+    if portable:
+        shapes = ch.choice((PORTABLE_SHAPES, PORTABLE_PL, ("triangle", "trapezoid")))
+        terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5, portable)
+        return VarSpec("output", name, lo, hi, terms, default=default), pl
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
     terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5)
     defuzz = ch.choice((None, None, None) + MAMDANI)
@@ -352,12 +372,26 @@ def _weight(ch: Chooser) -> float | None:
     return ch.choice((1.0, 0.0, 0.5, 1e-16, 1e-300, 0.999999, _round(ch, ch.unit())))
 
 
-def _rule(ch: Chooser, inputs: Sequence[VarSpec], outputs: Sequence[VarSpec]) -> RuleSpec:
+def _flat(ch: Chooser, inputs: Sequence[VarSpec]) -> ExprSpec:
+    """A .fis rule: one connective over literals of distinct inputs, 'is not' allowed."""
+    pool = list(inputs)
+    k = ch.integer(1, len(pool))
+    lits: tuple[ExprSpec, ...] = tuple(
+        IsSpec(v.name, ch.choice(v.term_names), (), ch.chance(0.2))
+        for v in (pool.pop(ch.integer(0, len(pool) - 1)) for _ in range(k)))
+    if len(lits) == 1:
+        return lits[0]
+    return AndSpec(lits) if ch.chance(0.6) else OrSpec(lits)
+
+
+def _rule(ch: Chooser, inputs: Sequence[VarSpec], outputs: Sequence[VarSpec],
+          portable: bool = False) -> RuleSpec:
     n = ch.integer(1, len(outputs))
     chosen = list(outputs)
     order = [chosen.pop(ch.integer(0, len(chosen) - 1)) for _ in range(n)]
     cons = tuple((o.name, ch.choice(o.term_names)) for o in order)
-    return RuleSpec(_expr(ch, inputs, ch.integer(0, 3)), cons, _weight(ch),
+    antecedent = _flat(ch, inputs) if portable else _expr(ch, inputs, ch.integer(0, 3))
+    return RuleSpec(antecedent, cons, _weight(ch),
                     ch.choice((", ", ", ", " and ", "parens")), ch.choice(("weight", "with")))
 
 
@@ -407,28 +441,36 @@ def _op(ch: Chooser, name: str) -> str:
     return name
 
 
-def generate(ch: Chooser) -> SystemSpec:
+def generate(ch: Chooser, portable: bool = False) -> SystemSpec:
+    """A random valid system; ``portable`` keeps to what MATLAB's .fis can say (see above)."""
     n_in = ch.integer(1, 4)
-    inputs = [_input(ch, i) for i in range(n_in)]
+    inputs = [_input(ch, i, portable) for i in range(n_in)]
     n_out = ch.integer(1, 3)
     all_sugeno = ch.chance(0.25)
     outputs: list[VarSpec] = []
     pl: list[bool] = []
     for o in range(n_out):
-        v, linear = _output(ch, o, n_in, all_sugeno or ch.chance(0.15))
+        sugeno = all_sugeno if portable else (all_sugeno or ch.chance(0.15))
+        v, linear = _output(ch, o, n_in, sugeno, portable)
         outputs.append(v)
         pl.append(linear)
 
     settings: list[tuple[str, str]] = []
-    tnorm = ch.choice(TNORMS)
-    snorm = ch.choice(SNORMS)
-    impl = ch.choice(("min", "prod", "min", "prod") + TNORMS)
-    agg = ch.choice(("max", "sum", "max", "sum") + SNORMS)
+    if portable:
+        tnorm = ch.choice(("min", "prod"))
+        snorm = {"min": "max", "prod": "probor"}[tnorm]  # De Morgan duals, as .fis needs
+        impl = ch.choice(("min", "prod"))
+        agg = ch.choice(("max", "sum", "probor"))
+    else:
+        tnorm = ch.choice(TNORMS)
+        snorm = ch.choice(SNORMS)
+        impl = ch.choice(("min", "prod", "min", "prod") + TNORMS)
+        agg = ch.choice(("max", "sum", "max", "sum") + SNORMS)
     if ch.chance(0.8):
         settings.append(("and", _op(ch, tnorm)))
     else:
         tnorm = "min"
-    if ch.chance(0.8):
+    if ch.chance(0.8) or (portable and tnorm != "min"):
         settings.append(("or", _op(ch, snorm)))
     else:
         snorm = "max"
@@ -442,7 +484,13 @@ def generate(ch: Chooser) -> SystemSpec:
         agg = "max"
     mamdani = [o for o in outputs if not o.sugeno]
     defuzz = "centroid"
-    if ch.chance(0.7):
+    if portable:  # one defuzzifier for all outputs, on evalfis' 101 samples
+        if mamdani:
+            settings.append(("defuzzifier", ch.choice(("centroid", "bisector", "mom"))))
+            settings.append(("resolution", "101"))
+        elif ch.chance(0.5):
+            settings.append(("defuzzifier", ch.choice(SUGENO)))
+    elif ch.chance(0.7):
         defuzz = ch.choice(MAMDANI if mamdani else SUGENO + MAMDANI)
         settings.append(("defuzzifier", _op(ch, defuzz)))
 
@@ -453,11 +501,13 @@ def generate(ch: Chooser) -> SystemSpec:
 
     ok = [exactable(o, p) for o, p in zip(outputs, pl)]
     sys_res: int | str | None = None
-    if ch.chance(0.5):
+    if not portable and ch.chance(0.5):
         sys_res = "exact" if (all(ok) and ch.chance(0.5)) else ch.choice(RESOLUTIONS)
         settings.append(("resolution", str(sys_res)))
     for k, o in enumerate(outputs):
         res: int | str | None = None
+        if portable:
+            continue
         if sys_res == "exact" and not ok[k]:
             res = ch.choice(RESOLUTIONS)
         elif ch.chance(0.25):
@@ -465,7 +515,7 @@ def generate(ch: Chooser) -> SystemSpec:
         if res is not None:
             outputs[k] = VarSpec(o.kind, o.name, o.low, o.high, o.items, o.unit, o.default,
                                  o.defuzzifier, res, o.out_of_range)
-    if ch.chance(0.3):
+    if ch.chance(0.3) and not portable:
         settings.append(("out_of_range", ch.choice(("clamp", "error"))))
     order = list(settings)
     if ch.chance(0.3):  # settings may come in any order
@@ -475,7 +525,7 @@ def generate(ch: Chooser) -> SystemSpec:
     for _ in range(ch.choice((1, 1, 1, 2, 0)) if ch.chance(0.97) else 0):
         items: list[RuleSpec | TableSpec] = []
         for _ in range(ch.integer(0 if ch.chance(0.1) else 1, 6)):
-            items.append(_rule(ch, inputs, outputs))
+            items.append(_rule(ch, inputs, outputs, portable))
         if n_in >= 2 and ch.chance(0.3):
             items.extend(_tables(ch, inputs, outputs))
         blocks.append(tuple(items))
@@ -493,10 +543,11 @@ def systems() -> Any:
 
     @st.composite
     def build(draw: Callable[[Any], Any]) -> SystemSpec:
-        return generate(DrawChooser(draw))
+        return generate(DrawChooser(draw), portable=draw(st.integers(0, 3)) == 3)
 
     return build()
 
 
 def seeded(seed: int) -> SystemSpec:
-    return generate(RandomChooser(seed))
+    """The system of one seed; every fourth seed (3, 7, ...) keeps to the portable profile."""
+    return generate(RandomChooser(seed), portable=seed % 4 == 3)

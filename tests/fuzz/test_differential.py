@@ -15,6 +15,7 @@ are in each check module's docstring. One test per (seed, check), so a failure n
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
@@ -35,8 +36,12 @@ OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
              "c": ("c-double", "c-float"), "lut": ("lut",), "interop": ("fis", "fcl", "fll"),
              "peer": ("peer",)}
 
-# (seed, family) -> why it fails today (the reproducer and the area that owns the fix)
-KNOWN: dict[tuple[int, str], str] = {}
+# (seed, family) -> why it fails today: the failure, its minimal reproducer and the area that owns
+# the fix; written by `python -m tests.fuzz.known` (never edit the checks to make a case pass)
+_KNOWN_FILE = Path(__file__).with_name("known.json")
+_RAW = json.loads(_KNOWN_FILE.read_text(encoding="utf-8")) if _KNOWN_FILE.exists() else {}
+KNOWN: dict[tuple[int, str], str] = {(int(k.rsplit("-", 1)[1]), k.rsplit("-", 1)[0]): v
+                                     for k, v in _RAW.items() if k.rsplit("-", 1)[1].isdigit()}
 
 
 @pytest.fixture(scope="session")
@@ -74,3 +79,24 @@ def test_generated_system(corpus: dict[int, Case], seed: int, family: str) -> No
     assert not mine, (f"seed {seed}: {len(mine)} disagreement(s); reproduce and shrink with "
                       f"`python -m tests.fuzz --start {seed} --systems 1 --out fuzz-failures`\n"
                       + "\n".join(f.line() for f in mine[:8]) + "\n--- system:\n" + case.text)
+
+
+# --- the same engine check, driven by hypothesis (its shrinker, its own choices) ---------------
+
+from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
+
+from tests.fuzz.generate import systems  # noqa: E402
+from tests.fuzz.run import make_case, run_cases  # noqa: E402
+
+
+# No shrink phase here: hypothesis needs minutes to shrink a rule base through its byte stream;
+# the long run's own shrinker (tests/fuzz/shrink.py) works on the spec and takes seconds.
+@settings(max_examples=int(os.environ.get("FUZZDSL_FUZZ_HYPOTHESIS", "20")), deadline=None,
+          derandomize=True, database=None, phases=(Phase.explicit, Phase.generate),
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@pytest.mark.xfail(condition="hypothesis" in _RAW, strict=True, reason=_RAW.get("hypothesis", ""))
+@given(spec=systems())
+def test_engine_matches_the_reference_on_hypothesis_systems(spec) -> None:
+    case = make_case(-1, spec.with_(name="h"))
+    run_cases([case], ("spec", "engine"))
+    assert not case.failures, "\n".join(f.line() for f in case.failures[:5]) + "\n" + case.text
