@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 from .longrun import parser, predicate, reproducer
-from .run import run_batch
+from .run import run_parallel
 from .shrink import shrink
 
 HERE = Path(__file__).resolve().parent
@@ -37,6 +37,15 @@ def area(check: str, category: str) -> str:
     return AREA[FAMILY_OF[check]]
 
 
+def _shrink_one(args: tuple) -> tuple[str, str]:
+    seed, spec, fam, f, seconds = args
+    small, calls = shrink(spec, predicate(seed, f), parser, seconds=seconds)
+    path = HERE / "known" / f"{fam}-{seed}.fz"
+    path.write_text(reproducer(small, f, seed, f"shrunk with {calls} checks"), encoding="utf-8")
+    rel = path.relative_to(HERE.parents[1])
+    return f"{fam}-{seed}", f"{f.line()[:300]}; reproducer {rel}; {area(f.check, f.category)}"
+
+
 def main(argv: list[str] | None = None) -> int:
     from .test_differential import C_EVERY, LUT_EVERY, SYSTEMS
 
@@ -49,21 +58,22 @@ def main(argv: list[str] | None = None) -> int:
     for old in out.glob("*.fz"):
         old.unlink()
     known: dict[str, str] = {}
-    for case in run_batch(range(a.systems), lut_every=LUT_EVERY, c_every=C_EVERY):
+    cases = run_parallel(range(a.systems), lut_every=LUT_EVERY, c_every=C_EVERY)
+    todo = []
+    for case in cases:
         done: set[str] = set()
         for f in case.failures:
             fam = FAMILY_OF[f.check]
-            if fam in done:
-                continue
-            done.add(fam)
-            spec, calls = shrink(case.spec, predicate(case.seed, f), parser,
-                                 seconds=a.shrink_seconds)
-            path = out / f"{fam}-{case.seed}.fz"
-            path.write_text(reproducer(spec, f, case.seed, f"shrunk with {calls} checks"),
-                            encoding="utf-8")
-            rel = path.relative_to(HERE.parents[1])
-            known[f"{fam}-{case.seed}"] = f"{f.line()[:300]}; reproducer {rel}; {area(f.check, f.category)}"
-            print(f"{fam}-{case.seed}: {f.line()[:160]}", flush=True)
+            if fam not in done:
+                done.add(fam)
+                todo.append((case, fam, f))
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        for key, line in pool.map(_shrink_one, [(c.seed, c.spec, fam, f, a.shrink_seconds)
+                                                for c, fam, f in todo]):
+            known[key] = line
+            print(f"{key}: {line[:160]}", flush=True)
     (HERE / "known.json").write_text(json.dumps(known, indent=1, sort_keys=True) + "\n",
                                      encoding="utf-8")
     print(f"{len(known)} known failing cases")

@@ -152,3 +152,28 @@ def run_batch(seeds: Iterable[int], checks: Iterable[str] = CHECKS,
               workdir: Path | None = None, lut_every: int = 1, c_every: int = 1) -> list[Case]:
     return run_cases([make_case(s) for s in seeds], checks, workdir, lut_every=lut_every,
                      c_every=c_every)
+
+
+def _batch_job(args: tuple[list[int], tuple[str, ...], int, int]) -> list[Case]:
+    seeds, checks, lut_every, c_every = args
+    cases = run_batch(seeds, checks, lut_every=lut_every, c_every=c_every)
+    for c in cases:
+        c.system = None  # the model caches its engine (thread-local scratch): not picklable
+    return cases
+
+
+def run_parallel(seeds: Iterable[int], checks: Iterable[str] = CHECKS, jobs: int | None = None,
+                 batch: int = 25, lut_every: int = 1, c_every: int = 1) -> list[Case]:
+    """``run_batch`` over ``jobs`` processes (default: the CPU count, at most 4); the cases come
+    back in seed order, without their loaded models."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    seeds = list(seeds)
+    jobs = jobs or max(1, min(4, os.cpu_count() or 1))
+    chunks = [seeds[i:i + batch] for i in range(0, len(seeds), batch)]
+    args = [(c, tuple(checks), lut_every, c_every) for c in chunks]
+    if jobs == 1 or len(chunks) == 1:
+        return [case for a in args for case in _batch_job(a)]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        return [case for part in pool.map(_batch_job, args) for case in part]

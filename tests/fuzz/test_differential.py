@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from tests.fuzz import check_peers  # noqa: E402
-from tests.fuzz.run import Case, run_batch  # noqa: E402
+from tests.fuzz.run import Case, run_parallel  # noqa: E402
 
 SYSTEMS = int(os.environ.get("FUZZDSL_FUZZ_SYSTEMS", "200"))
 C_EVERY = 5
@@ -45,9 +45,8 @@ KNOWN: dict[tuple[int, str], str] = {(int(k.rsplit("-", 1)[1]), k.rsplit("-", 1)
 
 
 @pytest.fixture(scope="session")
-def corpus(tmp_path_factory: pytest.TempPathFactory) -> dict[int, Case]:
-    work = tmp_path_factory.mktemp("fuzz")
-    cases = run_batch(range(SYSTEMS), workdir=work, lut_every=LUT_EVERY, c_every=C_EVERY)
+def corpus() -> dict[int, Case]:
+    cases = run_parallel(range(SYSTEMS), lut_every=LUT_EVERY, c_every=C_EVERY)
     return {c.seed: c for c in cases}
 
 
