@@ -227,7 +227,7 @@ def check(built: Built, pts: list[dict[str, float]], result: dict[str, Any],
             for j, o in enumerate(system.outputs):
                 if got[i, j] != np.asarray(fallback[j], dtype=dtype):
                     fails.append(Failure(f"c-{built.real}", "error-mode",
-                                         f"rejected input: output {got[i, j]!r}, no-rule value "
+                                         f"rejected input: output {float(got[i, j])!r}, no-rule value "
                                          f"{fallback[j]!r}", o.name, point))
             continue
         except Exception:  # noqa: BLE001 - the engine check reports it
@@ -237,7 +237,7 @@ def check(built: Built, pts: list[dict[str, float]], result: dict[str, Any],
             scale = max(o.high - o.low, abs(w))
             if not np.isfinite(got[i, j]) or abs(got[i, j] - w) > tol * scale:
                 fails.append(Failure(f"c-{built.real}", "value",
-                                     f"C {got[i, j]!r}, engine {w!r} (|diff| "
+                                     f"C {float(got[i, j])!r}, engine {w!r} (|diff| "
                                      f"{abs(got[i, j] - w):.3g} > {tol:g}·{scale:.3g})",
                                      o.name, point, w, float(got[i, j]),
                                      construct=_construct(system, o)))

@@ -57,39 +57,38 @@ def check(system: Any, pts: list[dict[str, float]],
                                  "outside its range with out_of_range = error", point=pts[i]))
     if not good:
         return fails
-    batch: dict[str, Any] | None = None
+    paths: list[tuple[str, list[Any]]] = []  # (name, per good point: (values, firing, fallback))
     try:
         cols = {v.name: np.array([pts[i][v.name] for i in good]) for v in system.inputs}
         ev = engine.evaluate(cols, firing=True)
-        batch = {"values": {k: np.asarray(ev[k]) for k in ev}, "firing": np.asarray(ev.firing),
-                 "fallback": {k: np.asarray(v) for k, v in ev.fallback.items()}}
+        paths.append(("batch", [({k: ev[k][j] for k in ev}, ev.firing[j],
+                                 {k: v[j] for k, v in ev.fallback.items()})
+                                for j in range(len(good))]))
     except Exception as exc:  # noqa: BLE001
         fails.append(Failure("engine", "exception", f"batch: {type(exc).__name__}: {exc}"))
-    for j, i in enumerate(good):
-        r = expected[i]
-        assert isinstance(r, Result)
+    single: list[Any] = []
+    for i in good:
         try:
             one = engine.evaluate(pts[i], firing=True)
-            single = {"values": dict(one), "firing": np.asarray(one.firing),
-                      "fallback": dict(one.fallback)}
+            single.append((dict(one), one.firing, dict(one.fallback)))
         except Exception as exc:  # noqa: BLE001
             fails.append(Failure("engine", "exception", f"{type(exc).__name__}: {exc}",
                                  point=pts[i]))
-            single = None
+            single.append(None)
+    paths.insert(0, ("point", single))
+    for j, i in enumerate(good):
+        r = expected[i]
+        assert isinstance(r, Result)
         seen: set[tuple[str, str]] = set()
-        for path, got in (("point", single), ("batch", batch)):
-            if got is None:
+        for name, results in paths:
+            if results[j] is None:
                 continue
-            at = (lambda a: a) if path == "point" else (lambda a, j=j: a[j])  # noqa: E731
-            for f in _compare(system, r, pts[i], at(got["values"]) if path == "point" else
-                              {k: v[j] for k, v in got["values"].items()},
-                              got["firing"] if path == "point" else got["firing"][j],
-                              got["fallback"] if path == "point" else
-                              {k: v[j] for k, v in got["fallback"].items()}):
+            values, firing, fallback = results[j]
+            for f in _compare(system, r, pts[i], values, firing, fallback):
                 if (f.category, f.output or "") in seen:
                     continue  # the same disagreement on both paths: report it once
                 seen.add((f.category, f.output or ""))
-                if path == "batch":
+                if name == "batch":
                     f.extra["path"] = "batch only"
                 fails.append(f)
     return fails
@@ -126,7 +125,7 @@ def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, 
     if bad:
         k = bad[0]
         fails.append(Failure("engine", "firing", f"rule {k + 1} (line {system.rules[k].span.line}): "
-                             f"engine {firing[k]!r}, reference {want_f[k]!r}"
+                             f"engine {float(firing[k])!r}, reference {want_f[k]!r}"
                              + (f" (and {len(bad) - 1} more rules)" if len(bad) > 1 else ""),
                              point=point, expected=want_f[k], got=float(firing[k]), tie=norm_tie))
     return fails

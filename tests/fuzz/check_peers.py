@@ -94,8 +94,8 @@ def check(system: Any, job: dict, result: dict) -> list[Failure]:
             if np.any(bad):
                 j = int(np.argmax(bad))
                 point = {n: float(c[j]) for n, c in cols.items()}
-                fails.append(Failure("peer", kind, f"fuzzydsl {ours[j]!r} (fallback {bool(fb[j])}), "
-                                     f"pyfuzzylite {theirs[j]!r} ({int(bad.sum())} of {len(bad)} "
+                fails.append(Failure("peer", kind, f"fuzzydsl {float(ours[j])!r} (fallback {bool(fb[j])}), "
+                                     f"pyfuzzylite {float(theirs[j])!r} ({int(bad.sum())} of {len(bad)} "
                                      "points)", o.name, point, None if nothing[j] else
                                      float(theirs[j]), float(ours[j]),
                                      construct="sugeno" if o.is_sugeno else d))

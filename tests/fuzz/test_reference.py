@@ -218,3 +218,83 @@ def test_every_generated_system_loads_and_reads_as_written() -> None:
         spec = seeded(seed)
         system = loads(render(spec), validate=False)
         assert check_spec.check(spec, system) == [], seed
+
+
+# --- each check can fail: planted defects are caught ---------------------------------------------
+
+from tests.fuzz import check_engine, check_interop, check_lut  # noqa: E402
+from tests.fuzz.points import points as test_points  # noqa: E402
+
+PLANT = """
+system s { }
+input x [0, 1] { lo = triangle(0, 0, 1)  hi = triangle(0, 1, 1) }
+output y [0, 10] default 5 { a = triangle(0, 2, 4)  b = triangle(6, 8, 10) }
+rules { if x is lo then y is a   if x is hi then y is b }
+"""
+
+
+def _planted():
+    system = loads(PLANT, validate=False)
+    return system, test_points(system, 1)
+
+
+def test_the_engine_check_sees_an_error_of_a_millionth(monkeypatch) -> None:
+    system, pts = _planted()
+    expected = check_engine.reference_results(Reference(system), pts)
+    assert check_engine.check(system, pts, expected) == []
+    real = type(system.engine).evaluate
+
+    def off(self, inputs, **kw):
+        out = real(self, inputs, **kw)
+        out.outputs["y"] = out.outputs["y"] + 1e-5  # 1e-6 of the range
+        return out
+
+    monkeypatch.setattr(type(system.engine), "evaluate", off)
+    assert any(f.category == "value" for f in check_engine.check(system, pts, expected))
+
+
+def test_the_round_trip_check_sees_a_moved_vertex(monkeypatch) -> None:
+    from fuzzydsl.interop.formats import FORMATS
+
+    system, pts = _planted()
+    fmt = FORMATS[".fcl"]
+    real = fmt.load
+
+    def moved(text, path):
+        return real(text.replace("trian 6 8 10", "trian 6.5 8 10"), path)
+
+    monkeypatch.setitem(FORMATS, ".fcl", type(fmt)(fmt.name, fmt.extension, moved, fmt.dump,
+                                                  fmt.description))
+    exported = fmt.dump(system).text
+    assert "trian 6 8 10" in exported, exported
+    fails, _ = check_interop.check(system, pts)
+    assert any(f.check == "fcl" and f.category == "value" for f in fails)
+
+
+def test_the_lut_check_sees_an_understated_bound(monkeypatch) -> None:
+    import fuzzydsl.compile.lut as lut
+
+    system, pts = _planted()
+    real = lut.compile_lut
+
+    def understated(*a, **kw):
+        t = real(*a, **kw)
+        t.max_error = t.max_error * 0.0
+        return t
+
+    monkeypatch.setattr(lut, "compile_lut", understated)
+    fails, said = check_lut.check(system, pts, 3)
+    assert said is None and any(f.category == "bound" for f in fails)
+
+
+def test_the_spec_check_sees_a_misread_rule() -> None:
+    spec = seeded(0)
+    for seed in range(50):
+        spec = seeded(seed)
+        if spec.blocks and any(spec.blocks):
+            break
+    system = loads(render(spec), validate=False)
+    first = system.rules[0]
+    wrong = system.model_copy(update={"rules": (first.model_copy(update={"weight": 0.25}),)
+                                      + system.rules[1:]})
+    assert check_spec.check(spec, wrong)
