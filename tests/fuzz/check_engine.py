@@ -94,9 +94,28 @@ def check(system: Any, pts: list[dict[str, float]],
     return fails
 
 
+def breakpoint_hint(system: Any, point: dict[str, float]) -> str:
+    """Which input sits on, or within two doubles of, a parameter of one of its terms (feet,
+    peaks, shoulder corners: where issue 11's item 1 lives), as 'x0 = foot-ish of t1 (+1 ulp)'."""
+    import math
+
+    hints = []
+    for v in system.inputs:
+        x = min(max(point[v.name], v.low), v.high)  # where the engine evaluates (clamped)
+        for t in v.terms:
+            for p in t.params:
+                if x == p or abs(x - p) <= 2 * math.ulp(max(abs(p), abs(x), 1e-300)):
+                    ulps = round((x - p) / math.ulp(p)) if x != p and p else 0
+                    hints.append(f"{v.name} {'on' if x == p else f'{ulps:+d} ulp from'} "
+                                 f"{t.shape} {t.name} parameter {p!r}")
+                    break
+    return "; ".join(hints[:3])
+
+
 def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, Any],
              firing: Any, fallback: dict[str, Any]) -> list[Failure]:
     fails = []
+    hint = breakpoint_hint(system, point)
     tie = tie_note(r.near, r.ties)
     norm_tie = tie_note(r.near_norm, r.ties_norm)  # whether a rule fires depends on these only
     for o in system.outputs:
@@ -128,4 +147,8 @@ def _compare(system: Any, r: Result, point: dict[str, float], values: dict[str, 
                              f"engine {float(firing[k])!r}, reference {want_f[k]!r}"
                              + (f" (and {len(bad) - 1} more rules)" if len(bad) > 1 else ""),
                              point=point, expected=want_f[k], got=float(firing[k]), tie=norm_tie))
+    for f in fails:
+        if hint:
+            f.extra["breakpoint"] = hint
+            f.detail += f" [{hint}]"
     return fails

@@ -223,7 +223,7 @@ def test_every_generated_system_loads_and_reads_as_written() -> None:
 # --- each check can fail: planted defects are caught ---------------------------------------------
 
 from tests.fuzz import check_engine, check_interop, check_lut  # noqa: E402
-from tests.fuzz.points import points as test_points  # noqa: E402
+from tests.fuzz.points import points as sample_points  # noqa: E402
 
 PLANT = """
 system s { }
@@ -235,7 +235,7 @@ rules { if x is lo then y is a   if x is hi then y is b }
 
 def _planted():
     system = loads(PLANT, validate=False)
-    return system, test_points(system, 1)
+    return system, sample_points(system, 1)
 
 
 def test_the_engine_check_sees_an_error_of_a_millionth(monkeypatch) -> None:
@@ -298,3 +298,18 @@ def test_the_spec_check_sees_a_misread_rule() -> None:
     wrong = system.model_copy(update={"rules": (first.model_copy(update={"weight": 0.25}),)
                                       + system.rules[1:]})
     assert check_spec.check(spec, wrong)
+
+
+def test_transcendental_values_keep_their_sign() -> None:
+    from tests.fuzz.reference.numbers import cos_2pi, exp
+
+    assert float(cos_2pi(Fraction(3, 8))) == pytest.approx(-(2 ** 0.5) / 2, rel=1e-15)
+    assert float(cos_2pi(Fraction(1, 3))) == pytest.approx(-0.5, rel=1e-15)
+    assert float(exp(Fraction(-1))) == pytest.approx(0.36787944117144233, rel=1e-15)
+    # a raised cosine past a quarter of its width: 0.5·(1 + cos(2π·0.3837...)) < 0.5
+    text = SIMPLE.format(settings="", terms="t = rectangle(0, 10)", rules="if x is c then y is t")
+    text = text.replace("b = triangle(0, 1, 1)", "b = triangle(0, 1, 1)  c = cosine(0.5, 1)")
+    r = Reference(loads(text, validate=False)).evaluate({"x": 0.875})
+    # a degree is the exact value rounded once to a double
+    assert r.firing == [Fraction(float(Fraction(1, 2) * (1 + cos_2pi(Fraction(3, 8)))))]
+    assert float(r.firing[0]) == pytest.approx(0.5 * (1 - 2 ** 0.5 / 2), rel=1e-14)

@@ -44,8 +44,9 @@ def _mp(x: Fraction) -> object:
 
 
 def _back(v: object) -> Fraction:
-    man, exp = _CTX.mpf(v).man_exp  # type: ignore[attr-defined]
-    man, exp = int(man), int(exp)
+    """The exact value of an mpf: (-1)^sign · man · 2^exp (``man_exp`` drops the sign)."""
+    sign, man, exp, _ = _CTX.mpf(v)._mpf_  # type: ignore[attr-defined]
+    man, exp = (-1) ** sign * int(man), int(exp)
     return Fraction(man * 2 ** exp) if exp >= 0 else Fraction(man, 2 ** -exp)
 
 
