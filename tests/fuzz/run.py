@@ -93,7 +93,7 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
         case.seconds += time.perf_counter() - t0
         live.append(case)
     with_c = [c for c in live if c.seed % c_every == 0]
-    if "c" in checks and with_c:
+    if "c" in checks and with_c and check_c.CC is not None:
         live_all, live = live, with_c
         with tempfile.TemporaryDirectory(dir=workdir) as d:
             for real in reals:

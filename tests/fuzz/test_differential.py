@@ -25,7 +25,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tests.fuzz import check_peers  # noqa: E402
+from tests.fuzz import check_c, check_peers  # noqa: E402
 from tests.fuzz.run import Case, run_parallel  # noqa: E402
 
 SYSTEMS = int(os.environ.get("FUZZDSL_FUZZ_SYSTEMS", "200"))
@@ -71,6 +71,8 @@ def test_generated_system(corpus: dict[int, Case], seed: int, family: str) -> No
         why = check_peers.available()
         if why:
             pytest.skip(why)
+    if family == "c" and check_c.CC is None:
+        pytest.skip("no C compiler (gcc or cc) on this machine")
     case = corpus[seed]
     mine = [f for f in case.failures if f.check in OF_FAMILY[family]]
     if family != "spec" and any(f.check == "load" for f in case.failures):
