@@ -59,7 +59,33 @@ def prepare(key: str, system: Any, pts: list[dict[str, float]]) -> tuple[dict | 
     return {"key": key, "fll": fll, "points": {n: [p[n] for p in inside] for n in names}}, None
 
 
+_SERVER: subprocess.Popen[str] | None = None
+
+
 def run(jobs: list[dict]) -> dict[str, Any]:
+    """pyfuzzylite's outputs for the jobs, from one long-lived peer process (started on first
+    use, restarted if it died)."""
+    global _SERVER
+    for _ in range(2):
+        if _SERVER is None or _SERVER.poll() is not None:
+            _SERVER = subprocess.Popen([str(PEER_PYTHON), str(ROOT / "tests" / "fuzz" /
+                                                              "peer_eval.py"), "--serve"],
+                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        assert _SERVER.stdin is not None and _SERVER.stdout is not None
+        try:
+            _SERVER.stdin.write(json.dumps(jobs) + "\n")
+            _SERVER.stdin.flush()
+            line = _SERVER.stdout.readline()
+        except (BrokenPipeError, OSError):
+            line = ""
+        if line:
+            return json.loads(line)
+        _SERVER = None
+    return run_files(jobs)
+
+
+def run_files(jobs: list[dict]) -> dict[str, Any]:
+    """The same through files and a fresh process (the fallback)."""
     with tempfile.TemporaryDirectory() as d:
         src, dst = Path(d) / "jobs.json", Path(d) / "out.json"
         src.write_text(json.dumps(jobs), encoding="utf-8")

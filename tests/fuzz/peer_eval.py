@@ -2,6 +2,8 @@
 FLL engines at given points and prints the raw outputs. Never imports fuzzydsl.
 
     .peers/venv/bin/python tests/fuzz/peer_eval.py JOBS.json OUT.json
+    .peers/venv/bin/python tests/fuzz/peer_eval.py --serve   (one JSON job list per stdin line,
+                                                              one JSON result per stdout line)
 
 JOBS.json: ``[{"key": ..., "fll": text, "points": {input: [x, ...]}}, ...]``. OUT.json:
 ``{key: {"outputs": {output: [y, ...]}}}`` with NaN (as null) where no rule fired (the FLL
@@ -52,5 +54,22 @@ def main(jobs_path: str, out_path: str) -> None:
         json.dump(results, fh)
 
 
+def serve() -> None:
+    """Answer job lists line by line: importing pyfuzzylite once saves ~1 s per call."""
+    warnings.simplefilter("ignore")
+    for line in sys.stdin:
+        results = {}
+        for job in json.loads(line):
+            try:
+                results[job["key"]] = run(job)
+            except Exception as exc:  # noqa: BLE001
+                results[job["key"]] = {"error": f"{type(exc).__name__}: {exc}"}
+        sys.stdout.write(json.dumps(results) + "\n")
+        sys.stdout.flush()
+
+
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if sys.argv[1:] == ["--serve"]:
+        serve()
+    else:
+        main(sys.argv[1], sys.argv[2])
