@@ -6,7 +6,10 @@ also a refusal), import the text, print the imported model as ``.fz`` and parse 
 must be the same model (``System`` equality ignores where things were written), or compute the
 same values: at every test point inside the ranges (outside too unless a ``note`` says that the
 other tool clamps differently) each output within 1e-9 · its range of the original, with the same
-"nothing fired" flags. Any other exception, at any step, is a failure: an export that the same
+"nothing fired" flags. Where the engine's values differ but the exact reference gives both systems
+the same values (the printer may regroup rules into tables, and a rounding-sensitive tie of the
+engine can depend on the order of the rules), the converters kept the meaning: the engine check
+reports that tie. Any other exception, at any step, is a failure: an export that the same
 tool's importer rejects, or an import the printer cannot write, is a bug of the converters.
 """
 
@@ -60,6 +63,17 @@ def round_trip(system: Any, fmt: str) -> tuple[Any | None, str | None, bool, lis
     return back, None, outside, []
 
 
+def _same_meaning(a: Any, b: Any, p: dict[str, float], outputs: list[Any]) -> bool:
+    from .reference import Reference
+
+    try:
+        ra, rb = Reference(a).evaluate(p), Reference(b).evaluate(p)
+    except Exception:  # noqa: BLE001 - then the engine's verdict stands
+        return False
+    return all(abs(ra.outputs[o.name].value - rb.outputs[o.name].value) <= TOL * (o.high - o.low)
+               and ra.outputs[o.name].fired == rb.outputs[o.name].fired for o in outputs)
+
+
 def check(system: Any, pts: list[dict[str, float]]) -> tuple[list[Failure], dict[str, str]]:
     """(failures, refusals by format)."""
     from fuzzydsl import FuzzyValueError
@@ -96,6 +110,10 @@ def check(system: Any, pts: list[dict[str, float]]) -> tuple[list[Failure], dict
             bad = [o for o in system.outputs
                    if not np.isclose(a[o.name], b[o.name], rtol=0, atol=TOL * (o.high - o.low))
                    or a.fallback[o.name] != b.fallback[o.name]]
+            if bad and _same_meaning(system, back, p, bad):
+                # the exact reference says both systems mean the same here: the engine decided a
+                # tie differently for, e.g., rules in another order (the engine check reports it)
+                bad = []
             if bad:
                 o = bad[0]
                 fails.append(Failure(fmt, "value", f"after .fz → .{fmt} → .fz: {b[o.name]!r} "
