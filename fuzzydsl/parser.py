@@ -19,6 +19,7 @@ from lark.lexer import PatternStr
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
                      did_you_mean)
+from .membership import MATLAB_ALIASES
 from .model import (HEDGES, And, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, Span, System,
                     Table, TableRow, Term, Variable, canonical, span_of)
 
@@ -154,7 +155,7 @@ class ToModel(Transformer):
 
     @v_args(meta=True)
     def variable(self, meta: Any, children: list[Any]) -> Variable:
-        kind_tok, name, (lo, hi, rspan), *rest = children
+        kind_tok, name, doc, (lo, hi, rspan), *rest = children
         _not_keyword(name)
         kind = str(kind_tok).lower()
         attrs: dict[str, Any] = {}
@@ -184,6 +185,8 @@ class ToModel(Transformer):
             attrs[what] = value
             if what == "default":
                 attrs["default_span"] = _span(tok)
+        if doc is not None:
+            attrs["doc"] = _unquote(str(doc))
         return _build(Variable, kind=kind, name=str(name), low=lo, high=hi, terms=tuple(terms),
                       span=_span(meta), name_span=_span(name), range_span=rspan, **attrs)
 
@@ -354,8 +357,15 @@ def _term(name: Token, call: _Call) -> Term:
             params.extend(value)
         else:
             raise FuzzyValueError(f"{call.name}(...) takes numbers; got '{tok}'", _span(tok))
-    return Term(name=str(name), shape=str(call.name), params=tuple(params), span=call.span,
-                name_span=_span(name))
+    shape, values = str(call.name), tuple(params)
+    alias = MATLAB_ALIASES.get(shape)
+    if alias is not None:  # MATLAB's name and parameter order (docs/language.md)
+        if len(values) != len(alias.order):
+            raise FuzzyValueError(f"{shape}({', '.join(alias.matlab_params)}) takes "
+                                  f"{len(alias.order)} parameters (MATLAB's order); got "
+                                  f"{len(values)}", call.span)
+        shape, values = alias.shape, alias.to_shape(values)
+    return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name))
 
 
 def _partition(names: list[Token], call: _Call) -> list["PendingTerm"]:
@@ -507,23 +517,15 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
                             hint=hint)
 
 
-def loads(text: str, path: str | None = None, *, validate: bool = True) -> System:
-    """Parse ``.fz`` text into a validated System; raise a FuzzyError with location on failure.
+def parse(text: str, path: str | None = None) -> System:
+    """Parse ``.fz`` text into a structurally valid System; raise a located FuzzyError on failure.
 
-    Validation includes the linter's model-invalidating checks (a contradiction, a term outside
-    its range: ``fuzzydsl.lint.validate``); its other findings are attached as
-    ``system.diagnostics``, so a notebook user sees what ``fuzzyc lint`` prints.
-    ``validate=False`` stops after the structural checks (the linter itself loads that way).
+    Only parsing and the model's own checks: the linter's load-time validation (a contradiction,
+    a term outside its range) and reading other formats by extension are ``fuzzydsl.loading``'s
+    job (``fuzzydsl.load``/``fuzzydsl.loads``), so this module never imports the linter.
     """
     try:
-        system = _loads(text, path)
-        if validate:
-            from .lint import validate as lint_validate
-            from .model import Findings
-
-            found = lint_validate(system, text=text)
-            system = system.model_copy(update={"diagnostics": Findings(found)})
-        return system
+        return _loads(text, path)
     except FuzzyError as err:
         raise err.located(path, text) from None
 
@@ -600,5 +602,15 @@ def read_text(path: str | Path) -> str:
 
 
 def load(path: str | Path) -> System:
-    """Read and parse a ``.fz`` file."""
-    return loads(read_text(path), str(path))
+    """Deprecated alias of ``fuzzydsl.loading.load`` (validated, any format by extension); kept
+    so that old imports work. Imported when called, so parsing never depends on the linter."""
+    from .loading import load as _load
+
+    return _load(path)
+
+
+def loads(text: str, path: str | None = None, *, validate: bool = True) -> System:
+    """Deprecated alias of ``fuzzydsl.loading.loads``; see ``load``."""
+    from .loading import loads as _loads_validated
+
+    return _loads_validated(text, path, validate=validate)
