@@ -135,7 +135,7 @@ def check(spec: SystemSpec, system: Any) -> list[Failure]:
             fail(f"{kind}s {[v.name for v in specs]} parsed as {[v.name for v in models]}")
             return fails
         for vs, vm in zip(specs, models):
-            for attr in ("low", "high", "default", "out_of_range"):
+            for attr in ("low", "high", "default", "out_of_range", "doc"):
                 if getattr(vs, attr) != getattr(vm, attr):
                     fail(f"{vs.name}.{attr}: wrote {getattr(vs, attr)!r}, parsed "
                          f"{getattr(vm, attr)!r}")

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import random
+from dataclasses import replace
 from typing import Any, Callable, Sequence, TypeVar
 
 from .spec import (AndSpec, Block, ExprSpec, IsSpec, NotSpec, OrSpec, ParenSpec, PartitionSpec,
@@ -530,11 +531,17 @@ def generate(ch: Chooser, portable: bool = False) -> SystemSpec:
             items.extend(_tables(ch, inputs, outputs))
         blocks.append(tuple(items))
     names = tuple(ch.choice((None, None, "main", "extra")) for _ in blocks)
-    return SystemSpec(name=ch.choice(("s", "fuzz", "gen_system")), settings=tuple(order),
+    spec = SystemSpec(name=ch.choice(("s", "fuzz", "gen_system")), settings=tuple(order),
                       inputs=tuple(inputs), outputs=tuple(outputs), blocks=tuple(blocks),
                       doc=ch.choice((None, None, "a generated system")),
                       keyword_case=ch.choice(("lower", "lower", "lower", "upper", "title")),
                       block_names=names)
+    # drawn last, so that adding descriptions left every earlier seed's system as it was
+    described_in = tuple(replace(v, doc=ch.choice(("distance to the wall", "µ-scale input, ±")))
+                         if ch.chance(0.1) else v for v in spec.inputs)
+    described_out = tuple(replace(v, doc="a described output") if ch.chance(0.1) else v
+                          for v in spec.outputs)
+    return spec.with_(inputs=described_in, outputs=described_out)
 
 
 def systems() -> Any:

@@ -45,6 +45,7 @@ class VarSpec:
     defuzzifier: str | None = None
     resolution: int | str | None = None
     out_of_range: str | None = None
+    doc: str | None = None  # the optional quoted description after the name
 
     @property
     def term_names(self) -> tuple[str, ...]:
@@ -180,7 +181,8 @@ def render(spec: SystemSpec) -> str:
 
 def _variable(spec: SystemSpec, v: VarSpec) -> str:
     kw = lambda w: _kw(spec, w)  # noqa: E731
-    head = f"{kw(v.kind)} {v.name} [{number(v.low)}, {number(v.high)}]"
+    doc = f' "{v.doc}"' if v.doc is not None else ""
+    head = f"{kw(v.kind)} {v.name}{doc} [{number(v.low)}, {number(v.high)}]"
     if v.unit is not None:
         head += f" {kw('unit')} {v.unit}"
     if v.default is not None:
