@@ -225,7 +225,9 @@ def check(built: Built, pts: list[dict[str, float]], result: dict[str, Any],
                                      f"fz_check returned {k}; out-of-range inputs {bad}",
                                      point=point))
             for j, o in enumerate(system.outputs):
-                if got[i, j] != np.asarray(fallback[j], dtype=dtype):
+                # the no-rule value as the C computes it (float: the mid-range in float), so
+                # within the value tolerance
+                if not abs(got[i, j] - fallback[j]) <= tol * max(o.high - o.low, abs(fallback[j])):
                     fails.append(Failure(f"c-{built.real}", "error-mode",
                                          f"rejected input: output {float(got[i, j])!r}, no-rule value "
                                          f"{fallback[j]!r}", o.name, point))
