@@ -29,6 +29,15 @@ from .robot import (
     world_to_robot,
     wrap_angle,
 )
+from .batch import (
+    BatchController,
+    BatchObservation,
+    Perturbation,
+    Run,
+    ScalarBatch,
+    SensorModel,
+    simulate_runs,
+)
 from .runner import MODE_STOPPED, RunConfig, Trajectory, run_scenario, simulate
 from .scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from .sensors import (
@@ -49,6 +58,8 @@ __all__ = [
     "Metrics", "compute_metrics", "travelled_distance",
     "Pose", "RobotParams", "Velocity", "apply_limits", "forward_kinematics", "inverse_kinematics",
     "odometry_step", "paper_matrix", "robot_to_world", "saturate_wheels", "world_to_robot", "wrap_angle",
+    "BatchController", "BatchObservation", "Perturbation", "Run", "ScalarBatch", "SensorModel", "simulate_runs",
+    "make_batch_controller",
     "MODE_STOPPED", "RunConfig", "Trajectory", "run_scenario", "simulate",
     "Scenario", "ScenarioError", "load_scenario", "parse_scenario",
     "FLOOR_VOLTAGE", "IR_HEADINGS", "N_IR", "IRSensorArray", "bumper", "distance_to_voltage",
@@ -58,3 +69,4 @@ __all__ = [
 
 # Registers the fuzzy controllers (fuzzy_pi, two_fuzzy_pi, straight, avoidance, best).
 from . import fuzzy_controllers as _fuzzy_controllers  # noqa: E402,F401
+from .batch_controllers import make_batch_controller  # noqa: E402

@@ -78,7 +78,17 @@ class RobotParams:
     ramps 0.4 m/s² and 180 °/s²; ``None`` disables them.
 
     ``body_radius`` 0.18 m is the URDF collision cylinder (Expertinos
-    ``robotino.urdf``); IR sensors sit on it and the bumper is its circle.
+    ``robotino.urdf``); IR sensors sit on it and the bumper is its circle. Other Robotino
+    sources give 0.20 m and 0.225 m (the bumper ring's outer edge); we keep the URDF figure
+    and make it a parameter (``[robot] body_radius`` in a scenario, a sweep can draw it).
+
+    ``accel_frame``: where the acceleration ramp measures the velocity change. ``"body"``
+    (default, what controld3 does on the motor set-points): Δ of the robot-frame (vx, vy, ω)
+    between periods, so a robot that turns while driving at constant robot-frame velocity is
+    not limited although its world velocity rotates. ``"world"``: Δ of the world-frame
+    velocity — the previous velocity is first rotated back by the last period's turn ω·T —
+    which bounds the physical (inertial) acceleration of the body; the ramped command is then
+    saturated again because the rotated one may lie outside the wheel-speed hexagon.
     """
 
     wheel_radius: float = 0.040  # rw, m (A2 controld2.conf)
@@ -89,6 +99,7 @@ class RobotParams:
     max_accel: float | None = 0.4  # m/s² (A2 controld3.conf)
     max_angular_accel: float | None = math.pi  # 180 °/s² (A2 controld3.conf)
     wheel_angles: tuple[float, float, float] = field(default=WHEEL_ANGLES)
+    accel_frame: str = "body"  # "body" or "world", see the class docstring
 
     def __post_init__(self) -> None:
         for name in ("wheel_radius", "base_radius", "gear", "body_radius"):
@@ -98,6 +109,8 @@ class RobotParams:
             v = getattr(self, name)
             if v is not None and not v > 0.0:
                 raise ValueError(f"RobotParams.{name} must be > 0 or None, got {v!r}")
+        if self.accel_frame not in ("body", "world"):
+            raise ValueError(f"RobotParams.accel_frame must be 'body' or 'world', got {self.accel_frame!r}")
 
     @property
     def k(self) -> float:

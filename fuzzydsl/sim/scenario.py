@@ -30,13 +30,25 @@ Schema (every table optional except ``[target]``; unknown keys are errors)::
     max_time = 300.0        # s (default 300) — or max_steps = 6000 (wins if given)
     stop_on_bumper = true
 
-    [simulation.tolerance]
-    position = 20.0         # mm (default 20)
-    angle = 2.0             # deg (default 2)
+    stall_time = 5.0        # s at rest outside the tolerance ends the run (0: never)
+
+    [simulation.tolerance]  # the run ends when the robot has settled at the target:
+    position = 5.0          # mm (default 5)
+    angle = 0.5             # deg (default 0.5)
+    speed = 10.0            # mm/s, executed speed below this (default 10)
+    rate = 1.0              # deg/s, executed turn rate below this (default 1)
 
     [sensors]
-    noise = false           # 0.5 % Gaussian IR noise
-    seed = 0
+    noise = false           # Gaussian IR noise on/off
+    noise_sigma = 0.005     # relative σ when on (Webots table: 0.5 % of the output)
+    rays = 5                # rays per sensor's beam cone (1: the single-ray model)
+    aperture = 10.0         # deg, full cone (see fuzzydsl.sim.batch.DEFAULT_APERTURE)
+    seed = 0                # seed of the run's noise
+
+    [perturbation]          # departures from the nominal robot, all default 0
+    wheel_radius_error = [0.0, 0.0, 0.0]   # relative error of each true wheel radius
+    latency = 0.0           # s between a command and its execution (whole periods)
+    start_error = [0.0, 0.0, 0.0]          # mm, mm, deg added to [start]
 
     [robot]                 # overrides of RobotParams, paper units
     wheel_radius = 40.0     # mm
@@ -48,6 +60,7 @@ Schema (every table optional except ``[target]``; unknown keys are errors)::
     max_angular_accel = 180.0  # deg/s^2
     limit_wheel_speed = true
     limit_acceleration = true
+    accel_frame = "body"    # or "world": where the ramp measures the change (RobotParams)
 
     [controller]
     name = "pi"             # a name registered with register_controller
@@ -71,7 +84,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from .controllers import Controller, make_controller
 from .robot import Pose, RobotParams
-from .runner import RunConfig
+from .batch import BatchController, Perturbation, Run, RunConfig, SensorModel
 from .sensors import IRSensorArray
 from .world import Circle, Polygon, World
 
@@ -86,27 +99,53 @@ class ScenarioIssue:
     key: str
     message: str
     line: int | None = None
+    col: int | None = None
 
 
 class ScenarioError(ValueError):
-    """A user error in a scenario file; ``str()`` gives ``file:line: key: message`` lines."""
+    """A user error in a scenario file.
 
-    def __init__(self, source: str, issues: list[ScenarioIssue]) -> None:
+    ``str()`` gives one ``file:line:col: key: message`` line per issue, followed by the source
+    line and a caret under the key when the text is known.
+    """
+
+    def __init__(self, source: str, issues: list[ScenarioIssue], text: str | None = None) -> None:
         self.source = source
         self.issues = issues
-        lines = [
-            f"{source}:{i.line}: {i.key}: {i.message}" if i.line
-            else f"{source}: {i.key}: {i.message}" if i.key else f"{source}: {i.message}"
-            for i in issues
-        ]
+        src_lines = (text if text is not None else _source_text(source)).splitlines()
+        lines: list[str] = []
+        for i in issues:
+            if i.line and i.line <= len(src_lines):
+                raw = src_lines[i.line - 1]
+                col = i.col or _col_of(raw, i.key)
+                lines.append(f"{source}:{i.line}:{col}: {i.key}: {i.message}")
+                lines.append("    " + raw.rstrip())
+                lines.append("    " + " " * (col - 1) + "^")
+            elif i.line:
+                lines.append(f"{source}:{i.line}:1: {i.key}: {i.message}")
+            else:
+                lines.append(f"{source}: {i.key}: {i.message}" if i.key else f"{source}: {i.message}")
         head = "cannot read scenario" if issues and not issues[0].key else "invalid scenario"
         super().__init__(head + "\n  " + "\n  ".join(lines))
+
+
+def _col_of(line: str, key: str) -> int:
+    """1-based column of the key's last name in ``line`` (of its value for a list item), else
+    the first non-blank character."""
+    name = re.sub(r"\[\d+\]$", "", key).rsplit(".", 1)[-1] if key else ""
+    if name and not name.startswith("<"):
+        m = re.search(r"(?<![A-Za-z0-9_])" + re.escape(name) + r"(?![A-Za-z0-9_])", line)
+        if m:
+            return m.start() + 1
+    return len(line) - len(line.lstrip()) + 1
 
 
 # ------------------------------------------------------------------ schema
 class _Strict(BaseModel):
     # strict: TOML already yields typed values, so "3500" (a string) is a mistake, not a number.
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # allow_inf_nan=False: an infinite tolerance "settles" at once and a NaN obstacle is never
+    # hit; neither is a scenario anyone means to write.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class StartSpec(_Strict):
@@ -139,8 +178,10 @@ ObstacleSpec = Annotated[Union[CircleSpec, PolygonSpec], Field(discriminator="ty
 
 
 class ToleranceSpec(_Strict):
-    position: float = Field(default=20.0, gt=0)
-    angle: float = Field(default=2.0, gt=0)
+    position: float = Field(default=5.0, gt=0)
+    angle: float = Field(default=0.5, gt=0)
+    speed: float = Field(default=10.0, gt=0)
+    rate: float = Field(default=1.0, gt=0)
 
 
 class SimulationSpec(_Strict):
@@ -148,12 +189,23 @@ class SimulationSpec(_Strict):
     max_time: float = Field(default=300.0, gt=0)
     max_steps: int | None = Field(default=None, ge=0)
     stop_on_bumper: bool = True
+    stall_time: float = Field(default=5.0, ge=0)
     tolerance: ToleranceSpec = ToleranceSpec()
 
 
 class SensorSpec(_Strict):
     noise: bool = False
-    seed: int = 0
+    noise_sigma: float = Field(default=0.005, ge=0, le=1)
+    rays: int = Field(default=5, ge=1, le=64)
+    aperture: float = Field(default=10.0, ge=0, lt=180)
+    seed: int = Field(default=0, ge=0, lt=2**64)
+
+
+class PerturbationSpec(_Strict):
+    wheel_radius_error: Annotated[list[Annotated[float, Field(gt=-0.5, lt=0.5)]], Field(min_length=3, max_length=3)] = \
+        Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    latency: float = Field(default=0.0, ge=0, le=10)
+    start_error: Annotated[list[float], Field(min_length=3, max_length=3)] = Field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 class RobotSpec(_Strict):
@@ -166,6 +218,7 @@ class RobotSpec(_Strict):
     max_angular_accel: float = Field(default=180.0, gt=0)
     limit_wheel_speed: bool = True
     limit_acceleration: bool = True
+    accel_frame: Literal["body", "world"] = "body"
 
 
 class ControllerSpec(_Strict):
@@ -184,6 +237,7 @@ class Scenario(_Strict):
     simulation: SimulationSpec = SimulationSpec()
     sensors: SensorSpec = SensorSpec()
     robot: RobotSpec = RobotSpec()
+    perturbation: PerturbationSpec = PerturbationSpec()
     controller: ControllerSpec = ControllerSpec()
     _source: str = PrivateAttr(default="<scenario>")
 
@@ -193,7 +247,9 @@ class Scenario(_Strict):
 
     # -------------------------------------------------------------- builders
     def start_pose(self) -> Pose:
-        return Pose(self.start.x * MM, self.start.y * MM, math.radians(self.start.phi))
+        """The start the robot really has: [start] plus perturbation.start_error."""
+        e = self.perturbation.start_error
+        return Pose((self.start.x + e[0]) * MM, (self.start.y + e[1]) * MM, math.radians(self.start.phi + e[2]))
 
     def target_pose(self) -> Pose:
         return Pose(self.target.x * MM, self.target.y * MM, math.radians(self.target.phi))
@@ -217,21 +273,64 @@ class Scenario(_Strict):
             max_motor_rpm=r.max_motor_rpm if r.limit_wheel_speed else None,
             max_accel=r.max_accel * MM if r.limit_acceleration else None,
             max_angular_accel=math.radians(r.max_angular_accel) if r.limit_acceleration else None,
+            accel_frame=r.accel_frame,
         )
 
     def run_config(self) -> RunConfig:
         s = self.simulation
         steps = s.max_steps if s.max_steps is not None else math.ceil(s.max_time / s.dt - 1e-9)
+        t = s.tolerance
         return RunConfig(
             dt=s.dt,
             max_steps=steps,
-            pos_tol=s.tolerance.position * MM,
-            ang_tol=math.radians(s.tolerance.angle),
+            pos_tol=t.position * MM,
+            ang_tol=math.radians(t.angle),
+            settle_speed=t.speed * MM,
+            settle_omega=math.radians(t.rate),
+            stall_time=s.stall_time or None,
             stop_on_bumper=s.stop_on_bumper,
         )
 
     def sensor_array(self, params: RobotParams | None = None) -> IRSensorArray:
-        return IRSensorArray(params or self.robot_params(), noise=self.sensors.noise, seed=self.sensors.seed)
+        """The legacy one-ray sensor object (kept for callers of ``IRSensorArray``)."""
+        return IRSensorArray(params or self.robot_params(), noise=self.sensors.noise,
+                             seed=self.sensors.seed, noise_rel_sigma=self.sensors.noise_sigma)
+
+    def sensor_model(self) -> SensorModel:
+        s = self.sensors
+        return SensorModel(rays=s.rays, aperture=math.radians(s.aperture), noise=s.noise_sigma if s.noise else 0.0)
+
+    def to_run(self) -> Run:
+        """The SI run the simulator takes (everything but the robot and the controller)."""
+        p = self.perturbation
+        cfg = self.run_config()
+        return Run(
+            start=self.start_pose(),
+            target=self.target_pose(),
+            world=self.world(),
+            config=cfg,
+            sensors=self.sensor_model(),
+            perturbation=Perturbation(tuple(p.wheel_radius_error), int(round(p.latency / cfg.dt))),  # type: ignore[arg-type]
+            seed=self.sensors.seed,
+        )
+
+    def make_batch_controller(self, params: RobotParams | None = None) -> BatchController:
+        """``[controller]`` in its batched form (a one-run controller wrapped if it has none)."""
+        robot = params or self.robot_params()
+        from .batch_controllers import make_batch_controller
+
+        text = _source_text(self._source)
+        try:
+            return make_batch_controller(self.controller.name, self.controller.params, robot)
+        except KeyError as e:
+            loc: tuple[Any, ...] = ("controller", "name")
+            raise ScenarioError(self._source, [ScenarioIssue("controller.name", str(e.args[0]), _line_of(text, loc))]) from None
+        except ValidationError as e:
+            issues = _issues(e, {"controller": {"params": self.controller.params}}, text, prefix=("controller", "params"))
+            raise ScenarioError(self._source, issues) from None
+        except (TypeError, ValueError) as e:
+            loc = ("controller", "params")
+            raise ScenarioError(self._source, [ScenarioIssue("controller.params", str(e), _line_of(text, loc))]) from None
 
     def make_controller(self, params: RobotParams | None = None) -> Controller:
         """Build ``[controller]`` via the registry; bad names/params become ScenarioError."""
@@ -262,11 +361,14 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Validate scenario TOML ``text``; ``source`` names it in error messages."""
+    _TEXTS[source] = text
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"line (\d+)", str(e))
-        raise ScenarioError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None)]) from None
+        c = re.search(r"column (\d+)", str(e))
+        raise ScenarioError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None,
+                                                   int(c.group(1)) if c else None)]) from None
     try:
         sc = Scenario.model_validate(data)
     except ValidationError as e:
@@ -309,6 +411,7 @@ _ALLOWED: dict[tuple[str, ...], type[BaseModel]] = {
     ("simulation", "tolerance"): ToleranceSpec,
     ("sensors",): SensorSpec,
     ("robot",): RobotSpec,
+    ("perturbation",): PerturbationSpec,
     ("controller",): ControllerSpec,
 }
 

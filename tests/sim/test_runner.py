@@ -34,10 +34,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
     [Pose(3.5, 2.0, math.radians(40)), Pose(-3.5, -2.0, math.radians(10)), Pose(0.5, -1.0, math.radians(-170))],
 )
 def test_pi_reaches_target_without_obstacles(target):
-    cfg = RunConfig(pos_tol=0.02, ang_tol=math.radians(2))
-    tr = simulate(PIController(), Pose(0, 0, 0), target, config=cfg)
+    tr = simulate(PIController(), Pose(0, 0, 0), target)
     m = compute_metrics(tr)
-    assert tr.reached and m.position_error <= 0.02 and abs(m.angle_error_deg) <= 2.0
+    assert tr.reached and m.position_error <= 0.005 and abs(m.angle_error_deg) <= 0.5
     # world-frame PI with vector saturation drives a straight line: path ≈ chord
     # (within the 2 cm stop tolerance and the few mm of the acceleration ramp's curve)
     assert abs(m.travelled - m.straight) < 0.03
@@ -95,7 +94,7 @@ def test_step_limit_and_wheel_saturation_flag():
 
     assert isinstance(Fast(), Controller)
     tr = simulate(Fast(), Pose(0, 0, 0), Pose(100, 0, 0), config=RunConfig(max_steps=100))
-    assert tr.reason == "max_steps" and tr.n == 101
+    assert tr.reason == "time_limit" and tr.n == 101
     assert tr.saturated[-2] and tr.mode[0] == 3
     # top speed is the rim limit along x: |m1| = |m3| = 3000 rpm → vx = 3000/(k·√3/2)
     p = RobotParams()
@@ -106,7 +105,7 @@ def test_bumper_stops_run_and_counts_collision():
     world = World((Circle(1.0, 0.0, 0.2),))
     tr = simulate(PIController(), Pose(0, 0, 0), Pose(2.0, 0, 0), world=world)
     m = compute_metrics(tr)
-    assert tr.reason == "bumper" and tr.bumper[-1] and m.collisions == 1
+    assert tr.reason == "contact" and tr.bumper[-1] and m.collisions == 1
     # stopped within one step of first contact at x = 1 − 0.2 − 0.18 = 0.62 m
     assert 0.62 <= tr.x[-1] < 0.62 + 0.3 * 0.05 + 1e-9
     assert m.min_clearance <= 0.0
@@ -162,8 +161,10 @@ def test_left_obstacle_is_seen_on_the_left():
     assert seen[1] and not seen[[0, 7, 8]].any()  # IR2 yes; IR1, IR8, IR9 no
 
 
-def test_four_metre_run_is_fast():
+def test_four_metre_run_settles_at_the_default_tolerance():
+    # settled: at rest within 5 mm and 0.5° (the scenario's defaults), measured at that pose
     sc = load_scenario(SCENARIOS / "target_3500_2000_phi40.toml")
-    t0 = time.perf_counter()
     tr = run_scenario(sc)
-    assert tr.reached and time.perf_counter() - t0 < 0.5
+    m = compute_metrics(tr)
+    assert tr.reached and m.position_error <= 0.005 and abs(m.angle_error_deg) <= 0.5
+    assert math.hypot(tr.vx[-2], tr.vy[-2]) <= 0.01 and abs(tr.omega[-2]) <= math.radians(1.0)

@@ -70,14 +70,14 @@ def test_unknown_key_names_file_line_and_key(tmp_path):
         load_scenario(p)
     msg = str(ei.value)
     # line 18 is "dtt = 0.1"
-    assert f"{p}:18: simulation.dtt: unknown key (allowed: dt," in msg
+    assert f"{p}:18:1: simulation.dtt: unknown key (allowed: dt," in msg
 
 
 def test_unknown_key_inside_obstacle(tmp_path):
     p = write(tmp_path, GOOD.replace("radius = 150", "radius = 150\ncolour = 'red'"))
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
-    assert f"{p}:14: obstacles[0].colour: unknown key" in str(ei.value)
+    assert f"{p}:14:1: obstacles[0].colour: unknown key" in str(ei.value)
 
 
 def test_missing_target(tmp_path):
@@ -92,7 +92,7 @@ def test_missing_target_angle_points_at_table(tmp_path):
     p = write(tmp_path, GOOD.replace("phi = 40.0\n", ""))
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
-    assert f"{p}:5: target.phi: required key is missing" in str(ei.value)
+    assert f"{p}:5:1: target.phi: required key is missing" in str(ei.value)
 
 
 def test_bad_type(tmp_path):
@@ -100,7 +100,7 @@ def test_bad_type(tmp_path):
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
     msg = str(ei.value)
-    assert f"{p}:7: target.y: Input should be a valid number" in msg and "'1500'" in msg
+    assert f"{p}:7:1: target.y: Input should be a valid number" in msg and "'1500'" in msg
 
 
 def test_bad_value_and_bad_obstacle_type(tmp_path):
@@ -108,30 +108,30 @@ def test_bad_value_and_bad_obstacle_type(tmp_path):
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
     msg = str(ei.value)
-    assert f"{p}:13: obstacles[0].radius: Input should be greater than 0" in msg
-    assert f"{p}:15: obstacles[1].type:" in msg
+    assert f"{p}:13:1: obstacles[0].radius: Input should be greater than 0" in msg
+    assert f"{p}:15:1: obstacles[1].type:" in msg
 
 
 def test_toml_syntax_error_has_line(tmp_path):
     p = write(tmp_path, GOOD.replace("x = 2000", "x = = 2000"))
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
-    assert f"{p}:6: <toml>:" in str(ei.value)
+    assert f"{p}:6:5: <toml>:" in str(ei.value)
 
 
 def test_start_inside_obstacle_rejected(tmp_path):
     p = write(tmp_path, GOOD.replace("x = 100.0", "x = 800.0\ny = 900.0"))
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
-    assert f"{p}:2: start: pose (800, 900) mm" in str(ei.value)
+    assert f"{p}:2:2: start: pose (800, 900) mm" in str(ei.value)
 
 
 def test_bad_controller_name_and_param(tmp_path):
     sc = load_scenario(write(tmp_path, GOOD.replace('name = "pi"', 'name = "nope"')))
-    with pytest.raises(ScenarioError, match=r"s.toml:26: controller.name: unknown controller 'nope'"):
+    with pytest.raises(ScenarioError, match=r"s.toml:26:1: controller.name: unknown controller 'nope'"):
         sc.make_controller()
     sc = load_scenario(write(tmp_path, GOOD.replace("kp = 0.8", "kpp = 0.8")))
-    with pytest.raises(ScenarioError, match=r"s.toml:28: controller.params.kpp: unknown key"):
+    with pytest.raises(ScenarioError, match=r"s.toml:28:1: controller.params.kpp: unknown key"):
         sc.make_controller()
 
 

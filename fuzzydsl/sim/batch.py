@@ -1,0 +1,621 @@
+"""Lockstep simulation: N runs advance together, one batched controller call per step.
+
+Every step, for all live runs at once:
+
+1. sense at the true pose: IR beam cones (:class:`SensorModel`; rays cast only for runs with an
+   obstacle within reach), bumper = the body touched an obstacle during the last step
+   (continuous: the swept segment's clearance, not only the sampled pose);
+2. stop a run when it has **settled** (true pose within ``pos_tol`` and ``ang_tol`` of the
+   target *and* the executed speed below ``settle_speed``/``settle_omega``), on **contact**
+   (if ``stop_on_bumper``), when it has **stalled** (at rest outside the tolerance for
+   ``stall_time``) or at the **time limit**; its metrics are taken at that pose and it drops
+   out of the batch;
+3. one controller call for the live runs → robot-frame commands;
+4. actuation latency (the command of ``latency`` periods ago is executed), inverse kinematics,
+   wheel-speed saturation, the acceleration ramp (body or world frame,
+   :attr:`RobotParams.accel_frame`);
+5. forward kinematics: the odometry velocity from the nominal wheel radius (what the encoders
+   report), the true velocity from the perturbed radii; Euler step of both poses, heading
+   first (A2 ``Odometry.cpp``). The controller sees the odometry pose.
+
+A run's numbers depend only on its own inputs: the arithmetic on a run's elements is the same
+in a batch of one and of ten thousand (elementwise numpy operations, minima, no sums across
+runs), and its noise is a hash of (seed, step, channel). :func:`simulate_runs` on a list gives
+the same floats, bit for bit, as on each run alone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Literal, Protocol, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from .metrics import Metrics
+from .robot import Pose, RobotParams
+from .scene import Scene
+from .noise import standard_normal
+from .sensors import FLOOR_VOLTAGE, IR_HEADINGS, MAX_RANGE_M, N_IR, WEBOTS_DISTANCE_M, WEBOTS_VOLTAGE_V
+from .world import World
+
+FloatArray = npt.NDArray[np.float64]
+StopReason = Literal["settled", "contact", "stalled", "time_limit"]
+_TWO_PI = 2.0 * math.pi
+_STALL_ANGLE = math.radians(0.05)
+
+#: Default beam cone of one Sharp GP2Y0A41SK0F sensor (full aperture, rad). The Sharp datasheet
+#: (sheet OP13008EN, "Distance Measuring Sensor Unit, measuring distance 4 to 30 cm") gives no
+#: beam angle, only the 4–30 cm range measured on a 200 × 200 mm reflector; the emitter is a
+#: lensed IR LED whose spot grows to roughly 2–3 cm at 30 cm, i.e. a few degrees either side.
+#: We take 10° full aperture (±5°) as that order of magnitude — an assumption, not a datasheet
+#: figure: set ``sensors.aperture`` from a measurement of your own robot.
+DEFAULT_APERTURE = math.radians(10.0)
+DEFAULT_RAYS = 5
+
+
+def wrap(a: FloatArray) -> FloatArray:
+    """Elementwise wrap to [−π, π), the same formula as :func:`robot.wrap_angle`."""
+    return (a + math.pi) % _TWO_PI - math.pi
+
+
+# ------------------------------------------------------------------ run description
+@dataclass(frozen=True, slots=True)
+class SensorModel:
+    """IR model of a run: ``rays`` per sensor spread over ``aperture`` (rad, full cone; one ray
+    = the single-ray model), Gaussian noise of relative σ ``noise`` (0.005 = the Webots table's
+    noise column) seeded by the run's seed."""
+
+    rays: int = DEFAULT_RAYS
+    aperture: float = DEFAULT_APERTURE
+    noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.rays < 1:
+            raise ValueError(f"sensors.rays must be >= 1, got {self.rays}")
+        if not (self.aperture >= 0.0 and math.isfinite(self.aperture)):
+            raise ValueError(f"sensors.aperture must be finite and >= 0, got {self.aperture}")
+        if not (self.noise >= 0.0 and math.isfinite(self.noise)):
+            raise ValueError(f"sensors.noise must be finite and >= 0, got {self.noise}")
+
+    def offsets(self) -> FloatArray:
+        """Ray directions relative to the sensor axis (rad)."""
+        if self.rays == 1:
+            return np.zeros(1)
+        return np.linspace(-0.5 * self.aperture, 0.5 * self.aperture, self.rays)
+
+
+@dataclass(frozen=True, slots=True)
+class Perturbation:
+    """Per-run departures from the nominal robot.
+
+    ``wheel_radius_error``: relative error of each wheel's true radius (0.01 = 1 % larger); the
+    encoders and odometry still assume the nominal radius, so the odometry drifts from the true
+    pose. ``latency``: control periods between a command and its execution (zero command before).
+    The initial pose error of a sweep is applied to ``Run.start`` itself (the robot starts there
+    and its odometry knows it), so it needs no field here.
+    """
+
+    wheel_radius_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    latency: int = 0
+
+    def __post_init__(self) -> None:
+        if self.latency < 0:
+            raise ValueError(f"latency must be >= 0 periods, got {self.latency}")
+        if any(not (math.isfinite(e) and e > -1.0) for e in self.wheel_radius_error):
+            raise ValueError(f"wheel_radius_error must be finite and > -1, got {self.wheel_radius_error}")
+
+
+@dataclass(frozen=True, slots=True)
+class RunConfig:
+    """Loop and stopping settings (SI).
+
+    dt 0.05 s is the Robotino odometry publish period. A run has settled when the true pose is
+    within 5 mm and 0.5° of the target and the executed speed is under 1 cm/s and 1°/s — the
+    robot is at rest *at* the goal, not passing through a tolerance band. ``stall_time``: at
+    rest (same speed bounds) outside the tolerance, without getting 1 mm or 0.05° closer than
+    at the last such progress, for this long ends the run as "stalled" (None: never; such runs then go to
+    the time limit).
+    """
+
+    dt: float = 0.05
+    max_steps: int = 6000  # 300 s at dt = 0.05
+    pos_tol: float = 0.005  # m
+    ang_tol: float = math.radians(0.5)  # rad
+    settle_speed: float = 0.01  # m/s
+    settle_omega: float = math.radians(1.0)  # rad/s
+    stall_time: float | None = 5.0  # s
+    stop_on_bumper: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "pos_tol", "ang_tol", "settle_speed", "settle_omega"):
+            v = getattr(self, name)
+            if not (v > 0 and math.isfinite(v)):
+                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        if self.max_steps < 0:
+            raise ValueError(f"max_steps must be >= 0, got {self.max_steps}")
+        if self.stall_time is not None and not (self.stall_time > 0 and math.isfinite(self.stall_time)):
+            raise ValueError(f"stall_time must be finite and > 0 or None, got {self.stall_time}")
+
+    @property
+    def stall_steps(self) -> int:
+        return 2**62 if self.stall_time is None else max(1, int(math.ceil(self.stall_time / self.dt - 1e-9)))
+
+
+@dataclass(frozen=True, slots=True)
+class Run:
+    """Everything that defines one run except the controller and the robot (shared by a batch)."""
+
+    start: Pose
+    target: Pose
+    world: World = field(default_factory=World)
+    config: RunConfig = field(default_factory=RunConfig)
+    sensors: SensorModel = field(default_factory=SensorModel)
+    perturbation: Perturbation = field(default_factory=Perturbation)
+    seed: int = 0
+
+
+# ------------------------------------------------------------------ controller protocol
+@dataclass(slots=True)
+class BatchObservation:
+    """What the controllers of the live runs see at step k (arrays over the live runs).
+
+    Poses are odometry poses; ``velocity`` (n, 3) is the odometry velocity of the last period;
+    ``ir`` (n, 9) voltages, ``bumper`` (n,) contact flags.
+    """
+
+    k: int
+    t: float
+    dt: float
+    x: FloatArray
+    y: FloatArray
+    phi: FloatArray
+    target_x: FloatArray
+    target_y: FloatArray
+    target_phi: FloatArray
+    ir: FloatArray
+    bumper: npt.NDArray[np.bool_]
+    velocity: FloatArray
+
+    @property
+    def n(self) -> int:
+        return int(self.x.shape[0])
+
+    @property
+    def distance(self) -> FloatArray:
+        return np.hypot(self.target_x - self.x, self.target_y - self.y)
+
+
+class BatchController(Protocol):
+    """A controller for n runs at once: state arrays over the runs."""
+
+    def reset(self, n: int) -> None:
+        """Start n fresh runs."""
+
+    def __call__(self, obs: BatchObservation) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]:
+        """Robot-frame (vx, vy, ω) and a mode flag per live run."""
+
+    def keep(self, mask: npt.NDArray[np.bool_]) -> None:
+        """Drop the runs where ``mask`` is False (they have finished)."""
+
+
+class ScalarBatch:
+    """Any one-run :class:`~fuzzydsl.sim.controllers.Controller`, one instance per run.
+
+    The fallback for controllers without a batched implementation: correct and deterministic
+    (each run's controller only sees its own observations), but one Python call per run and step.
+    """
+
+    def __init__(self, factory: Callable[[], Any]) -> None:
+        self.factory = factory
+        self.ctrls: list[Any] = []
+
+    def reset(self, n: int) -> None:
+        self.ctrls = [self.factory() for _ in range(n)]
+        for c in self.ctrls:
+            c.reset()
+
+    def keep(self, mask: npt.NDArray[np.bool_]) -> None:
+        self.ctrls = [c for c, m in zip(self.ctrls, mask) if m]
+
+    def __call__(self, obs: BatchObservation) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]:
+        from .controllers import Observation
+        from .robot import Velocity
+
+        out = np.zeros((obs.n, 4))
+        for i, c in enumerate(self.ctrls):
+            v = obs.velocity[i]
+            o = Observation(obs.k, obs.t, obs.dt, float(obs.x[i]), float(obs.y[i]), float(obs.phi[i]),
+                            float(obs.target_x[i]), float(obs.target_y[i]), float(obs.target_phi[i]),
+                            obs.ir[i].copy(), bool(obs.bumper[i]), Velocity(float(v[0]), float(v[1]), float(v[2])))
+            cmd = c(o)
+            out[i, :3] = (float(cmd[0]), float(cmd[1]), float(cmd[2]))
+            out[i, 3] = int(cmd[3]) if len(cmd) > 3 else 0
+        return out[:, 0], out[:, 1], out[:, 2], out[:, 3].astype(np.int64)
+
+
+# ------------------------------------------------------------------ results
+@dataclass(slots=True)
+class Trajectory:
+    """Record of one run; one row per step k = 0..n−1 (t = k·dt), true poses.
+
+    Row k holds the pose at t_k, the IR voltages and bumper read there, and the command and
+    velocity issued at t_k and applied over [t_k, t_k+1]. The last row is the final pose; its
+    velocities are 0 and its mode is :data:`MODE_STOPPED`. ``vx, vy, omega`` are the executed
+    (after limits, true radii) robot-frame velocities; ``cmd_*`` what the controller asked;
+    ``wheel_rpm`` (n, 3) the executed motor speeds; ``ir`` (n, 9) voltages.
+    """
+
+    t: FloatArray
+    x: FloatArray
+    y: FloatArray
+    phi: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    omega: FloatArray
+    cmd_vx: FloatArray
+    cmd_vy: FloatArray
+    cmd_omega: FloatArray
+    wheel_rpm: FloatArray
+    ir: FloatArray
+    bumper: npt.NDArray[np.bool_]
+    mode: npt.NDArray[np.int64]
+    saturated: npt.NDArray[np.bool_]
+    accel_limited: npt.NDArray[np.bool_]
+    reason: StopReason
+    start: Pose
+    target: Pose
+    config: RunConfig
+    params: RobotParams
+    world: World = field(default_factory=World)
+    metrics: Metrics | None = None
+
+    @property
+    def reached(self) -> bool:
+        return self.reason == "settled"
+
+    @property
+    def n(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def final(self) -> Pose:
+        return Pose(float(self.x[-1]), float(self.y[-1]), float(self.phi[-1]))
+
+
+#: ``mode`` value of the last trajectory row, where the robot has stopped.
+MODE_STOPPED = -1
+_REASONS: tuple[StopReason, ...] = ("settled", "contact", "stalled", "time_limit")
+
+
+@dataclass(slots=True)
+class _Rec:
+    """Trajectory buffers (steps, runs, ...) when recording is on."""
+
+    pose: FloatArray
+    vel: FloatArray
+    cmd: FloatArray
+    wheel: FloatArray
+    ir: FloatArray
+    bump: npt.NDArray[np.bool_]
+    mode: npt.NDArray[np.int64]
+    sat: npt.NDArray[np.bool_]
+    acc: npt.NDArray[np.bool_]
+
+
+def _voltage(d: FloatArray) -> FloatArray:
+    d = np.where(np.isfinite(d), d, MAX_RANGE_M)
+    return np.interp(d, WEBOTS_DISTANCE_M, WEBOTS_VOLTAGE_V)
+
+
+def simulate_runs(
+    controller: BatchController,
+    runs: Sequence[Run],
+    params: RobotParams | None = None,
+    record: bool = False,
+    on_finish: Callable[[int, Metrics], None] | None = None,
+) -> list[tuple[Metrics, Trajectory | None]]:
+    """Simulate ``runs`` in lockstep with one ``controller`` (see module docstring).
+
+    Returns (metrics, trajectory or None) per run, in the order given. ``record`` keeps the full
+    trajectories (memory grows with runs × steps: meant for a few runs). ``on_finish(i, m)`` is
+    called as each run ends (progress reporting).
+    """
+    params = params or RobotParams()
+    n0 = len(runs)
+    if not n0:
+        return []
+    dt = runs[0].config.dt
+    if any(r.config.dt != dt for r in runs):
+        raise ValueError("runs of one batch must share dt")
+    body = params.body_radius
+    J = params.inverse_matrix()
+    F = params.forward_matrix()
+    rpm_max = params.max_motor_rpm
+    a_lin, a_ang = params.max_accel, params.max_angular_accel
+    world_frame = params.accel_frame == "world"
+
+    # -- per-run constants (arrays over the live runs; compressed as runs finish)
+    idx = np.arange(n0)
+    start = np.array([(r.start.x, r.start.y, wrap(np.float64(r.start.phi))) for r in runs], dtype=float).reshape(n0, 3)
+    tgt = np.array([(r.target.x, r.target.y, r.target.phi) for r in runs], dtype=float).reshape(n0, 3)
+    pos_tol = np.array([r.config.pos_tol for r in runs])
+    ang_tol = np.array([r.config.ang_tol for r in runs])
+    v_tol = np.array([r.config.settle_speed for r in runs])
+    w_tol = np.array([r.config.settle_omega for r in runs])
+    max_steps = np.array([r.config.max_steps for r in runs], dtype=np.int64)
+    stall_steps = np.array([r.config.stall_steps for r in runs], dtype=np.int64)
+    stop_bump = np.array([r.config.stop_on_bumper for r in runs])
+    wheel_f = 1.0 + np.array([r.perturbation.wheel_radius_error for r in runs], dtype=float).reshape(n0, 3)
+    latency = np.array([r.perturbation.latency for r in runs], dtype=np.int64)
+    seeds = np.array([r.seed % 2**64 for r in runs], dtype=np.uint64)
+    noise = np.array([r.sensors.noise for r in runs])
+    scene = Scene.of([r.world for r in runs])
+    # ray layout per run: sensor axis (origin on the body circle) and ray direction
+    sens = [r.sensors for r in runs]
+    n_rays = max(s.rays for s in sens)
+    ray_off = np.zeros((n0, n_rays))
+    for i, s in enumerate(sens):
+        o = s.offsets()
+        ray_off[i, :len(o)] = o
+        ray_off[i, len(o):] = o[-1]  # repeat a ray: the minimum over the cone is unchanged
+    reach = body + MAX_RANGE_M
+    lat_max = int(latency.max())
+    q_len = lat_max + 1
+
+    # -- state
+    true = start.copy()
+    odo = start.copy()
+    m_prev = np.zeros((n0, 3))
+    v_odo = np.zeros((n0, 3))
+    v_true = np.zeros((n0, 3))
+    w_prev_true = np.zeros((n0, 2))  # world-frame planar velocity of the last step (true)
+    queue = np.zeros((n0, q_len, 3))
+    rest_count = np.zeros(n0, dtype=np.int64)
+    best_pos = np.full(n0, np.inf)
+    best_ang = np.full(n0, np.inf)
+    prev_bump = np.zeros(n0, dtype=bool)
+    # online metrics
+    path = np.zeros(n0)
+    min_clear = np.full(n0, np.inf)
+    collisions = np.zeros(n0, dtype=np.int64)
+    contact_steps = np.zeros(n0, dtype=np.int64)
+    peak_rpm = np.zeros(n0)
+    peak_acc = np.zeros(n0)
+    peak_wacc = np.zeros(n0)
+    seg_clear = scene.segment_clearance(true[:, 0], true[:, 1], true[:, 0], true[:, 1])  # step 0: the point
+
+    steps_cap = int(max_steps.max()) + 1
+    rec = None
+    if record:
+        rec = _Rec(np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, 3)),
+                   np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, N_IR)), np.zeros((steps_cap, n0), bool),
+                   np.zeros((steps_cap, n0), np.int64), np.zeros((steps_cap, n0), bool), np.zeros((steps_cap, n0), bool))
+    out: list[tuple[Metrics, Trajectory | None] | None] = [None] * n0
+    ends = np.zeros(n0, dtype=np.int64)
+
+    controller.reset(n0)
+    ray_dir_base = IR_HEADINGS[None, :, None] + ray_off[:, None, :]  # (n, 9, R)
+    axis = IR_HEADINGS[None, :]
+    for k in range(steps_cap):
+        n = idx.shape[0]
+        x, y, phi = true[:, 0], true[:, 1], true[:, 2]
+        # ---- sense (true pose)
+        ir = np.full((n, N_IR), FLOOR_VOLTAGE)
+        if not scene.empty:
+            near = scene.near(x, y, reach)
+            if near.any():
+                sub = scene.take(near)
+                xs, ys, ps = x[near], y[near], phi[near]
+                a_ax = axis + ps[:, None]  # (m, 9)
+                ox = np.repeat(xs[:, None] + body * np.cos(a_ax), n_rays, axis=1)  # (m, 9R)
+                oy = np.repeat(ys[:, None] + body * np.sin(a_ax), n_rays, axis=1)
+                a_r = (ray_dir_base[near] + ps[:, None, None]).reshape(ox.shape)
+                d = sub.raycast(ox, oy, np.cos(a_r), np.sin(a_r), MAX_RANGE_M)
+                ir[near] = _voltage(d.reshape(-1, N_IR, n_rays).min(axis=2))
+        noisy = noise > 0.0
+        if noisy.any():
+            z = standard_normal(seeds[noisy], k, N_IR)
+            ir[noisy] = np.maximum(ir[noisy] * (1.0 + noise[noisy, None] * z), 0.0)
+        bump = seg_clear - body <= 1e-9  # the body circle touched (1 nm slack for rounding)
+        collisions += bump & ~prev_bump
+        contact_steps += bump
+        prev_bump = bump
+        min_clear = np.minimum(min_clear, seg_clear - body)
+
+        # ---- stop checks
+        pos_err = np.hypot(x - tgt[:, 0], y - tgt[:, 1])
+        ang_err = np.abs(wrap(phi - tgt[:, 2]))
+        at_rest = (np.hypot(v_true[:, 0], v_true[:, 1]) <= v_tol) & (np.abs(v_true[:, 2]) <= w_tol)
+        inside = (pos_err <= pos_tol) & (ang_err <= ang_tol)
+        # progress: 1 mm or 0.05° closer than at the last progress (a creeping approach is not
+        # a stall); the reference moves only when there is progress
+        better = (pos_err < best_pos - 1e-3) | (ang_err < best_ang - _STALL_ANGLE)
+        best_pos, best_ang = np.where(better, pos_err, best_pos), np.where(better, ang_err, best_ang)
+        rest_count = np.where(at_rest & ~inside & ~better, rest_count + 1, 0)
+        settled = inside & at_rest
+        contact = bump & stop_bump & ~settled
+        stalled = (rest_count >= stall_steps) & ~settled & ~contact
+        timeout = (k >= max_steps) & ~settled & ~contact & ~stalled
+        done = settled | contact | stalled | timeout
+        if rec is not None:
+            rec.pose[k, idx] = true
+            rec.ir[k, idx] = ir
+            rec.bump[k, idx] = bump
+        if done.any():
+            reason = np.where(settled, 0, np.where(contact, 1, np.where(stalled, 2, 3)))
+            for j in np.flatnonzero(done):
+                i = int(idx[j])
+                m = _metrics(runs[i], _REASONS[int(reason[j])], k, dt, true[j], path[j], min_clear[j],
+                             int(collisions[j]), int(contact_steps[j]), peak_rpm[j], peak_acc[j], peak_wacc[j])
+                ends[i] = k
+                out[i] = (m, None)
+                if on_finish is not None:
+                    on_finish(i, m)
+            live = ~done
+            if not live.any():
+                break
+            idx = idx[live]
+            true, odo, m_prev, v_odo, v_true = true[live], odo[live], m_prev[live], v_odo[live], v_true[live]
+            w_prev_true, queue, rest_count, prev_bump = w_prev_true[live], queue[live], rest_count[live], prev_bump[live]
+            best_pos, best_ang = best_pos[live], best_ang[live]
+            path, min_clear, collisions, contact_steps = path[live], min_clear[live], collisions[live], contact_steps[live]
+            peak_rpm, peak_acc, peak_wacc = peak_rpm[live], peak_acc[live], peak_wacc[live]
+            tgt, pos_tol, ang_tol, v_tol, w_tol = tgt[live], pos_tol[live], ang_tol[live], v_tol[live], w_tol[live]
+            max_steps, stall_steps, stop_bump, wheel_f = max_steps[live], stall_steps[live], stop_bump[live], wheel_f[live]
+            latency, seeds, noise, ray_off = latency[live], seeds[live], noise[live], ray_off[live]
+            ray_dir_base = ray_dir_base[live]
+            scene = scene.take(live)
+            ir, bump = ir[live], bump[live]
+            controller.keep(live)
+            n = idx.shape[0]
+
+        # ---- control (odometry pose)
+        obs = BatchObservation(k, k * dt, dt, odo[:, 0].copy(), odo[:, 1].copy(), odo[:, 2].copy(),
+                               tgt[:, 0], tgt[:, 1], tgt[:, 2], ir, bump, v_odo.copy())
+        cvx, cvy, cw, mode = controller(obs)
+        cmd = np.column_stack([cvx, cvy, cw]).astype(float)
+        bad = ~np.isfinite(cmd).all(axis=1)
+        if bad.any():
+            j = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"controller returned a non-finite command {tuple(cmd[j])!r} at step {k} "
+                             f"(t = {k * dt:.3f} s) of run {int(idx[j])}")
+        # ---- actuation: latency queue, kinematics, limits
+        if lat_max:
+            queue[:, k % q_len] = cmd
+            src = (k - latency) % q_len
+            exe = np.where((k >= latency)[:, None], queue[np.arange(n), src], 0.0)
+        else:
+            exe = cmd
+        m_cmd = _mat3(J, exe)
+        saturated = np.zeros(n, dtype=bool)
+        if rpm_max is not None:
+            pk = np.abs(m_cmd).max(axis=1)
+            saturated = pk > rpm_max
+            f = np.where(saturated, rpm_max / np.where(saturated, pk, 1.0), 1.0)
+            m_cmd = m_cmd * f[:, None]
+        accel_limited = np.zeros(n, dtype=bool)
+        m = m_cmd
+        if a_lin is not None or a_ang is not None:
+            base = m_prev
+            if world_frame:
+                # the last velocity seen from the current frame: rotated back by the last turn
+                vp = _mat3(F, m_prev)
+                c, s = np.cos(-vp[:, 2] * dt), np.sin(-vp[:, 2] * dt)
+                vr = np.column_stack([c * vp[:, 0] - s * vp[:, 1], s * vp[:, 0] + c * vp[:, 1], vp[:, 2]])
+                base = _mat3(J, vr)
+            dm = m_cmd - base
+            dv = _mat3(F, dm)
+            sc = np.ones(n)
+            if a_lin is not None:
+                nl = np.hypot(dv[:, 0], dv[:, 1])
+                sc = np.where(nl > a_lin * dt, a_lin * dt / np.where(nl > 0, nl, 1.0), sc)
+            if a_ang is not None:
+                na = np.abs(dv[:, 2])
+                sc = np.minimum(sc, np.where(na > a_ang * dt, a_ang * dt / np.where(na > 0, na, 1.0), 1.0))
+            accel_limited = sc < 1.0
+            m = np.where(accel_limited[:, None], base + sc[:, None] * dm, m_cmd)
+            if world_frame and rpm_max is not None:
+                # the rotated base may lie outside the wheel-limit hexagon: saturate again
+                pk = np.abs(m).max(axis=1)
+                over = pk > rpm_max
+                m = m * np.where(over, rpm_max / np.where(over, pk, 1.0), 1.0)[:, None]
+        om_prev = v_true[:, 2]
+        v_odo = _mat3(F, m)
+        v_true = _mat3(F, m * wheel_f)
+        peak_wacc = np.maximum(peak_wacc, np.abs(v_true[:, 2] - om_prev) / dt)
+        # ---- metrics of the step and integration (heading first)
+        peak_rpm = np.maximum(peak_rpm, np.abs(m).max(axis=1))
+        phi_t = wrap(true[:, 2] + v_true[:, 2] * dt)
+        ct, st = np.cos(phi_t), np.sin(phi_t)
+        wv = np.column_stack([ct * v_true[:, 0] - st * v_true[:, 1], st * v_true[:, 0] + ct * v_true[:, 1]])
+        peak_acc = np.maximum(peak_acc, np.hypot(wv[:, 0] - w_prev_true[:, 0], wv[:, 1] - w_prev_true[:, 1]) / dt)
+        w_prev_true = wv
+        nx, ny = true[:, 0] + wv[:, 0] * dt, true[:, 1] + wv[:, 1] * dt
+        path = path + np.hypot(nx - true[:, 0], ny - true[:, 1])
+        seg_clear = scene.segment_clearance(true[:, 0], true[:, 1], nx, ny) if not scene.empty else np.full(n, np.inf)
+        if rec is not None:
+            rec.vel[k, idx] = v_true
+            rec.cmd[k, idx] = cmd
+            rec.wheel[k, idx] = m
+            rec.mode[k, idx] = mode
+            rec.sat[k, idx] = saturated
+            rec.acc[k, idx] = accel_limited
+        true = np.column_stack([nx, ny, phi_t])
+        phi_o = wrap(odo[:, 2] + v_odo[:, 2] * dt)
+        co, so = np.cos(phi_o), np.sin(phi_o)
+        odo = np.column_stack([odo[:, 0] + (co * v_odo[:, 0] - so * v_odo[:, 1]) * dt,
+                               odo[:, 1] + (so * v_odo[:, 0] + co * v_odo[:, 1]) * dt, phi_o])
+        m_prev = m
+
+    results: list[tuple[Metrics, Trajectory | None]] = []
+    for i, item in enumerate(out):
+        assert item is not None
+        m = item[0]
+        traj = _trajectory(rec, i, int(ends[i]), runs[i], params, m, dt) if rec is not None else None
+        results.append((m, traj))
+    return results
+
+
+def _mat3(A: FloatArray, m: FloatArray) -> FloatArray:
+    """(n, 3) rows times a 3×3 matrix, A·mᵢ per row, written out: a BLAS kernel may fuse or
+    reorder the three products differently for different batch sizes; this cannot."""
+    a, b, c = m[:, 0], m[:, 1], m[:, 2]
+    return np.column_stack([a * A[0, 0] + b * A[0, 1] + c * A[0, 2],
+                            a * A[1, 0] + b * A[1, 1] + c * A[1, 2],
+                            a * A[2, 0] + b * A[2, 1] + c * A[2, 2]])
+
+
+def _metrics(run: Run, reason: StopReason, k: int, dt: float, pose: FloatArray, path: float, min_clear: float,
+             collisions: int, contact_steps: int, peak_rpm: float, peak_acc: float, peak_wacc: float) -> Metrics:
+    from .robot import wrap_angle
+
+    s, g = run.start, run.target
+    straight = math.hypot(g.x - s.x, g.y - s.y)
+    fx, fy, fphi = float(pose[0]), float(pose[1]), float(pose[2])
+    path = float(path)
+    return Metrics(
+        reason=reason,
+        reached=reason == "settled",
+        steps=k,
+        time=k * dt,
+        time_to_settle=k * dt if reason == "settled" else math.nan,
+        travelled=path,
+        straight=straight,
+        path_ratio=path / straight if straight > 0 else math.nan,
+        distance_error_pct=100.0 * (path - straight) / straight if straight > 0 else math.nan,
+        final_x=fx,
+        final_y=fy,
+        final_phi_deg=math.degrees(fphi),
+        position_error=math.hypot(fx - g.x, fy - g.y),
+        angle_error_deg=math.degrees(wrap_angle(g.phi - fphi)),
+        min_clearance=float(min_clear),
+        collisions=collisions,
+        contact_steps=contact_steps,
+        peak_wheel_rpm=float(peak_rpm),
+        peak_accel=float(peak_acc),
+        peak_angular_accel=float(peak_wacc),
+    )
+
+
+def _trajectory(rec: _Rec, i: int, end: int, run: Run, params: RobotParams, m: Metrics, dt: float) -> Trajectory:
+    n = end + 1
+    mode = rec.mode[:n, i].copy()
+    mode[n - 1] = MODE_STOPPED
+    vel = rec.vel[:n, i].copy()
+    vel[n - 1] = 0.0
+    cmd = rec.cmd[:n, i].copy()
+    cmd[n - 1] = 0.0
+    wheel = rec.wheel[:n, i].copy()
+    wheel[n - 1] = 0.0
+    sat = rec.sat[:n, i].copy()
+    acc = rec.acc[:n, i].copy()
+    sat[n - 1] = acc[n - 1] = False
+    return Trajectory(
+        t=np.arange(n) * dt, x=rec.pose[:n, i, 0].copy(), y=rec.pose[:n, i, 1].copy(), phi=rec.pose[:n, i, 2].copy(),
+        vx=vel[:, 0], vy=vel[:, 1], omega=vel[:, 2], cmd_vx=cmd[:, 0], cmd_vy=cmd[:, 1], cmd_omega=cmd[:, 2],
+        wheel_rpm=wheel, ir=rec.ir[:n, i].copy(), bumper=rec.bump[:n, i].copy(), mode=mode, saturated=sat,
+        accel_limited=acc, reason=m.reason, start=run.start, target=run.target, config=run.config, params=params,  # type: ignore[arg-type]
+        world=run.world, metrics=m,
+    )
