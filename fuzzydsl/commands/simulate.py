@@ -136,7 +136,7 @@ def _check_out(path: str | None, flag: str) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim import ScenarioError, compute_metrics, load_scenario, make_controller, run_scenario
+    from ..sim import ScenarioError, compute_metrics, load_scenario, make_batch_controller, simulate_runs
 
     for path, flag in ((args.csv, "--csv"), (args.plot, "--plot")):
         msg = _check_out(path, flag)
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
             name = args.controller or sc.controller.name
             merged = params if args.controller else {**sc.controller.params, **params}
             try:
-                ctrl = make_controller(name, merged, robot)
+                ctrl = make_batch_controller(name, merged, robot)
             except KeyError as e:
                 return _error(str(e.args[0]))
             except ValidationError as e:
@@ -163,11 +163,12 @@ def run(args: argparse.Namespace) -> int:
                 return _error(f"controller {name!r}: {e}")
         else:
             name = sc.controller.name
-            ctrl = sc.make_controller(robot)
+            ctrl = sc.make_batch_controller(robot)
     except ScenarioError as e:
         print(f"fuzzyc simulate: {e}", file=sys.stderr)
         return 2
-    traj = run_scenario(sc, ctrl)
+    # the batched controller with a batch of one: the same floats as this run inside a sweep
+    (_, traj), = simulate_runs(ctrl, [sc.to_run()], robot, record=True)
     res = results(traj, compute_metrics(traj), sc.name or Path(args.scenario).stem, name)
     try:
         if args.csv:

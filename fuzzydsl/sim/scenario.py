@@ -416,12 +416,13 @@ _ALLOWED: dict[tuple[str, ...], type[BaseModel]] = {
 }
 
 
-def _issues(err: ValidationError, data: dict[str, Any], text: str, prefix: tuple[Any, ...] = ()) -> list[ScenarioIssue]:
+def _issues(err: ValidationError, data: dict[str, Any], text: str, prefix: tuple[Any, ...] = (),
+            tag: str = "type") -> list[ScenarioIssue]:
     out: list[ScenarioIssue] = []
     for e in err.errors(include_url=False):
         loc = _data_loc(data, prefix + tuple(e["loc"]))
         if e["type"] in ("union_tag_invalid", "union_tag_not_found"):
-            loc += ("type",)  # the discriminator key itself is what is wrong
+            loc += (tag,)  # the discriminator key itself is what is wrong
         key = _dotted(loc) or "<top level>"
         msg = e["msg"]
         if e["type"] == "extra_forbidden":

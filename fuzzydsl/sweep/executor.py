@@ -1,0 +1,86 @@
+"""Chunks of runs → result rows, in process, in a local process pool, or on a dask cluster.
+
+A chunk is (spec, controller index, run indices); a worker rebuilds each run from the spec and
+its index (:func:`families.build`), simulates the chunk in lockstep, and returns one row per
+run. Rows carry their (controller, run) key, so the table does not depend on how the runs were
+chunked or scheduled.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Any, Callable, Iterator
+
+from ..sim.batch import simulate_runs
+from ..sim.batch_controllers import make_batch_controller
+from ..sim.scenario import Scenario
+from .families import build, total_runs
+from .spec import SweepSpec
+
+Row = dict[str, Any]
+Chunk = tuple[int, list[int]]
+
+
+def run_chunk(spec: SweepSpec, ctrl: int, indices: list[int]) -> list[Row]:
+    """Simulate runs ``indices`` with controller ``ctrl`` of the spec; one row per run."""
+    entry = spec.controllers[ctrl]
+    groups: dict[Any, list[tuple[int, Scenario, dict[str, Any]]]] = {}
+    for i in indices:
+        d, drawn = build(spec, i)
+        sc = Scenario.model_validate(d)
+        key = (sc.robot_params(), sc.run_config().dt)
+        groups.setdefault(key, []).append((i, sc, drawn))
+    rows: list[Row] = []
+    for (robot, _dt), items in groups.items():
+        batch = make_batch_controller(entry.name, entry.params, robot)
+        res = simulate_runs(batch, [sc.to_run() for _, sc, _ in items], robot)
+        for (i, _sc, drawn), (m, _) in zip(items, res):
+            row: Row = {"controller": entry.title, **drawn, **m.as_dict()}
+            row["success"] = bool(m.reached and m.collisions == 0)
+            rows.append(row)
+    return rows
+
+
+def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
+    n = total_runs(spec)
+    return [(c, list(range(a, min(a + size, n)))) for c in range(len(spec.controllers)) for a in range(0, n, size)]
+
+
+def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chunk_size: int = 0,
+            on_rows: Callable[[list[Row]], None] | None = None) -> Iterator[list[Row]]:
+    """Yield row lists as chunks finish (in any order)."""
+    n = total_runs(spec)
+    if chunk_size <= 0:
+        par = max(1, workers) if not scheduler else 16
+        chunk_size = max(1, min(2000, math.ceil(n / (4 * par))))
+    todo = chunks(spec, chunk_size)
+    if scheduler:
+        yield from _dask(spec, todo, scheduler)
+    elif workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futs = [pool.submit(run_chunk, spec, c, idx) for c, idx in todo]
+            try:
+                for f in as_completed(futs):
+                    yield f.result()
+            except BaseException:
+                for f in futs:
+                    f.cancel()
+                raise
+    else:
+        for c, idx in todo:
+            yield run_chunk(spec, c, idx)
+
+
+def _dask(spec: SweepSpec, todo: list[Chunk], address: str) -> Iterator[list[Row]]:
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise RuntimeError("--scheduler needs dask.distributed: pip install 'fuzzydsl[distributed]'") from None
+    with Client(address, timeout="10s") as client:
+        futs = [client.submit(run_chunk, spec, c, idx, pure=False, retries=3) for c, idx in todo]
+        try:
+            for f in dask_completed(futs):
+                yield f.result()
+        finally:
+            client.cancel(futs)

@@ -1,0 +1,245 @@
+"""The sweep spec: TOML, validated with pydantic, errors located like the scenario files'.
+
+    seed = 1                      # the sweep's seed; run i draws from SeedSequence([seed, i])
+
+    [[controllers]]               # any number; default: best
+    name = "best"                 # a registered controller
+    label = "best"                # optional, how it is named in the output
+    params = {}                   # [controller.params] of a scenario (SI units)
+
+    [[families]]
+    kind = "targets"              # random targets in free space
+    runs = 200
+    distance = [500.0, 6000.0]    # mm
+    bearing = [-180.0, 180.0]     # deg, direction of the target seen from the start
+    heading = [-180.0, 180.0]     # deg, desired final angle
+    start_heading = [0.0, 0.0]    # deg
+
+    [[families]]
+    kind = "scenes"               # random obstacles around the straight path
+    runs = 100
+    distance = [2000.0, 5000.0]
+    obstacles = [1, 4]            # how many
+    size = [100.0, 300.0]         # mm, radius (circles) or half side (squares)
+    shapes = ["circle", "square"]
+    gap = 460.0                   # mm, smallest free gap between any two obstacles; at least
+                                  # the robot's diameter, which makes every scene passable
+    along = [0.2, 0.8]            # placement: fraction of the straight path ...
+    offset = [-400.0, 400.0]      # ... and lateral offset from it (mm)
+
+    [[families]]
+    kind = "scenarios"            # scenario files as they are: a folder or a list of files
+    path = "examples/scenarios"   # "paper" = the paper's twelve
+    repeat = 1
+
+    [perturbation]                # drawn per run (all families); defaults: none
+    ir_noise = 0.005              # relative σ of the IR noise (0 = off)
+    wheel_radius_error = 0.0      # σ of each wheel's relative radius error
+    latency = [0.0, 0.0]          # s, uniform
+    start_error = [0.0, 0.0]      # σ of the start position (mm) and heading (deg) error
+
+    [simulation]                  # as in a scenario file (tolerance, max_time, dt, ...)
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+
+from ..sim.scenario import ScenarioError, ScenarioIssue, SimulationSpec, _issues, _line_of
+
+#: The paper's scenarios (shipped with the project).
+PAPER_DIR = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
+BODY_RADIUS_MM = 180.0
+
+
+class SpecError(ScenarioError):
+    """A user error in a sweep spec (``path:line:col: key: message`` + the line and a caret)."""
+
+    def __init__(self, source: str, issues: list[ScenarioIssue], text: str | None = None) -> None:
+        super().__init__(source, issues, text)
+        self.args = (str(self.args[0]).replace("invalid scenario", "invalid sweep spec", 1)
+                     .replace("cannot read scenario", "cannot read sweep spec", 1),)
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+Range = Annotated[list[float], Field(min_length=2, max_length=2)]
+IntRange = Annotated[list[int], Field(min_length=2, max_length=2)]
+
+
+def _ordered(r: list[float], name: str) -> None:
+    if r[0] > r[1]:
+        raise ValueError(f"{name}: the range [{r[0]:g}, {r[1]:g}] is reversed")
+
+
+class ControllerEntry(_Strict):
+    name: str = "best"
+    label: str | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+
+    @property
+    def title(self) -> str:
+        return self.label or self.name
+
+
+class TargetsFamily(_Strict):
+    kind: Literal["targets"]
+    runs: int = Field(ge=1, le=10_000_000)
+    distance: Range = Field(default_factory=lambda: [500.0, 6000.0])
+    bearing: Range = Field(default_factory=lambda: [-180.0, 180.0])
+    heading: Range = Field(default_factory=lambda: [-180.0, 180.0])
+    start_heading: Range = Field(default_factory=lambda: [0.0, 0.0])
+
+    @model_validator(mode="after")
+    def _check(self) -> TargetsFamily:
+        for n in ("distance", "bearing", "heading", "start_heading"):
+            _ordered(getattr(self, n), n)
+        if self.distance[0] < 0:
+            raise ValueError("distance must be >= 0")
+        return self
+
+
+class ScenesFamily(_Strict):
+    kind: Literal["scenes"]
+    runs: int = Field(ge=1, le=10_000_000)
+    distance: Range = Field(default_factory=lambda: [2000.0, 5000.0])
+    bearing: Range = Field(default_factory=lambda: [-180.0, 180.0])
+    heading: Range = Field(default_factory=lambda: [-180.0, 180.0])
+    obstacles: IntRange = Field(default_factory=lambda: [1, 4])
+    size: Range = Field(default_factory=lambda: [100.0, 300.0])
+    shapes: list[Literal["circle", "square"]] = Field(default_factory=lambda: ["circle", "square"], min_length=1)
+    gap: float = Field(default=460.0, gt=0)
+    along: Range = Field(default_factory=lambda: [0.2, 0.8])
+    offset: Range = Field(default_factory=lambda: [-400.0, 400.0])
+
+    @model_validator(mode="after")
+    def _check(self) -> ScenesFamily:
+        for n in ("distance", "bearing", "heading", "size", "along", "offset"):
+            _ordered(getattr(self, n), n)
+        if self.obstacles[0] > self.obstacles[1] or self.obstacles[0] < 0:
+            raise ValueError(f"obstacles: [{self.obstacles[0]}, {self.obstacles[1]}] is not a count range")
+        if self.size[0] <= 0:
+            raise ValueError("size must be > 0")
+        return self
+
+
+class ScenariosFamily(_Strict):
+    kind: Literal["scenarios"]
+    path: str | list[str] = "paper"
+    repeat: int = Field(default=1, ge=1, le=100_000)
+
+
+Family = Annotated[Union[TargetsFamily, ScenesFamily, ScenariosFamily], Field(discriminator="kind")]
+
+
+class PerturbationDist(_Strict):
+    ir_noise: float = Field(default=0.0, ge=0, le=1)
+    wheel_radius_error: float = Field(default=0.0, ge=0, le=0.1)
+    latency: Range = Field(default_factory=lambda: [0.0, 0.0])
+    start_error: Range = Field(default_factory=lambda: [0.0, 0.0])
+
+    @model_validator(mode="after")
+    def _check(self) -> PerturbationDist:
+        _ordered(self.latency, "latency")
+        if self.latency[0] < 0 or min(self.start_error) < 0:
+            raise ValueError("latency and start_error must be >= 0")
+        return self
+
+
+class SweepSpec(_Strict):
+    seed: int = Field(default=0, ge=0, lt=2**63)
+    controllers: list[ControllerEntry] = Field(default_factory=lambda: [ControllerEntry()], min_length=1)
+    families: list[Family] = Field(min_length=1)
+    perturbation: PerturbationDist = PerturbationDist()
+    simulation: SimulationSpec = SimulationSpec()
+    sensors: dict[str, Any] = Field(default_factory=dict)
+    _source: str = PrivateAttr(default="<spec>")
+    _base: Path = PrivateAttr(default_factory=Path.cwd)
+
+    @property
+    def source(self) -> str:
+        return self._source
+
+    @property
+    def base(self) -> Path:
+        return self._base
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise SpecError(str(p), [ScenarioIssue("", e.strerror or str(e))]) from None
+    return parse_spec(text, str(p), p.parent)
+
+
+def parse_spec(text: str, source: str = "<spec>", base: Path | None = None) -> SweepSpec:
+    import re
+
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        m, c = re.search(r"line (\d+)", str(e)), re.search(r"column (\d+)", str(e))
+        raise SpecError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None,
+                                               int(c.group(1)) if c else None)], text) from None
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as e:
+        raise SpecError(source, _issues(e, data, text, tag="kind"), text) from None
+    spec._source = source
+    spec._base = base or Path.cwd()
+    _check_feasible(spec, text)
+    return spec
+
+
+def _check_feasible(spec: SweepSpec, text: str) -> None:
+    """Refuse before running what cannot be drawn: a gap the robot cannot pass, obstacles that
+    cannot all be placed with their gaps, scenario folders that hold nothing."""
+    from .families import scenario_files, try_place
+
+    issues: list[ScenarioIssue] = []
+    for i, f in enumerate(spec.families):
+        loc: tuple[Any, ...] = ("families", i)
+        if isinstance(f, ScenesFamily):
+            if f.gap < 2 * BODY_RADIUS_MM:
+                issues.append(ScenarioIssue(f"families[{i}].gap", f"a gap of {f.gap:g} mm is narrower than the robot "
+                                            f"({2 * BODY_RADIUS_MM:g} mm across): no scene would be passable",
+                                            _line_of(text, loc + ("gap",))))
+            elif not try_place(f):
+                issues.append(ScenarioIssue(f"families[{i}].obstacles",
+                                            f"cannot place {f.obstacles[1]} obstacles of size up to {f.size[1]:g} mm "
+                                            f"with a {f.gap:g} mm gap within along {f.along} and offset {f.offset}: "
+                                            "no passable scene; widen the offset range or lower the count",
+                                            _line_of(text, loc + ("obstacles",))))
+        elif isinstance(f, ScenariosFamily):
+            try:
+                if not scenario_files(f, spec.base):
+                    issues.append(ScenarioIssue(f"families[{i}].path", "no scenario .toml file there",
+                                                _line_of(text, loc + ("path",))))
+            except OSError as e:
+                issues.append(ScenarioIssue(f"families[{i}].path", str(e), _line_of(text, loc + ("path",))))
+    if issues:
+        raise SpecError(spec.source, issues, text)
+
+
+def spec_for_folder(folder: str | Path, controllers: list[str]) -> SweepSpec:
+    """``fuzzyc sweep DIR/``: every scenario file in the folder, once per controller."""
+    spec = SweepSpec(controllers=[ControllerEntry(name=c) for c in controllers] or [ControllerEntry()],
+                     families=[ScenariosFamily(kind="scenarios", path=str(folder))])
+    spec._source = str(folder)
+    return spec
+
+
+def deg(x: float) -> float:
+    return math.radians(x)
