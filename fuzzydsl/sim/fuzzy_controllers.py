@@ -19,7 +19,8 @@ Registered names (``[controller] name = ...`` in a scenario, ``--controller`` on
 
 Rule bases are anything with ``evaluate(dict) -> dict`` (a :class:`fuzzydsl.System`, a
 compiled lookup table, ...). ``backend`` picks how the ``.fz`` files are run: ``engine``
-(the reference engine, one call per step), or ``grid`` (default) / ``lut``, which are the same
+(the reference engine, one call per step), ``native`` (the generated C through its batch entry
+point, ``fuzzydsl.compile.native``), or ``grid`` (default) / ``lut``, which are the same
 thing: the official lookup table (``fuzzydsl.compile.lut.compile_lut``) compiled in memory once
 per process (or a ``.npz`` from ``fuzzyc compile --target lut`` read with ``load_lut``), its
 nodes on every breakpoint of the terms, because a per-step engine call is far slower than a
@@ -42,7 +43,7 @@ from .robot import RobotParams, world_to_robot, wrap_angle
 
 #: The project's rule bases (paper Table 1, the angular tuner, the avoidance base).
 RULES_DIR = Path(__file__).resolve().parents[2] / "rules"
-Backend = Literal["grid", "engine", "lut"]
+Backend = Literal["grid", "engine", "lut", "native"]
 Triple = tuple[float, float, float]
 
 
@@ -102,8 +103,13 @@ def load_rule_base(path: str | Path, backend: Backend = "grid",
             rb = compile_lut(fuzzydsl.load(p), grid=points)
     elif backend == "engine":
         rb = fuzzydsl.load(p)
+    elif backend == "native":
+        # the generated C, compiled once per rule base (fuzzydsl.compile.native)
+        from ..compile.native import NativeSystem
+
+        rb = NativeSystem(fuzzydsl.load(p))
     else:
-        raise ValueError(f"unknown backend {backend!r}; expected grid, engine or lut")
+        raise ValueError(f"unknown backend {backend!r}; expected grid, engine, lut or native")
     _CACHE[key] = rb
     return rb
 
@@ -508,7 +514,7 @@ class AvoidanceParams(_Params):
     goal: str = "two_fuzzy_pi"
     goal_params: dict[str, Any] = Field(default_factory=dict)
     rules: str = "avoidance.fz"
-    backend: Literal["engine", "lut"] = "engine"
+    backend: Literal["engine", "lut", "native"] = "engine"
     threshold: float = Field(default=0.7, gt=0)
     blend: bool = False
     blend_from: float = Field(default=0.5, ge=0)
