@@ -206,10 +206,35 @@ def _render(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join([line(header), line(["-" * x for x in w]), *(line(r) for r in rows)])
 
 
+#: What the Table 2/3 reproduction models, printed beside the numbers (see FuzzyPI's docstring).
+TABLE_MODEL = (
+    "model: the PI's world-frame output (eq. (6)) is sent to the robot-frame velocity interface "
+    "without eq. (5)'s rotation P(φ) (coupling = robot). With P(φ) applied (coupling = world) the "
+    "path stays straight at every angle and Table 2's growth with the final angle vanishes; the "
+    "unrotated send is the one mechanism we found that makes the path grow with the angle, and it "
+    "overshoots the paper at large angles (see the 80° column). The paper's 0° column (final "
+    "angle 4.2° / 5.3°) cannot be reproduced: starting at 0° with a 0° goal, no model here ever "
+    "turns the robot, so its final angle is 0°."
+)
+
+
+def stop_rule(res: SetResult) -> str:
+    """The stopping rule the set's figures are measured with."""
+    if not res.runs:
+        return ""
+    c = res.runs[0].trajectory.config
+    return (f"stop: settled within {c.pos_tol * 1e3:g} mm and {math.degrees(c.ang_tol):g}° at under "
+            f"{c.settle_speed * 1e3:g} mm/s and {math.degrees(c.settle_omega):g}°/s, contact, stalled "
+            f"{c.stall_time:g} s, or {c.max_steps * c.dt:g} s; figures are taken at that pose")
+
+
 def format_result(res: SetResult) -> str:
     """The set's table, our numbers beside the paper's where it printed any."""
     es = res.set
-    out = [f"{es.title}", f"controller: {res.controller}", ""]
+    out = [f"{es.title}", f"controller: {res.controller}", stop_rule(res)]
+    if es.kind == "table":
+        out.append(TABLE_MODEL)
+    out.append("")
     if es.kind == "table":
         # Laid out as the paper prints Tables 2 and 3: one column per desired angle.
         header = ["", ""] + [f"{math.degrees(r.trajectory.target.phi):.0f}°" for r in res.runs]
@@ -280,8 +305,11 @@ def result_json(res: SetResult) -> dict[str, Any]:
             d["paper"] = {"final_phi_deg": r.paper.final_deg, "angle_error_deg": r.paper.angle_error_deg,
                           "travelled": r.paper.travelled, "distance_error_pct": r.paper.distance_error_pct}
         runs.append(d)
-    return {"set": res.set.key, "title": res.set.title, "controller": res.controller, "seconds": res.seconds,
-            "runs": runs}
+    out = {"set": res.set.key, "title": res.set.title, "controller": res.controller, "seconds": res.seconds,
+           "stop_rule": stop_rule(res), "runs": runs}
+    if res.set.kind == "table":
+        out["model"] = TABLE_MODEL
+    return out
 
 
 __all__ = [

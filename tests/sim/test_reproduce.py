@@ -127,3 +127,10 @@ def test_progress_bar_only_on_a_terminal():
         show(1, 2, "b")
         show(2, 2, "done")
     assert "[############............] 1/2 b" in tty.getvalue() and pipe.getvalue() == ""
+
+
+def test_reproduce_prints_the_stop_rule_and_the_modelled_mechanism(capsys):
+    assert main(["reproduce", "table2", "--no-progress"]) in (0, 1)
+    text = capsys.readouterr().out
+    assert "settled within 5 mm and 0.5°" in text and "figures are taken at that pose" in text
+    assert "without eq. (5)'s rotation P(φ)" in text and "0° column" in text
