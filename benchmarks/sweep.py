@@ -2,8 +2,11 @@
 
     python benchmarks/sweep.py [--runs N] [--controller NAME]
 
-Free space (LUT-backed ``straight``, the default) and obstacle scenes (``best``, ray casting),
-each run both ways in this process; prints steps/s and the ratio. Seeded.
+Free space (LUT-backed ``straight``, the default) and obstacle scenes (``best``, ray casting; its
+avoidance rules on the engine — called one point at a time, because the engine's batched
+results depend on the batch in the last bits — and on the generated C), each run both ways in
+this process; prints robot-steps/s and the ratio. Seeded. The machine's load average matters:
+print it beside the numbers (``uptime``).
 """
 
 from __future__ import annotations
@@ -38,19 +41,21 @@ def obstacle_runs(n: int, rng: np.random.Generator) -> list[Run]:
     return out
 
 
-def measure(name: str, runs: list[Run], single: int) -> None:
+def measure(name: str, runs: list[Run], single: int, params: dict | None = None) -> None:
+    params = params or {}
     t = time.perf_counter()
-    res = simulate_runs(make_batch_controller(name, {}), runs)
+    res = simulate_runs(make_batch_controller(name, params), runs)
     tb = time.perf_counter() - t
     steps = sum(m.steps for m, _ in res)
     t = time.perf_counter()
     s_steps = 0
     for r in runs[:single]:
-        (m, _), = simulate_runs(make_batch_controller(name, {}), [r])
+        (m, _), = simulate_runs(make_batch_controller(name, params), [r])
         s_steps += m.steps
     ts = time.perf_counter() - t
     b_rate, s_rate = steps / tb, s_steps / ts
-    print(f"{name:10s} {len(runs):6d} runs  batched {tb:7.2f} s  {b_rate:10.3g} robot-steps/s   "
+    label = name + (f" {params}" if params else "")
+    print(f"{label:34s} {len(runs):6d} runs  batched {tb:7.2f} s  {b_rate:10.3g} robot-steps/s   "
           f"one at a time ({single} runs) {s_rate:9.3g} robot-steps/s   ratio {b_rate / s_rate:6.1f}x")
 
 
@@ -63,7 +68,9 @@ def main() -> None:
     a = ap.parse_args()
     rng = np.random.default_rng(2026)
     measure(a.controller, free_runs(a.runs, rng), a.single)
-    measure("best", obstacle_runs(a.obstacle_runs, rng), a.single)
+    scenes = obstacle_runs(a.obstacle_runs, rng)
+    measure("best", scenes, a.single)  # avoidance rules on the engine, one point at a time
+    measure("best", scenes, a.single, {"backend": "native"})  # avoidance rules by the generated C
 
 
 if __name__ == "__main__":
