@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         if args.failures:
             write_failures(spec, rows, Path(args.failures))
         if args.plot and rows:
-            plot_sweep(rows, titles, args.plot)
+            plot_sweep(rows, titles, args.plot, spec)
     except (OSError, RuntimeError) as e:
         return _error(f"cannot write output: {e}")
     if args.json:

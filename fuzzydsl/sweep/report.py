@@ -90,8 +90,29 @@ def write_failures(spec: SweepSpec, rows: Sequence[Row], folder: Path) -> list[P
     return out
 
 
-def plot_sweep(rows: Sequence[Row], controllers: Sequence[str], path: str | Path) -> None:
-    """Success over bearing × final heading, CDFs of clearance and path ratio, per controller."""
+def worst_runs(rows: Sequence[Row], k: int = 3) -> list[Row]:
+    """Failures first (contact, then the largest final error), else the largest final errors."""
+    return sorted(rows, key=lambda r: (r["success"], -int(r["collisions"] > 0), -float(r["position_error"])))[:k]
+
+
+def _replay(spec: SweepSpec, row: Row) -> Any:
+    """The run of a row again, recorded (the same floats: the simulator is batch-independent)."""
+    from ..sim.batch import simulate_runs
+    from ..sim.batch_controllers import make_batch_controller
+    from ..sim.scenario import Scenario
+
+    d, _ = build(spec, int(row["run"]))
+    sc = Scenario.model_validate(d)
+    entry = next(c for c in spec.controllers if c.title == row["controller"])
+    robot = sc.robot_params()
+    (_, tr), = simulate_runs(make_batch_controller(entry.name, entry.params, robot), [sc.to_run()], robot, record=True)
+    return tr
+
+
+def plot_sweep(rows: Sequence[Row], controllers: Sequence[str], path: str | Path,
+               spec: SweepSpec | None = None) -> None:
+    """Success over bearing × final heading, CDFs of clearance and path ratio, and (with the
+    spec) the worst runs drawn, one row of panels per controller."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -101,7 +122,8 @@ def plot_sweep(rows: Sequence[Row], controllers: Sequence[str], path: str | Path
     from ..sim.plotting import save_figure
 
     n = len(controllers)
-    fig, axes = plt.subplots(n, 3, figsize=(14, 4 * n), squeeze=False)
+    cols = 4 if spec is not None else 3
+    fig, axes = plt.subplots(n, cols, figsize=(4.7 * cols, 4 * n), squeeze=False)
     for i, c in enumerate(controllers):
         rs = [r for r in rows if r["controller"] == c]
         ax = axes[i][0]
@@ -119,5 +141,15 @@ def plot_sweep(rows: Sequence[Row], controllers: Sequence[str], path: str | Path
                 ax.step(v, np.arange(1, v.size + 1) / v.size, where="post")
             ax.set(xlabel=label, ylabel="fraction of runs", title=f"{c}: CDF of {label}")
             ax.grid(alpha=0.3)
+        if spec is not None and rs:
+            from ..sim.plotting import draw_path, draw_world
+
+            ax = axes[i][3]
+            for r in worst_runs(rs):
+                tr = _replay(spec, r)
+                draw_world(ax, tr.world)
+                draw_path(ax, tr, label=f"run {r['run']}: {r['reason']}", outline_every=None)
+            ax.set(xlabel="x mm", ylabel="y mm", title=f"{c}: worst runs", aspect="equal")
+            ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     save_figure(fig, path)
