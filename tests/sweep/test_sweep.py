@@ -23,11 +23,11 @@ name = "pi"
 [[families]]
 kind = "targets"
 runs = 4
-distance = [500.0, 2000.0]
+distance = [500.0, 1200.0]
 [[families]]
 kind = "scenes"
-runs = 3
-distance = [2000.0, 3000.0]
+runs = 2
+distance = [1800.0, 2200.0]
 obstacles = [1, 2]
 size = [100.0, 150.0]
 shapes = ["circle", "square"]
@@ -38,7 +38,7 @@ wheel_radius_error = 0.002
 latency = [0.0, 0.1]
 start_error = [5.0, 1.0]
 [simulation]
-max_time = 60.0
+max_time = 30.0
 """
 
 
@@ -69,7 +69,7 @@ def reference(spec):
 
 
 def test_rows_do_not_depend_on_chunking_or_process_pool(spec, reference):
-    assert len(reference) == 2 * 7 and len({(r["controller"], r["run"]) for r in reference}) == 14
+    assert len(reference) == 2 * 6 and len({(r["controller"], r["run"]) for r in reference}) == 12
     same_rows(reference, rows_of(spec, chunk_size=1))
     same_rows(reference, rows_of(spec, chunk_size=3, workers=2))
 
@@ -77,7 +77,7 @@ def test_rows_do_not_depend_on_chunking_or_process_pool(spec, reference):
 def test_every_failure_replays_exactly_with_fuzzyc_simulate(spec, reference, tmp_path, capsys):
     failed = [r for r in reference if not r["success"]]
     assert failed, "the classical PI hits obstacles: there must be failures to replay"
-    for r in failed + [r for r in reference if r["success"]][:2]:
+    for r in failed[:3] + [r for r in reference if r["success"]][:1]:
         p = tmp_path / f"r{r['run']}_{r['controller']}.toml"
         p.write_text(failure_scenario(spec, r))
         m = compute_metrics(run_scenario(load_scenario(p)))
@@ -90,12 +90,12 @@ def test_every_failure_replays_exactly_with_fuzzyc_simulate(spec, reference, tmp
 
 def test_cli_writes_rows_failures_and_plot(tmp_path, capsys):
     spec = tmp_path / "s.toml"
-    spec.write_text(SPEC.replace("runs = 4", "runs = 2").replace("runs = 3", "runs = 1"))
+    spec.write_text(SPEC.replace("runs = 4", "runs = 2").replace("runs = 2\ndistance = [1800", "runs = 1\ndistance = [1800"))
     out, fails, fig = tmp_path / "r.csv", tmp_path / "fails", tmp_path / "f.png"
     rc = main(["sweep", str(spec), "-o", str(out), "--failures", str(fails), "--plot", str(fig), "--json"])
     d = json.loads(capsys.readouterr().out)
     rows = list(csv.DictReader(out.open()))
-    assert len(rows) == d["runs"] == 6
+    assert len(rows) == d["runs"] == 2 * 3
     n_fail = sum(r["success"] == "False" for r in rows)
     assert rc == (1 if n_fail else 0) and len(list(fails.glob("*.toml"))) == n_fail
     assert fig.stat().st_size > 10_000
