@@ -24,8 +24,10 @@ HELP = "run controllers on many random or listed scenarios (batched; local pool 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", metavar="SPEC.toml|DIR", help="sweep spec, or a folder of scenario files")
-    p.add_argument("--controller", action="append", default=[], metavar="NAME",
-                   help="controller(s) to run instead of the spec's (repeatable)")
+    p.add_argument("--controller", action="append", default=[], metavar="NAME|FILE.fz",
+                   help="controller(s) to run instead of the spec's (repeatable); a .fz file replaces "
+                        "the rule base with its inputs in fuzzy_pi (e, ed), two_fuzzy_pi (e, de, d) "
+                        "or avoidance (IR1..IR9)")
     p.add_argument("-o", "--output", metavar="RESULTS.csv", help="one row per run (.csv or .parquet)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--plot", metavar="OUT.png", help="success map and CDFs per controller")
@@ -49,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     from ..sweep.families import total_runs
     from ..sweep.report import plot_sweep, write_failures
     from ..sweep.results import format_summary, sort_rows, summary, write_table
-    from ..sweep.spec import ControllerEntry, SpecError, load_spec, spec_for_folder
+    from ..errors import FuzzyError
+    from ..sweep.spec import ControllerEntry, SpecError, controller_from_fz, load_spec, spec_for_folder
 
     for path, flag in ((args.output, "-o"), (args.plot, "--plot")):
         if path and not Path(path).parent.is_dir():
@@ -60,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         return _error("--workers must be >= 0")
     try:
         if Path(args.spec).is_dir():
-            spec = spec_for_folder(args.spec, args.controller)
+            spec = spec_for_folder(args.spec, [c for c in args.controller if not c.endswith(".fz")])
         else:
             spec = load_spec(args.spec)
     except SpecError as e:
@@ -68,7 +71,14 @@ def run(args: argparse.Namespace) -> int:
         return 2
     upd = {}
     if args.controller:
-        upd["controllers"] = [ControllerEntry(name=c) for c in args.controller]
+        try:
+            upd["controllers"] = [controller_from_fz(c) if c.endswith(".fz") else ControllerEntry(name=c)
+                                  for c in args.controller]
+        except FuzzyError as e:
+            print(e, file=sys.stderr)
+            return 2
+        except ValueError as e:
+            return _error(str(e))
     if args.seed is not None:
         upd["seed"] = args.seed
     if upd:

@@ -92,6 +92,28 @@ class ControllerEntry(_Strict):
         return self.label or self.name
 
 
+#: A ``.fz`` file given as a controller takes the place of the rule base with the same
+#: interface (input names) in this built-in controller, under this parameter.
+FZ_SLOTS: tuple[tuple[frozenset[str], str, str], ...] = (
+    (frozenset({"e", "ed"}), "fuzzy_pi", "tuner"),
+    (frozenset({"e", "de", "d"}), "two_fuzzy_pi", "angular"),
+    (frozenset({"IR1", "IR2", "IR3", "IR8", "IR9"}), "avoidance", "rules"),
+)
+
+
+def controller_from_fz(path: str) -> ControllerEntry:
+    """``--controller my_tuner.fz``: the built-in controller whose rule base has its inputs."""
+    import fuzzydsl
+
+    system = fuzzydsl.load(path)  # a FuzzyError (located) for a bad file
+    names = frozenset(v.name for v in system.inputs)
+    for ins, ctrl, param in FZ_SLOTS:
+        if names == ins:
+            return ControllerEntry(name=ctrl, label=Path(path).stem, params={param: str(Path(path).resolve())})
+    known = "; ".join(f"({', '.join(sorted(i))}) for {c}.{p}" for i, c, p in FZ_SLOTS)
+    raise ValueError(f"{path}: inputs ({', '.join(sorted(names))}) match no controller's rule base; known: {known}")
+
+
 class TargetsFamily(_Strict):
     kind: Literal["targets"]
     runs: int = Field(ge=1, le=10_000_000)

@@ -132,3 +132,21 @@ def test_cli_bad_spec_exit_2_no_output(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "s.toml:3:1: families[0].runs" in err and "Traceback" not in err
     assert not (tmp_path / "r.csv").exists()
+
+
+def test_a_rule_file_as_controller(tmp_path, capsys):
+    root = Path(__file__).resolve().parents[2]
+    tuner = tmp_path / "my_tuner.fz"
+    tuner.write_text((root / "rules" / "fuzzy_pi.fz").read_text())
+    spec = tmp_path / "s.toml"
+    spec.write_text('[[families]]\nkind = "targets"\nruns = 2\ndistance = [300.0, 600.0]\n[simulation]\nmax_time = 30.0\n')
+    main(["sweep", str(spec), "--controller", str(tuner), "--controller", "fuzzy_pi", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    a, b = d["controllers"]
+    # the same rule base under another name: the same figures as the built-in fuzzy_pi
+    assert a["controller"] == "my_tuner" and b["controller"] == "fuzzy_pi"
+    assert {k: v for k, v in a.items() if k != "controller"} == {k: v for k, v in b.items() if k != "controller"}
+    bad = tmp_path / "odd.fz"
+    bad.write_text((root / "rules" / "fuzzy_pi.fz").read_text().replace("input ed", "input edd").replace(" ed ", " edd "))
+    assert main(["sweep", str(spec), "--controller", str(bad)]) == 2
+    assert "inputs (e, edd) match no controller's rule base" in capsys.readouterr().err
