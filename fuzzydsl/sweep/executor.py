@@ -9,7 +9,8 @@ chunked or scheduled.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import multiprocessing
+import signal
 from typing import Any, Callable, Iterator
 
 from ..sim.batch import simulate_runs
@@ -42,6 +43,14 @@ def run_chunk(spec: SweepSpec, ctrl: int, indices: list[int]) -> list[Row]:
     return rows
 
 
+def _run_chunk_args(a: tuple[SweepSpec, int, list[int]]) -> list[Row]:
+    return run_chunk(*a)
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
     n = total_runs(spec)
     return [(c, list(range(a, min(a + size, n)))) for c in range(len(spec.controllers)) for a in range(0, n, size)]
@@ -58,15 +67,19 @@ def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chu
     if scheduler:
         yield from _dask(spec, todo, scheduler)
     elif workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = [pool.submit(run_chunk, spec, c, idx) for c, idx in todo]
-            try:
-                for f in as_completed(futs):
-                    yield f.result()
-            except BaseException:
-                for f in futs:
-                    f.cancel()
-                raise
+        # multiprocessing.Pool rather than concurrent.futures: on Ctrl-C the parent must be able
+        # to stop the workers at once (terminate), and the workers ignore SIGINT so that the
+        # parent alone decides (it keeps the finished rows).
+        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_sigint)
+        try:
+            for rows in pool.imap_unordered(_run_chunk_args, [(spec, c, idx) for c, idx in todo]):
+                yield rows
+            pool.close()
+        except BaseException:
+            pool.terminate()
+            raise
+        finally:
+            pool.join()
     else:
         for c, idx in todo:
             yield run_chunk(spec, c, idx)
