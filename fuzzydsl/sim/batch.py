@@ -374,6 +374,7 @@ def simulate_runs(
     queue = np.zeros((n0, q_len, 3))
     rest_count = np.zeros(n0, dtype=np.int64)
     best_pos = np.full(n0, np.inf)
+    finished = np.zeros(n0, dtype=bool)
     best_ang = np.full(n0, np.inf)
     prev_bump = np.zeros(n0, dtype=bool)
     # online metrics
@@ -443,9 +444,10 @@ def simulate_runs(
             rec.pose[k, idx] = true
             rec.ir[k, idx] = ir
             rec.bump[k, idx] = bump
-        if done.any():
+        newly = done & ~finished
+        if newly.any():
             reason = np.where(settled, 0, np.where(contact, 1, np.where(stalled, 2, 3)))
-            for j in np.flatnonzero(done):
+            for j in np.flatnonzero(newly):
                 i = int(idx[j])
                 m = _metrics(runs[i], _REASONS[int(reason[j])], k, dt, true[j], path[j], min_clear[j],
                              int(collisions[j]), int(contact_steps[j]), peak_rpm[j], peak_acc[j], peak_wacc[j])
@@ -453,9 +455,13 @@ def simulate_runs(
                 out[i] = (m, None)
                 if on_finish is not None:
                     on_finish(i, m)
-            live = ~done
-            if not live.any():
+            finished = finished | newly
+            if finished.all():
                 break
+        # Finished runs keep stepping (their results are stored; runs do not interact) until a
+        # quarter of the batch has finished: compressing ~40 arrays every step costs more.
+        if finished.sum() * 4 > finished.shape[0]:
+            live = ~finished
             idx = idx[live]
             true, odo, m_prev, v_odo, v_true = true[live], odo[live], m_prev[live], v_odo[live], v_true[live]
             w_prev_true, queue, rest_count, prev_bump = w_prev_true[live], queue[live], rest_count[live], prev_bump[live]
@@ -471,12 +477,14 @@ def simulate_runs(
             controller.keep(live)
             n = idx.shape[0]
 
+            finished = finished[live]
+
         # ---- control (odometry pose)
         obs = BatchObservation(k, k * dt, dt, odo[:, 0].copy(), odo[:, 1].copy(), odo[:, 2].copy(),
                                tgt[:, 0], tgt[:, 1], tgt[:, 2], ir, bump, v_odo.copy())
         cvx, cvy, cw, mode = controller(obs)
         cmd = np.column_stack([cvx, cvy, cw]).astype(float)
-        bad = ~np.isfinite(cmd).all(axis=1)
+        bad = ~np.isfinite(cmd).all(axis=1) & ~finished
         if bad.any():
             j = int(np.flatnonzero(bad)[0])
             raise ValueError(f"controller returned a non-finite command {tuple(cmd[j])!r} at step {k} "

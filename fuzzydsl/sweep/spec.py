@@ -52,8 +52,10 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 
 from ..sim.scenario import ScenarioError, ScenarioIssue, SimulationSpec, _issues, _line_of
 
-#: The paper's scenarios (shipped with the project).
-PAPER_DIR = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
+from .. import data
+
+#: The paper's scenarios (shipped with the project as package data).
+PAPER_DIR = data.scenarios_dir()
 BODY_RADIUS_MM = 180.0
 
 
