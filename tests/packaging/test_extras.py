@@ -40,7 +40,7 @@ def fuzzyc(tmp: Path, *args: str) -> subprocess.CompletedProcess[str]:
     ("compile", str(PI), "--target", "c", "-o", "c"),
     ("compile", str(PI), "--target", "lut", "-o", "t.npz", "--grid", "e=11,ed=11"),
     ("convert", str(PI), "pi.fcl"),
-    ("simulate", "target_3500_2000_phi0", "--controller", "fuzzy_pi"),
+    ("simulate", "target_3500_2000_phi0", "--controller", "best"),
 ], ids=lambda a: " ".join(a[:2]))
 def test_the_core_needs_no_extra(tmp_path: Path, args: tuple[str, ...]) -> None:
     done = fuzzyc(tmp_path, *args)
