@@ -153,7 +153,7 @@ def _check_out(path: str | None, flag: str) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim import ScenarioError, compute_metrics, load_scenario, make_controller, run_scenario
+    from ..sim import ScenarioError, compute_metrics, load_scenario, make_batch_controller, simulate_runs
 
     if args.plot:
         from ..extras import require
@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
             name = args.controller or sc.controller.name
             merged = params if args.controller else {**sc.controller.params, **params}
             try:
-                ctrl = make_controller(name, merged, robot)
+                ctrl = make_batch_controller(name, merged, robot)
             except KeyError as e:
                 return _error(str(e.args[0]))
             except ValidationError as e:
@@ -184,13 +184,14 @@ def run(args: argparse.Namespace) -> int:
                 return _error(f"controller {name!r}: {e}")
         else:
             name = sc.controller.name
-            ctrl = sc.make_controller(robot)
+            ctrl = sc.make_batch_controller(robot)
     except ScenarioError as e:
         print(f"fuzzyc simulate: {e}", file=sys.stderr)
         # the one exit-code rule: unreadable input 2, a bad scenario (a bad file) 1
         unreadable = bool(e.issues) and not e.issues[0].key
         return EXIT_USAGE if unreadable else EXIT_FINDINGS
-    traj = run_scenario(sc, ctrl)
+    # the batched controller with a batch of one: the same floats as this run inside a sweep
+    (_, traj), = simulate_runs(ctrl, [sc.to_run()], robot, record=True)
     res = results(traj, compute_metrics(traj), sc.name or Path(args.scenario).stem, name)
     try:
         if args.csv:
