@@ -61,9 +61,8 @@ from ..inputs import InputSpec, check_names, read_arrays
 from ..model import System
 from .atomic import write_bytes
 from .errors import CompileError
+from .lut_file import FORMAT, FORMAT_VERSION, read_table
 
-FORMAT = "fuzzydsl-lut"
-FORMAT_VERSION = 2
 SAFETY = 1.25  # recorded bound = SAFETY x the largest error measured between the nodes
 DEFAULT_NODES = 101  # per input, when the size budget allows
 DEFAULT_BUDGET = 16 * 2**20  # bytes of table a default grid may use (within --max-bytes)
@@ -432,42 +431,22 @@ class LookupTable:
 
 
 def load_lut(path: str | Path) -> LookupTable:
-    """Read a table written by ``fuzzyc compile --target lut`` (or ``LookupTable.save``)."""
+    """Read a table written by ``fuzzyc compile --target lut`` (or ``LookupTable.save``); any
+    file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first)."""
     p = str(path)
+    data, meta = read_table(p)
+    nodes = data.get("nodes")  # version 1: uniform axes
+    axes = None if nodes is None else np.split(nodes.astype(np.float64),
+                                               np.cumsum(data["size"])[:-1])
     try:
-        with np.load(p, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except FileNotFoundError:
-        raise FuzzyFileError("no such file", path=p) from None
-    except IsADirectoryError:
-        raise FuzzyFileError("is a directory, not a lookup table", path=p) from None
-    except (OSError, ValueError) as exc:
-        raise FuzzyFileError(f"not a fuzzydsl lookup table (.npz): {exc}", path=p) from None
-    try:
-        meta = json.loads(str(data["meta"]))
-        if meta.get("format") != FORMAT:
-            raise ValueError(f"format is {meta.get('format')!r}, not {FORMAT!r}")
-        if int(meta.get("format_version", 0)) > FORMAT_VERSION:
-            raise ValueError(f"format_version {meta['format_version']} is newer than this "
-                             f"fuzzydsl understands ({FORMAT_VERSION})")
-        values = data["values"]
-        size = [int(n) for n in data["size"]]
-        if tuple(values.shape[:-1]) != tuple(size):
-            raise ValueError("values do not match the grid size")
-        axes = None  # version 1: uniform axes
-        if "nodes" in data:
-            nodes = np.asarray(data["nodes"], dtype=np.float64)
-            if nodes.shape != (sum(size),):
-                raise ValueError("nodes do not match the grid size")
-            axes = np.split(nodes, np.cumsum(size)[:-1])
         return LookupTable(axes=axes,
-            values=values, low=data["low"], high=data["high"], clamp=data["clamp"],
+            values=data["values"], low=data["low"], high=data["high"], clamp=data["clamp"],
             input_names=tuple(v["name"] for v in meta["inputs"]),
             output_names=tuple(v["name"] for v in meta["outputs"]),
             out_low=data["out_low"], out_high=data["out_high"], fallback=data["fallback"],
             max_error=data["max_error"], measured_max=data["measured_max"],
             rms_error=data["rms_error"], meta=meta, path=p)
-    except (KeyError, ValueError, TypeError) as exc:
+    except ValueError as exc:
         raise FuzzyFileError(f"not a fuzzydsl lookup table: {exc}", path=p) from None
 
 

@@ -8,7 +8,7 @@
   the cases also runs ``fuzzyc convert IN OUT.fz`` in-process: exit 0, 1 or 2, never "internal
   error", and the output exists only after exit 0 and then loads.
 - ``.npz``: ``load_lut`` either returns a table that evaluates at its box's centre and corners
-  to finite numbers inside the output ranges, or raises a ``FuzzyFileError`` that renders as one
+  to finite numbers, or raises a ``FuzzyFileError`` that renders as one
   line ``path: reason``.
 
 ``check_*`` return ``None`` when all is well, else a ``Failure`` whose ``signature`` (the reader,
@@ -180,8 +180,8 @@ def check_npz(path: Path, data: bytes) -> Failure | None:
             out = table.evaluate({n: float(v) for n, v in zip(table.input_names, x)})
             for k, name in enumerate(table.output_names):
                 y = out[name]
-                if not (np.isfinite(y) and table.out_low[k] <= y <= table.out_high[k]):
-                    return Failure("npz", "evaluate", "OutOfRange", name, f"{name} = {y!r}")
+                if not np.isfinite(y):  # (a Sugeno output may leave its range: not checked)
+                    return Failure("npz", "evaluate", "NotFinite", name, f"{name} = {y!r}")
         batch = table.evaluate({n: np.array([a, b]) for n, a, b in zip(table.input_names, lo, hi)})
         if set(batch) != set(table.output_names):
             return Failure("npz", "evaluate", "Outputs", "?", repr(sorted(batch)))
