@@ -590,9 +590,11 @@ def read_text(path: str | Path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        prefix = data[: exc.start]
-        line = prefix.count(b"\n") + 1
-        col = exc.start - (prefix.rfind(b"\n") + 1) + 1
+        # line and column in characters, with the line breaks the caret's rendering counts
+        head = data[: exc.start].decode("utf-8", errors="replace").splitlines(keepends=True)
+        ended = bool(head) and head[-1].splitlines() != [head[-1]]
+        line = len(head) + (1 if ended or not head else 0)
+        col = 1 if ended or not head else len(head[-1]) + 1
         text = data.decode("utf-8", errors="replace")
         raise FuzzySyntaxError(f"byte 0x{data[exc.start]:02x} is not UTF-8 text: is it a binary "
                                "file?", Span(line, col, line, col + 1), path=str(path),

@@ -54,7 +54,7 @@ from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable, span_of)
 from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, num, unclamped_note)
+                      Positions, clamp_is_invisible, num, unclamped_note)
 
 TNORMS = {"MIN": "min", "PROD": "prod", "BDIF": "bounded_difference", "DPROD": "drastic_product",
           "DMIN": "drastic_product", "EPROD": "einstein_product", "HPROD": "hamacher_product",
@@ -98,11 +98,12 @@ HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
 
 _TOKEN = re.compile(r"""
     (?P<ws>\s+)
-  | (?P<comment>\(\*.*?\*\)|/\*.*?\*/|//[^\n]*)
+  | (?P<comment>\(\*.*?\*\)|/\*.*?\*/|//[^\n\r\x0b\x0c\x1c-\x1e\x85\u2028\u2029]*)
   | (?P<number>[+-]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][+-]?\d+)?(?![A-Za-z_]))
   | (?P<name>[A-Za-z_][A-Za-z0-9_]*)
   | (?P<sym>:=|\.\.|[:;(),|])
 """, re.VERBOSE | re.DOTALL)
+_BLOCK_NAME = re.compile(r"[ \t]*([^\s(/]+)")
 
 
 @dataclass
@@ -118,17 +119,15 @@ class _Tok:
 
 def _tokens(text: str, comments: list[_Tok] | None = None) -> list[_Tok]:
     out: list[_Tok] = []
-    pos, line, col = 0, 1, 1
+    where = Positions(text)
+    pos = 0
     while pos < len(text):
-        if out and out[-1].upper == "FUNCTION_BLOCK" and out[-1].span.line == line \
-                and text[pos] in " \t":
+        if out and out[-1].upper == "FUNCTION_BLOCK" and text[pos] in " \t" \
+                and where.at(pos)[0] == out[-1].span.line:
             # fuzzylite writes block names such as Sugeno-Tip-Calculator: the rest of the line
-            m = re.compile(r"[ \t]*([^\s(/]+)").match(text, pos)
+            m = _BLOCK_NAME.match(text, pos)
             if m:
-                start = pos + (m.start(1) - m.start())
-                out.append(_Tok("name", m.group(1), span_of(Span(
-                    line, col + (start - pos), line, col + (m.end() - pos), start, m.end()))))
-                col += m.end() - pos
+                out.append(_Tok("name", m.group(1), where.span(m.start(1), m.end(1))))
                 pos = m.end()
                 continue
         m = _TOKEN.match(text, pos)
@@ -137,20 +136,15 @@ def _tokens(text: str, comments: list[_Tok] | None = None) -> list[_Tok]:
         if not m:
             ch = text[pos]
             if text.startswith("(*", pos) or text.startswith("/*", pos):
-                raise FuzzySyntaxError("a comment is never closed",
-                                       span_of(Span(line, col, line, col + 2, pos, pos + 2)))
-            raise FuzzySyntaxError(f"unexpected character {ch!r}",
-                                   span_of(Span(line, col, line, col + 1, pos, pos + 1)))
-        s = m.group()
+                raise FuzzySyntaxError("a comment is never closed", where.span(pos, pos + 2))
+            raise FuzzySyntaxError(f"unexpected character {ch!r}", where.span(pos, pos + 1))
         kind = m.lastgroup or ""
-        end_line = line + s.count("\n")
-        end_col = (len(s) - s.rfind("\n")) if "\n" in s else col + len(s)
         if kind not in ("ws", "comment"):
-            out.append(_Tok(kind, s, span_of(Span(line, col, end_line, end_col, pos, m.end()))))
+            out.append(_Tok(kind, m.group(), where.span(pos, m.end())))
         elif kind == "comment" and comments is not None:
-            comments.append(_Tok(kind, s, span_of(Span(line, col, end_line, end_col, pos, m.end()))))
-        line, col, pos = end_line, end_col, m.end()
-    out.append(_Tok("eof", "", span_of(Span(line, col, line, col + 1, pos, pos))))
+            comments.append(_Tok(kind, m.group(), where.span(pos, m.end())))
+        pos = m.end()
+    out.append(_Tok("eof", "", where.span(pos, pos + 1)))
     return out
 
 

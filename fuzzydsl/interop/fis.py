@@ -43,10 +43,12 @@ from typing import Any
 from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
-from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, line_span, num, unclamped_note)
+from .formats import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
+                      clamp_is_invisible, finite, line_span, num, unclamped_note)
 
 MATLAB_RESOLUTION = 101  # evalfis' default numPts
+WHOLE = re.compile(r"\d+(?:\.0*)?", re.ASCII)  # a count: 2, or 2.0 as some writers put it
+INDEX = re.compile(r"-?\d+(?:\.0*)?", re.ASCII)  # an MF index in a rule; negative = NOT
 
 AND_METHODS = {"min": "min", "prod": "prod"}
 OR_METHODS = {"max": "max", "probor": "probor"}
@@ -175,29 +177,18 @@ class _Reader:
 
     @staticmethod
     def _int(e: _Entry) -> int:
-        try:
-            value = float(e.value)
-        except ValueError:
-            raise FuzzySyntaxError(f"{e.key} takes a whole number; got '{e.value}'",
-                                   e.value_span) from None
-        if value != int(value) or value < 0:
-            raise FuzzyValueError(f"{e.key} takes a whole number; got {e.value}", e.value_span)
-        return int(value)
+        if not WHOLE.fullmatch(e.value):
+            raise FuzzySyntaxError(f"{e.key} takes a whole number such as 2; got "
+                                   f"'{e.value}'", e.value_span)
+        return int(float(e.value))
 
     @staticmethod
     def _vector(text: str, span: Span, what: str) -> list[float]:
         m = re.fullmatch(r"\[([^\]]*)\]", text.strip())
         if not m:
             raise FuzzySyntaxError(f"{what} takes a vector such as [0 1]; got '{text}'", span)
-        out = []
-        for tok in re.split(r"[\s,;]+", m.group(1).strip()):
-            if not tok:
-                continue
-            try:
-                out.append(float(tok))
-            except ValueError:
-                raise FuzzySyntaxError(f"'{tok}' in {what} is not a number", span) from None
-        return out
+        return [finite(tok, span, what)
+                for tok in re.split(r"[\s,;]+", m.group(1).strip()) if tok]
 
     def _need(self, sec: _Section, key: str) -> _Entry:
         e = sec.entries.get(key.lower())
@@ -409,20 +400,19 @@ class _Reader:
                 raise FuzzySyntaxError(f"the comma must follow the {n_in} antecedent indices",
                                        at(commas[0]))
 
-            def number(i: int) -> float:
-                try:
-                    return float(toks[i][0])
-                except ValueError:
-                    raise FuzzySyntaxError(f"'{toks[i][0]}' is not a number", at(i)) from None
+            def index(i: int) -> int:
+                tok = toks[i][0]
+                if INDEX.fullmatch(tok):
+                    return int(float(tok))
+                if NUMBER.fullmatch(tok):
+                    raise UnsupportedError(
+                        f"fractional index {tok}: fuzzydsl reads whole MF indices (old MATLAB "
+                        "hedge encodings are not supported)", at(i))
+                raise FuzzySyntaxError(f"'{tok}' is not an MF index (a whole number)", at(i))
 
             literals: list[Is] = []
             for (i, _), var in zip(idx[:n_in], inputs):
-                v = number(i)
-                if v != int(v):
-                    raise UnsupportedError(
-                        f"fractional index {toks[i][0]}: fuzzydsl reads whole MF indices (old "
-                        "MATLAB hedge encodings are not supported)", at(i))
-                k = int(v)
+                k = index(i)
                 if k == 0:
                     continue
                 if abs(k) > len(var.terms):
@@ -433,11 +423,7 @@ class _Reader:
                                    variable_span=at(i), term_span=at(i)))
             consequents: list[Consequent] = []
             for (i, _), var in zip(idx[n_in:], outputs):
-                v = number(i)
-                k = int(v)
-                if v != k:
-                    raise UnsupportedError(f"fractional index {toks[i][0]} is not supported",
-                                           at(i))
+                k = index(i)
                 if k == 0:
                     continue
                 if k < 0:
@@ -449,7 +435,7 @@ class _Reader:
                 t = var.terms[k - 1].name
                 consequents.append(Consequent(variable=var.name, term=t, span=at(i),
                                               variable_span=at(i), term_span=at(i)))
-            weight = number(lpar + 1)
+            weight = finite(toks[lpar + 1][0], at(lpar + 1), "the rule weight")
             if not 0.0 <= weight <= 1.0:
                 raise FuzzyValueError(f"rule weight must lie in [0, 1]; got {toks[lpar + 1][0]}",
                                       at(lpar + 1))

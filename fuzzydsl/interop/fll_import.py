@@ -34,12 +34,12 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
+from ..errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import And, Consequent, Expression, Is, Or, Rule, Settings, System, Term, Variable
 from .fll import (DEFUZZIFIER_NAMES, FUZZYLITE_DEFAULT_RESOLUTION, SHAPE_NAMES, SNORM_NAMES,
                   TNORM_NAMES, FllExportError, to_fll)
 from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, line_span, num, unclamped_note)
+                      clamp_is_invisible, finite, line_span, num, unclamped_note)
 
 TNORMS_BACK = {v: k for k, v in TNORM_NAMES.items()}
 SNORMS_BACK = {v: k for k, v in SNORM_NAMES.items()}
@@ -166,10 +166,11 @@ class _Reader:
 
     @staticmethod
     def _number(text: str, span: Span) -> float:
-        try:
-            return float(text)
-        except ValueError:
-            raise FuzzySyntaxError(f"'{text}' is not a number", span) from None
+        """A number; ``nan`` too (fuzzylite's 'no value', e.g. ``default: nan``): whoever
+        takes it decides, and ``formats.require_finite`` refuses any left in the model."""
+        if text.lower() in ("nan", "-nan", "+nan"):
+            return math.nan
+        return finite(text, span)
 
     def _words(self, l: _Line) -> list[tuple[str, Span]]:
         return [(m.group(), line_span(l.line, l.offset + m.start(), l.offset + m.end(),
@@ -194,6 +195,9 @@ class _Reader:
         raw = b.head.value
         if not raw:
             raise FuzzySyntaxError(f"{b.kind} needs a name", b.head.value_span)
+        if raw in self.var_names:
+            raise FuzzyNameError(f"a variable named '{raw}' is declared twice; its rules would "
+                                 "be ambiguous", b.head.value_span)
         name = self.namer(raw, taken, kind, b.head.value_span)
         taken.append(name)
         self.var_names[raw] = name
@@ -295,11 +299,11 @@ class _Reader:
                                        "terms", words[0][1])
             res = FUZZYLITE_DEFAULT_RESOLUTION
             if len(words) > 1:
-                r = self._number(words[1][0], words[1][1])
-                if r != int(r) or r < 2:
+                text, span = words[1]
+                if not re.fullmatch(r"\d+(?:\.0*)?", text, re.ASCII) or float(text) < 2:
                     raise FuzzyValueError(f"resolution must be a whole number >= 2; got "
-                                          f"{words[1][0]}", words[1][1])
-                res = int(r)
+                                          f"{text}", span)
+                res = int(float(text))
             self._defuzz[raw] = (defuzz, res, df.value_span)
         else:
             kind = words[1][0] if len(words) > 1 else "Automatic"

@@ -17,6 +17,7 @@ Format modules import this one; this one imports them lazily, so there is no cyc
 
 from __future__ import annotations
 
+import bisect
 import math
 import re
 from dataclasses import dataclass, field
@@ -25,7 +26,7 @@ from typing import Callable, Iterable, Literal
 
 import numpy as np
 
-from ..errors import FuzzyValueError, Span
+from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..membership import SHAPES, evaluate
 from ..model import System, Variable
 
@@ -86,6 +87,51 @@ def _fz_dump(system: System) -> Exported:
     return Exported(to_fz(system, regroup_tables=True))
 
 
+def _foreign(load: Callable[[str, str | None], Imported]) -> Callable[[str, str | None], Imported]:
+    """An importer whose result is checked as the .fz reader checks a file, so that what
+    ``fuzzyc convert`` writes reads back: every number finite (a .fz file cannot say inf or
+    nan), and the linter's model-invalidating findings (a term outside its range, contradicting
+    rules: ``lint.validate``). A refusal is located in the imported file."""
+
+    def run(text: str, path: str | None) -> Imported:
+        from ..lint import validate
+
+        try:
+            imported = load(text, path)
+            require_finite(imported.system)
+            validate(imported.system)
+        except FuzzyError as err:
+            raise err.located(path, text) from None
+        return imported
+
+    return run
+
+
+def require_finite(system: System) -> None:
+    """UnsupportedError at the first range, default, term parameter or weight that is not a
+    finite number."""
+    def bad(values: Iterable[float]) -> float | None:
+        return next((v for v in values if not math.isfinite(v)), None)
+
+    for v in system.inputs + system.outputs:
+        x = bad([v.low, v.high] + ([v.default] if v.default is not None else []))
+        if x is not None or not math.isfinite(v.high - v.low):
+            what = num(x) if x is not None else f"{num(v.high)} - {num(v.low)}, too wide"
+            raise UnsupportedError(f"{v.kind} '{v.name}': {what} is not a finite number; "
+                                   "fuzzydsl takes finite numbers only", v.range_span or v.span)
+        for t in v.terms:
+            x = bad(t.params)
+            if x is not None:
+                raise UnsupportedError(f"term '{t.name}' of '{v.name}': parameter {num(x)} is "
+                                       "not a finite number; fuzzydsl takes finite numbers only",
+                                       t.span)
+    for r in system.rules:
+        if not math.isfinite(r.weight):
+            raise UnsupportedError(f"rule weight {num(r.weight)} is not a finite number",
+                                   r.weight_span or r.span)
+
+
+@_foreign
 def _fis_load(text: str, path: str | None) -> Imported:
     from .fis import loads
 
@@ -98,6 +144,7 @@ def _fis_dump(system: System) -> Exported:
     return dumps(system)
 
 
+@_foreign
 def _fcl_load(text: str, path: str | None) -> Imported:
     from .fcl import loads
 
@@ -110,6 +157,7 @@ def _fcl_dump(system: System) -> Exported:
     return dumps(system)
 
 
+@_foreign
 def _fll_load(text: str, path: str | None) -> Imported:
     from .fll_import import loads
 
@@ -153,6 +201,55 @@ def num(x: float) -> str:
     if x == int(x) and abs(x) < 1e15:
         return str(int(x))
     return repr(float(x))
+
+
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?", re.ASCII)
+
+
+def finite(text: str, span: Span, what: str = "") -> float:
+    """A number token of a foreign file as a float: plain decimal notation (not ``1_000``,
+    ``0x10`` or other digits that ``float`` accepts), and finite, since a .fz file holds only
+    finite numbers (``1e309`` overflows to inf). ``what`` names the place, e.g. 'Range'."""
+    where = f"{what}: " if what else ""
+    if not NUMBER.fullmatch(text):
+        if text.strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise UnsupportedError(f"{where}'{text}' is not a finite number (fuzzydsl takes "
+                                   "finite numbers only)", span)
+        raise FuzzySyntaxError(f"{where}'{text}' is not a number", span)
+    value = float(text)
+    if not math.isfinite(value):
+        raise UnsupportedError(f"{where}'{text}' is too large for a double (fuzzydsl takes "
+                               "finite numbers only)", span)
+    return value
+
+
+class Positions:
+    """Character offsets of a text as 1-based (line, column), with the line breaks an error's
+    rendering counts (those of ``str.splitlines``: also ``\\r``, form feed, U+2028, ...), so the
+    caret lands under the column the message names. An offset inside a line break or past the
+    end of the text is the column just after its line's last character."""
+
+    def __init__(self, text: str) -> None:
+        self.starts: list[int] = []
+        self.lengths: list[int] = []
+        at = 0
+        for line in text.splitlines(keepends=True):
+            self.starts.append(at)
+            self.lengths.append(len(line.splitlines()[0]) if line.splitlines() else 0)
+            at += len(line)
+        if not self.starts:
+            self.starts, self.lengths = [0], [0]
+
+    def at(self, pos: int) -> tuple[int, int]:
+        i = max(0, bisect.bisect_right(self.starts, pos) - 1)
+        return i + 1, min(pos - self.starts[i], self.lengths[i]) + 1
+
+    def span(self, start: int, end: int) -> Span:
+        from ..model import span_of
+
+        line, col = self.at(start)
+        end_line, end_col = self.at(max(start, end - 1))
+        return span_of(Span(line, col, end_line, end_col + 1, start, end))
 
 
 def line_span(line: int, start: int, end: int, offset: int = 0) -> Span:

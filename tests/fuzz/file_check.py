@@ -64,6 +64,13 @@ def _crash(reader: str, stage: str, exc: BaseException) -> Failure:
                    "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))[-4000:])
 
 
+def _meaning(system: object) -> tuple:
+    """``meaning`` with the rules as a multiset: printing regroups them into tables, and no
+    aggregation depends on their order."""
+    m = meaning(system)
+    return m[:-1] + (tuple(sorted(m[-1], key=repr)),)
+
+
 def source_lines(text: str) -> list[str]:
     """The lines the way an error's rendering counts them."""
     return text.splitlines()
@@ -127,7 +134,7 @@ def check_text(fmt: str, path: Path, data: bytes, *, cli: bool = False) -> Failu
     except Exception as exc:  # noqa: BLE001
         return _crash(fmt, "reread", exc)
     try:
-        same = meaning(back) == meaning(imported.system)
+        same = _meaning(back) == _meaning(imported.system)
     except Exception as exc:  # noqa: BLE001
         return _crash(fmt, "meaning", exc)
     if not same:
