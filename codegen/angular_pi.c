@@ -7,6 +7,9 @@
  */
 
 #include "angular_pi.h"
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0xc2e46f11
+#error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
+#endif
 #include <math.h>
 
 const char *const fz_angular_pi_input_names[3] = { "e", "de", "d" };

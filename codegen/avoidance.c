@@ -7,6 +7,9 @@
  */
 
 #include "avoidance.h"
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x7b721817
+#error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
+#endif
 #include <math.h>
 
 const char *const fz_avoidance_input_names[5] = { "IR1", "IR2", "IR3", "IR8", "IR9" };

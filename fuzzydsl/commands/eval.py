@@ -147,7 +147,8 @@ def _check_complete(system: System, given: dict[str, Any]) -> None:
 
 def _read_table(path: str, system: System, fixed: dict[str, float]) -> dict[str, np.ndarray]:
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        # utf-8-sig: Excel's "CSV UTF-8" starts with a byte-order mark, not part of the header
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             text = fh.read()
     except FileNotFoundError:
         raise FuzzyFileError("no such file", path=path) from None

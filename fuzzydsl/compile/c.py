@@ -55,6 +55,7 @@ from .. import defuzz
 from ..ir import AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM
 from ..model import System
 from .atomic import write_files
+from .pair import stamp
 from .errors import CompileError
 from .lut import LookupTable, compiler_version, source_hash
 from .names import c_string, comment_text, unique_idents
@@ -636,6 +637,7 @@ def write_c(files: dict[str, str], directory: str | Path) -> list[Path]:
     except OSError as exc:
         raise CompileError(f"cannot create the output directory: {exc.strerror or exc}",
                            path=str(d)) from None
-    targets = {d / name: text.encode("utf-8") for name, text in files.items()}
+    # one hash in both halves: a pair mixed by an interrupted write stops the C compiler
+    targets = {d / name: text.encode("utf-8") for name, text in stamp(files).items()}
     write_files(targets)
     return list(targets)
