@@ -223,7 +223,7 @@ def _consistent(a: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
             raise _Bad(f"'{key}' has shape {a[key].shape}; the table has {m} outputs")
     size = tuple(int(n) for n in a["size"])
     if any(n < 2 for n in size):
-        raise _Bad(f"grid size {size}: every input needs at least 2 nodes")
+        raise _Bad(f"'size' is {size}: every input needs at least 2 nodes")
     if a["values"].shape != size + (m,):
         raise _Bad(f"'values' has shape {a['values'].shape}, not grid {size} x {m} outputs")
     for key in ("values", "low", "high", "out_low", "out_high", "fallback"):
@@ -247,5 +247,5 @@ def _consistent(a: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
             axis = nodes[start:start + n]
             start += n
             if not (axis[0] == low[i] and axis[-1] == high[i] and np.all(np.diff(axis) > 0)):
-                raise _Bad(f"the nodes of input '{meta['inputs'][i]['name']}' do not increase "
+                raise _Bad(f"'nodes' of input '{meta['inputs'][i]['name']}' do not increase "
                            "strictly from its low to its high end")

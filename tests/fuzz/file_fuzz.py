@@ -19,6 +19,7 @@ import random
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -92,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--case", type=int, default=None, help="run only this case")
     ap.add_argument("--no-shrink", action="store_true")
     args = ap.parse_args(argv)
+    warnings.simplefilter("ignore", RuntimeWarning)  # extreme numbers overflow inside numpy
     started = time.monotonic()
     counts: collections.Counter[str] = collections.Counter()
     failures: collections.Counter[tuple] = collections.Counter()
