@@ -623,7 +623,8 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
                                 f"{ctx['error_comment']}")
         body = env.get_template("lut.c.j2").render(**ctx)
     header = env.get_template("header.h.j2").render(**ctx)
-    return {f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body}
+    # one hash in both halves: a pair mixed by an interrupted write stops the C compiler
+    return stamp({f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body})
 
 
 def write_c(files: dict[str, str], directory: str | Path) -> list[Path]:
@@ -637,7 +638,6 @@ def write_c(files: dict[str, str], directory: str | Path) -> list[Path]:
     except OSError as exc:
         raise CompileError(f"cannot create the output directory: {exc.strerror or exc}",
                            path=str(d)) from None
-    # one hash in both halves: a pair mixed by an interrupted write stops the C compiler
-    targets = {d / name: text.encode("utf-8") for name, text in stamp(files).items()}
+    targets = {d / name: text.encode("utf-8") for name, text in files.items()}
     write_files(targets)
     return list(targets)
