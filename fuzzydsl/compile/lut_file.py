@@ -26,6 +26,7 @@ import json
 import math
 import os
 import struct
+import warnings
 import zipfile
 import zlib
 from pathlib import Path
@@ -135,12 +136,14 @@ def _header(f: IO[bytes], key: str) -> tuple[np.dtype, tuple[int, ...], bool, in
     fmt = np.lib.format
     try:
         version = fmt.read_magic(f)
-        if version == (1, 0):
-            shape, fortran, dtype = fmt.read_array_header_1_0(f)
-        elif version == (2, 0):
-            shape, fortran, dtype = fmt.read_array_header_2_0(f)
-        else:
-            raise ValueError(f".npy version {version[0]}.{version[1]}")
+        with warnings.catch_warnings():  # numpy's "created on Python 2" advice: not for users
+            warnings.simplefilter("ignore")
+            if version == (1, 0):
+                shape, fortran, dtype = fmt.read_array_header_1_0(f)
+            elif version == (2, 0):
+                shape, fortran, dtype = fmt.read_array_header_2_0(f)
+            else:
+                raise ValueError(f".npy version {version[0]}.{version[1]}")
     except (zlib.error, zipfile.BadZipFile, OSError):
         raise  # damage to the archive, not to the header: reported as such
     except Exception as exc:  # noqa: BLE001 - numpy parses the header with tokenize and

@@ -81,6 +81,16 @@ MF_IMPORT: dict[str, tuple[str, int, Any]] = {
 # --- import ------------------------------------------------------------------------------------
 
 
+def _whole(text: str, what: str, span: Span) -> int:
+    """A count or index already matched by WHOLE / INDEX; read exactly (no float rounding,
+    no overflow), and refused beyond what any real file holds."""
+    digits = text.split(".")[0]
+    if len(digits.lstrip("-")) > 9:
+        shown = text if len(text) <= 20 else text[:12] + "…"
+        raise FuzzyValueError(f"{what} {shown} is too large", span)
+    return int(digits)
+
+
 @dataclass
 class _Entry:
     key: str
@@ -130,7 +140,7 @@ class _Reader:
             if stripped.startswith(("%", "#")):
                 self._comment(stripped[1:].strip())
                 continue
-            m = re.fullmatch(r"\[\s*([A-Za-z]+\d*)\s*\]", stripped)
+            m = re.fullmatch(r"\[\s*([A-Za-z]+\d{0,9})\s*\]", stripped, re.ASCII)
             if m:
                 sections.append(_Section(m.group(1), line_span(no, lead, lead + len(stripped), start)))
                 continue
@@ -148,7 +158,7 @@ class _Reader:
             key = line[:eq].strip()
             vstart = eq + 1 + (len(line[eq + 1:]) - len(line[eq + 1:].lstrip()))
             value = line[eq + 1:].strip()
-            if not re.fullmatch(r"[A-Za-z]+\d*", key):
+            if not re.fullmatch(r"[A-Za-z]+\d{0,9}", key, re.ASCII):
                 raise FuzzySyntaxError(f"'{key}' is not a field name",
                                        line_span(no, lead, eq, start))
             entry = _Entry(key, value, no, line_span(no, lead, lead + len(key), start),
@@ -180,7 +190,7 @@ class _Reader:
         if not WHOLE.fullmatch(e.value):
             raise FuzzySyntaxError(f"{e.key} takes a whole number such as 2; got "
                                    f"'{e.value}'", e.value_span)
-        return int(float(e.value))
+        return _whole(e.value, e.key, e.value_span)
 
     @staticmethod
     def _vector(text: str, span: Span, what: str) -> list[float]:
@@ -403,7 +413,7 @@ class _Reader:
             def index(i: int) -> int:
                 tok = toks[i][0]
                 if INDEX.fullmatch(tok):
-                    return int(float(tok))
+                    return _whole(tok, "an MF index", at(i))
                 if NUMBER.fullmatch(tok):
                     raise UnsupportedError(
                         f"fractional index {tok}: fuzzydsl reads whole MF indices (old MATLAB "

@@ -300,10 +300,13 @@ class _Reader:
             res = FUZZYLITE_DEFAULT_RESOLUTION
             if len(words) > 1:
                 text, span = words[1]
-                if not re.fullmatch(r"\d+(?:\.0*)?", text, re.ASCII) or float(text) < 2:
-                    raise FuzzyValueError(f"resolution must be a whole number >= 2; got "
-                                          f"{text}", span)
-                res = int(float(text))
+                digits = text.split(".")[0]
+                if not re.fullmatch(r"\d+(?:\.0*)?", text, re.ASCII) or len(digits) > 9 \
+                        or int(digits) < 2:
+                    shown = text if len(text) <= 20 else text[:12] + "…"
+                    raise FuzzyValueError(f"resolution must be a whole number from 2 to "
+                                          f"999999999; got {shown}", span)
+                res = int(digits)
             self._defuzz[raw] = (defuzz, res, df.value_span)
         else:
             kind = words[1][0] if len(words) > 1 else "Automatic"
