@@ -80,6 +80,8 @@ def quote(text: str) -> str:
             out.append("\\t")
         elif ord(ch) < 0x20 or ord(ch) == 0x7f:
             out.append(f"\\x{ord(ch):02x}")
+        elif ch in "\x85\u2028\u2029":  # line breaks to some tools: escaped, never raw
+            out.append(f"\\u{ord(ch):04x}")
         else:
             out.append(ch)
     return '"' + "".join(out) + '"'

@@ -44,7 +44,8 @@ from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
 from .formats import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, finite, line_span, num, unclamped_note)
+                      clamp_is_invisible, finite, line_span, num, source_lines,
+                      unclamped_note)
 
 MATLAB_RESOLUTION = 101  # evalfis' default numPts
 WHOLE = re.compile(r"\d+(?:\.0*)?", re.ASCII)  # a count: 2, or 2.0 as some writers put it
@@ -128,11 +129,7 @@ class _Reader:
 
     def _sections(self) -> list[_Section]:
         sections: list[_Section] = []
-        offset = 0
-        for no, raw in enumerate(self.text.splitlines(keepends=True), 1):
-            line = raw.rstrip("\r\n")
-            start = offset
-            offset += len(raw)
+        for no, line, start in source_lines(self.text):
             stripped = line.strip()
             if not stripped:
                 continue

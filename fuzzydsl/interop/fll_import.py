@@ -39,7 +39,8 @@ from ..model import And, Consequent, Expression, Is, Or, Rule, Settings, System,
 from .fll import (DEFUZZIFIER_NAMES, FUZZYLITE_DEFAULT_RESOLUTION, SHAPE_NAMES, SNORM_NAMES,
                   TNORM_NAMES, FllExportError, to_fll)
 from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, finite, line_span, num, unclamped_note)
+                      clamp_is_invisible, finite, line_span, num, source_lines,
+                      unclamped_note)
 
 TNORMS_BACK = {v: k for k, v in TNORM_NAMES.items()}
 SNORMS_BACK = {v: k for k, v in SNORM_NAMES.items()}
@@ -96,11 +97,7 @@ class _Reader:
 
     def _blocks(self) -> list[_Block]:
         blocks: list[_Block] = []
-        offset = 0
-        for no, raw in enumerate(self.text.splitlines(keepends=True), 1):
-            line = raw.rstrip("\r\n")
-            start = offset
-            offset += len(raw)
+        for no, line, start in source_lines(self.text):
             comment = ""
             if "#" in line:
                 line, comment = line[: line.index("#")], line[line.index("#") + 1:].strip()

@@ -99,6 +99,7 @@ def _foreign(load: Callable[[str, str | None], Imported]) -> Callable[[str, str 
         try:
             imported = load(text, path)
             require_finite(imported.system)
+            require_text(imported.system)
             validate(imported.system)
         except FuzzyError as err:
             raise err.located(path, text) from None
@@ -129,6 +130,15 @@ def require_finite(system: System) -> None:
         if not math.isfinite(r.weight):
             raise UnsupportedError(f"rule weight {num(r.weight)} is not a finite number",
                                    r.weight_span or r.span)
+
+
+def require_text(system: System) -> None:
+    """UnsupportedError when the description or a unit holds a NUL character, which no .fz
+    string (and no C string) can carry."""
+    for what, text, span in [("the description", system.doc, system.span)] + [
+            (f"the unit of '{v.name}'", v.unit, v.span) for v in system.inputs + system.outputs]:
+        if text is not None and "\x00" in text:
+            raise UnsupportedError(f"{what} contains a NUL character", span)
 
 
 @_foreign
@@ -223,22 +233,27 @@ def finite(text: str, span: Span, what: str = "") -> float:
     return value
 
 
+def source_lines(text: str) -> list[tuple[int, str, int]]:
+    """(1-based number, text without its line break, offset of its first character) of every
+    line, with the line breaks an error's rendering counts (``FuzzyError.source_line``), so a
+    reader's line numbers and the caret agree."""
+    out, at = [], 0
+    for no, raw in enumerate(text.splitlines(keepends=True), 1):
+        body = raw.splitlines()[0] if raw.splitlines() else ""
+        out.append((no, body, at))
+        at += len(raw)
+    return out
+
+
 class Positions:
-    """Character offsets of a text as 1-based (line, column), with the line breaks an error's
-    rendering counts (those of ``str.splitlines``: also ``\\r``, form feed, U+2028, ...), so the
-    caret lands under the column the message names. An offset inside a line break or past the
-    end of the text is the column just after its line's last character."""
+    """Character offsets of a text as 1-based (line, column), counted on ``source_lines``. An
+    offset inside a line break or past the end of the text is the column just after its line's
+    last character."""
 
     def __init__(self, text: str) -> None:
-        self.starts: list[int] = []
-        self.lengths: list[int] = []
-        at = 0
-        for line in text.splitlines(keepends=True):
-            self.starts.append(at)
-            self.lengths.append(len(line.splitlines()[0]) if line.splitlines() else 0)
-            at += len(line)
-        if not self.starts:
-            self.starts, self.lengths = [0], [0]
+        lines = source_lines(text) or [(1, "", 0)]
+        self.starts = [start for _, _, start in lines]
+        self.lengths = [len(body) for _, body, _ in lines]
 
     def at(self, pos: int) -> tuple[int, int]:
         i = max(0, bisect.bisect_right(self.starts, pos) - 1)
