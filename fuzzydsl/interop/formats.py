@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..membership import SHAPES, evaluate
-from ..model import System, Variable
+from ..model import System, Variable, span_of
 
 LOST = "lost"
 NOTE = "note"
@@ -260,8 +260,6 @@ class Positions:
         return i + 1, min(pos - self.starts[i], self.lengths[i]) + 1
 
     def span(self, start: int, end: int) -> Span:
-        from ..model import span_of
-
         line, col = self.at(start)
         end_line, end_col = self.at(max(start, end - 1))
         return span_of(Span(line, col, end_line, end_col + 1, start, end))
@@ -270,8 +268,6 @@ class Positions:
 def line_span(line: int, start: int, end: int, offset: int = 0) -> Span:
     """The span of columns [start, end) (0-based, end exclusive) of 1-based ``line``; ``offset``
     is the character offset of the line's start in the file."""
-    from ..model import span_of
-
     end = max(end, start + 1)
     return span_of(Span(line, start + 1, line, end + 1, offset + start, offset + end))
 

@@ -99,9 +99,13 @@ def main(argv: list[str] | None = None) -> int:
     failures: collections.Counter[tuple] = collections.Counter()
     written: set[tuple] = set()
     cases = [args.case] if args.case is not None else range(args.count)
-    with tempfile.TemporaryDirectory() as tmp:
+    shm = "/dev/shm" if Path("/dev/shm").is_dir() else None  # the cases are written and read
+    with tempfile.TemporaryDirectory(dir=shm) as tmp:
         folder = Path(tmp)
-        for i in cases:
+        for n, i in enumerate(cases, 1):
+            if n % 5000 == 0:
+                print(f"  ... {n} files, {sum(failures.values())} failures, "
+                      f"{time.monotonic() - started:.0f} s", file=sys.stderr, flush=True)
             fmt, name, data, cli = case(args.seed, i)
             counts[fmt] += 1
             failure = run_one(fmt, data, folder, cli)
