@@ -190,12 +190,19 @@ class _Reader:
         return _whole(e.value, e.key, e.value_span)
 
     @staticmethod
-    def _vector(text: str, span: Span, what: str) -> list[float]:
-        m = re.fullmatch(r"\[([^\]]*)\]", text.strip())
+    def _vector(text: str, span: Span, what: str, at: int = 0) -> list[float]:
+        """The numbers of ``[a b c]``; ``text`` starts ``at`` characters into the value whose
+        span is ``span``, so that an error points at the number itself."""
+        m = re.fullmatch(r"\[([^\]]*)\]", text)
         if not m:
             raise FuzzySyntaxError(f"{what} takes a vector such as [0 1]; got '{text}'", span)
-        return [finite(tok, span, what)
-                for tok in re.split(r"[\s,;]+", m.group(1).strip()) if tok]
+        line_start = span.start - (span.column - 1)
+        out = []
+        for tok in re.finditer(r"[^\s,;]+", m.group(1)):
+            col = span.column - 1 + at + m.start(1) + tok.start()
+            out.append(finite(tok.group(), line_span(span.line, col, col + len(tok.group()),
+                                                     line_start), what))
+        return out
 
     def _need(self, sec: _Section, key: str) -> _Entry:
         e = sec.entries.get(key.lower())
@@ -344,7 +351,7 @@ class _Reader:
             raise FuzzySyntaxError(f"unexpected '{rest.strip()}' after the parameters of {e.key}",
                                    e.value_span)
         name = self.namer(raw_name, taken, f"term of '{var}'", e.value_span)
-        params = self._vector(vec, e.value_span, e.key)
+        params = self._vector(vec, e.value_span, e.key, m.start(3))
         t = mf_type.lower()
         if kind == "output" and sugeno:
             if t == "constant":
