@@ -150,8 +150,8 @@ class _Reader:
         settings, outputs = self._settings(ops, outputs)
         system = System(name=name, doc=doc, settings=settings, inputs=tuple(inputs),
                         outputs=tuple(outputs), rules=tuple(rules),
-                        span=engine.head.key_span if engine else Span(1, 1, 1, 2),
-                        name_span=engine.head.value_span if engine else Span(1, 1, 1, 2))
+                        span=engine.head.key_span if engine else line_span(1, 0, 1),
+                        name_span=engine.head.value_span if engine else line_span(1, 0, 1))
         system = self._resolutions(system)
         self._sugeno_losses(system)
         return Imported(system, self.losses)
@@ -529,7 +529,9 @@ class _RuleParser:
     def here(self) -> Span:
         if self.i < len(self.toks):
             return self.toks[self.i][1]
-        last = self.toks[-1][1] if self.toks else self.span
+        if not self.toks:  # an empty rule: its (empty) value, just after 'rule:'
+            return self.span
+        last = self.toks[-1][1]
         return Span(last.end_line, last.end_column, last.end_line, last.end_column + 1)
 
     def take(self, expected: str | None = None) -> tuple[str, Span]:

@@ -107,8 +107,8 @@ def variables_of(expr: Expression) -> set[str]:
 def peak(term: Term, x: Array) -> float:
     """The middle of the term's core (where μ is largest) on the grid x: a point where the term
     holds as much as it ever does in the universe."""
-    m = mu(term, x)
-    start, stop = runs(m >= m.max() - 1e-12)[0]
+    m = np.nan_to_num(mu(term, x), nan=-1.0)  # a NaN degree is no peak
+    start, stop = runs(m >= m.max() - 1e-12)[0]  # never empty: the maximum is on the grid
     return float(x[(start + stop - 1) // 2])
 
 

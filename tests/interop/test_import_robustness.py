@@ -154,3 +154,16 @@ def test_any_number_token_imports_or_is_refused_where_it_is(fmt: str, slot: int,
     folder = tmp_path_factory.mktemp("p")
     failure = file_check.check_text(fmt, folder / f"case.{fmt}", text.encode("utf-8"))
     assert failure is None, failure.detail
+
+
+def test_fll_without_an_engine_line_and_with_an_empty_rule() -> None:
+    # found by the 100,000-file run: no 'Engine:' line gave a pydantic ValidationError (a
+    # span of the wrong type), an empty 'rule:' a caret past the end of its line
+    body = HEATER["fll"].split("\n", 2)[2]  # drop the comment and 'Engine: heater'
+    imported = FORMATS[".fll"].load(body, "in.fll")
+    assert imported.system.name == "engine"
+    empty = HEATER["fll"].replace("rule: if temp is cold and rate is falling then power is full",
+                                  "rule: ", 1)
+    assert empty != HEATER["fll"]
+    err = refusal("fll", empty)
+    assert "end of rule" in err.message
