@@ -101,7 +101,7 @@ def test_foreign_syntax_error_is_located_in_the_foreign_file(tmp_path: Path) -> 
     bad.write_text((FIXTURES / "heater.fis").read_text().replace("Range=[0 40]", "Range=[0 x]"))
     r = fuzzyc("convert", str(bad), str(tmp_path / "out.fz"))
     assert r.returncode == 1
-    assert r.stderr.startswith(f"{bad}:18:7:") and "'x'" in r.stderr
+    assert r.stderr.startswith(f"{bad}:18:10:") and "'x'" in r.stderr  # at the x itself
     assert not (tmp_path / "out.fz").exists()
 
 
