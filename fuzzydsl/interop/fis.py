@@ -44,8 +44,8 @@ from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
 from .formats import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, finite, line_span, num, source_lines,
-                      unclamped_note)
+                      clamp_is_invisible, finite, line_span, num, resampled_difference,
+                      source_lines, unclamped_note)
 
 MATLAB_RESOLUTION = 101  # evalfis' default numPts
 WHOLE = re.compile(r"\d+(?:\.0*)?", re.ASCII)  # a count: 2, or 2.0 as some writers put it
@@ -124,6 +124,7 @@ class _Reader:
         self.namer = Namer(self.losses)
         self.doc: str | None = None
         self.units: dict[str, str] = {}
+        self.docs: dict[str, str] = {}
 
     # -- sections and entries --
 
@@ -173,6 +174,9 @@ class _Reader:
         m = re.match(r"unit\s+(\S+):\s*(.+)$", body)
         if m:
             self.units[m.group(1)] = m.group(2).strip()
+        m = re.match(r"description\s+(\S+):\s*(.+)$", body)
+        if m:
+            self.docs[m.group(1)] = m.group(2).strip()
 
     @staticmethod
     def _string(e: _Entry) -> str:
@@ -335,7 +339,7 @@ class _Reader:
         default = (lo + hi) / 2.0 if kind == "output" else None
         span = sec.span
         return Variable(kind=kind, name=name, low=lo, high=hi, terms=tuple(terms),
-                        unit=self.units.get(name), default=default,
+                        unit=self.units.get(name), doc=self.docs.get(name), default=default,
                         default_span=range_e.value_span, span=span, name_span=name_e.value_span,
                         range_span=range_e.value_span)
 
@@ -523,6 +527,8 @@ class _Writer:
         for v in s.inputs + s.outputs:
             if v.unit:
                 out.append(f"% unit {v.name}: {v.unit}")
+            if v.doc:  # like the units: a comment MATLAB ignores and our importer reads
+                out.append(f"% description {v.name}: {' '.join(v.doc.split())}")
         out += ["[System]", f"Name='{self._name(s.name, s.name_span, 'system')}'",
                 f"Type='{'sugeno' if sugeno else 'mamdani'}'", "Version=2.0",
                 f"NumInputs={len(s.inputs)}", f"NumOutputs={len(s.outputs)}",
@@ -571,10 +577,18 @@ class _Writer:
             what = "the exact centroid" if res in (None, "exact") and method == "centroid" else (
                 f"{res} samples" if isinstance(res, int) else f"{MATLAB_RESOLUTION} samples")
             if isinstance(res, int) or method == "centroid":
+                # a loss: the numbers change (by how much is measured, not guessed); writing
+                # 'resolution = 101' in the .fz makes both tools compute the same sums
+                if not hasattr(self, "_resampled"):
+                    self._resampled = resampled_difference(self.s, MATLAB_RESOLUTION)
+                diff = self._resampled.get(v.name)
+                size = (f"; on 2000 random inputs the outputs differ by up to {diff:.2g} of the "
+                        f"range" if diff is not None else "")
                 self.losses.append(Loss(
                     f"output '{v.name}': fuzzydsl uses {what}, a .fis has no resolution and "
-                    f"evalfis samples {MATLAB_RESOLUTION} points (pass numPts={res if isinstance(res, int) else 'N'} "
-                    "to evalfis to match)", v.span, LOST))
+                    f"evalfis samples {MATLAB_RESOLUTION} points{size} (write 'resolution "
+                    f"{MATLAB_RESOLUTION}' on the output, or pass numPts="
+                    f"{res if isinstance(res, int) else 'N'} to evalfis, to match)", v.span, LOST))
         if method in ("som", "lom") and v.low < 0:
             self.losses.append(Loss(
                 f"output '{v.name}': MATLAB's {method} picks the maximum of {'smallest' if method == 'som' else 'largest'} "
