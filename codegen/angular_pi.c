@@ -7,7 +7,7 @@
  */
 
 #include "angular_pi.h"
-#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0xc2e46f11
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x40a98fe6
 #error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>

@@ -7,7 +7,7 @@
  */
 
 #include "avoidance.h"
-#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x7b721817
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0xdb3e9f6a
 #error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>

@@ -7,7 +7,7 @@
  */
 
 #include "fuzzy_pi.h"
-#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x8063d3c1
+#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0xbab299d4
 #error "fuzzy_pi.h does not belong to fuzzy_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>

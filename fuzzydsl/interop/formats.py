@@ -136,7 +136,9 @@ def require_text(system: System) -> None:
     """UnsupportedError when the description or a unit holds a NUL character, which no .fz
     string (and no C string) can carry."""
     for what, text, span in [("the description", system.doc, system.span)] + [
-            (f"the unit of '{v.name}'", v.unit, v.span) for v in system.inputs + system.outputs]:
+            (f"the unit of '{v.name}'", v.unit, v.span) for v in system.inputs + system.outputs] + [
+            (f"the description of '{v.name}'", getattr(v, "doc", None), v.span)
+            for v in system.inputs + system.outputs]:
         if text is not None and "\x00" in text:
             raise UnsupportedError(f"{what} contains a NUL character", span)
 
