@@ -12,7 +12,7 @@ offending span; the loader adds the file path and text.
 from __future__ import annotations
 
 from functools import cached_property
-from typing import Annotated, Any, Iterator, Literal, Mapping, Union
+from typing import Annotated, Any, Iterable, Iterator, Literal, Mapping, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -220,10 +220,15 @@ class Variable(Frozen):
     def _check_limits(self) -> None:
         """The range and every parameter within ±MAX_MAGNITUDE, and a range wide enough to
         sample (the parser checks each number it reads; this catches models built in code)."""
-        numbers = [self.low, self.high] + [p for t in self.terms for p in t.params]
-        if any(not abs(x) <= MAX_MAGNITUDE for x in numbers):  # also NaN
+        def beyond(values: Iterable[float]) -> bool:
+            return any(not abs(x) <= MAX_MAGNITUDE for x in values)  # also NaN
+
+        # located where the number is written: the term that holds it, else the range
+        bad = next((t for t in self.terms if beyond(t.params)), None)
+        if bad is not None or beyond((self.low, self.high)):
+            where = bad.span if bad is not None and bad.span is not None else self.range_span
             raise FuzzyValueError(f"'{self.name}': numbers must be finite and lie within "
-                                  f"±{MAX_MAGNITUDE:g}", self.range_span)
+                                  f"±{MAX_MAGNITUDE:g}", where)
         width = self.high - self.low
         if width < MIN_RELATIVE_WIDTH * max(abs(self.low), abs(self.high)):
             raise FuzzyValueError(

@@ -58,6 +58,7 @@ from .. import defuzz
 from ..ir import AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM
 from ..model import System
 from .atomic import write_files
+from .pair import stamp
 from .errors import CompileError
 from .lut import LookupTable, compiler_version, source_hash
 from .names import c_string, comment_text, unique_idents
@@ -726,7 +727,8 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
                                 f"{ctx['error_comment']}")
         body = env.get_template("lut.c.j2").render(**ctx)
     header = env.get_template("header.h.j2").render(**ctx)
-    return {f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body}
+    # one hash in both halves: a pair mixed by an interrupted write stops the C compiler
+    return stamp({f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body})
 
 
 _CODE_NOISE = re.compile(r'/\*.*?\*/|"(?:[^"\\\n]|\\.)*"', re.DOTALL)

@@ -43,10 +43,13 @@ from typing import Any
 from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
-from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, line_span, num, resampled_difference, unclamped_note)
+from .formats import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
+                      clamp_is_invisible, finite, line_span, num, resampled_difference,
+                      source_lines, unclamped_note)
 
 MATLAB_RESOLUTION = 101  # evalfis' default numPts
+WHOLE = re.compile(r"\d+(?:\.0*)?", re.ASCII)  # a count: 2, or 2.0 as some writers put it
+INDEX = re.compile(r"-?\d+(?:\.0*)?", re.ASCII)  # an MF index in a rule; negative = NOT
 
 AND_METHODS = {"min": "min", "prod": "prod"}
 OR_METHODS = {"max": "max", "probor": "probor"}
@@ -77,6 +80,16 @@ MF_IMPORT: dict[str, tuple[str, int, Any]] = {
 
 
 # --- import ------------------------------------------------------------------------------------
+
+
+def _whole(text: str, what: str, span: Span) -> int:
+    """A count or index already matched by WHOLE / INDEX; read exactly (no float rounding,
+    no overflow), and refused beyond what any real file holds."""
+    digits = text.split(".")[0]
+    if len(digits.lstrip("-")) > 9:
+        shown = text if len(text) <= 20 else text[:12] + "…"
+        raise FuzzyValueError(f"{what} {shown} is too large", span)
+    return int(digits)
 
 
 @dataclass
@@ -117,11 +130,7 @@ class _Reader:
 
     def _sections(self) -> list[_Section]:
         sections: list[_Section] = []
-        offset = 0
-        for no, raw in enumerate(self.text.splitlines(keepends=True), 1):
-            line = raw.rstrip("\r\n")
-            start = offset
-            offset += len(raw)
+        for no, line, start in source_lines(self.text):
             stripped = line.strip()
             if not stripped:
                 continue
@@ -129,7 +138,7 @@ class _Reader:
             if stripped.startswith(("%", "#")):
                 self._comment(stripped[1:].strip())
                 continue
-            m = re.fullmatch(r"\[\s*([A-Za-z]+\d*)\s*\]", stripped)
+            m = re.fullmatch(r"\[\s*([A-Za-z]+\d{0,9})\s*\]", stripped, re.ASCII)
             if m:
                 sections.append(_Section(m.group(1), line_span(no, lead, lead + len(stripped), start)))
                 continue
@@ -147,7 +156,7 @@ class _Reader:
             key = line[:eq].strip()
             vstart = eq + 1 + (len(line[eq + 1:]) - len(line[eq + 1:].lstrip()))
             value = line[eq + 1:].strip()
-            if not re.fullmatch(r"[A-Za-z]+\d*", key):
+            if not re.fullmatch(r"[A-Za-z]+\d{0,9}", key, re.ASCII):
                 raise FuzzySyntaxError(f"'{key}' is not a field name",
                                        line_span(no, lead, eq, start))
             entry = _Entry(key, value, no, line_span(no, lead, lead + len(key), start),
@@ -179,28 +188,24 @@ class _Reader:
 
     @staticmethod
     def _int(e: _Entry) -> int:
-        try:
-            value = float(e.value)
-        except ValueError:
-            raise FuzzySyntaxError(f"{e.key} takes a whole number; got '{e.value}'",
-                                   e.value_span) from None
-        if value != int(value) or value < 0:
-            raise FuzzyValueError(f"{e.key} takes a whole number; got {e.value}", e.value_span)
-        return int(value)
+        if not WHOLE.fullmatch(e.value):
+            raise FuzzySyntaxError(f"{e.key} takes a whole number such as 2; got "
+                                   f"'{e.value}'", e.value_span)
+        return _whole(e.value, e.key, e.value_span)
 
     @staticmethod
-    def _vector(text: str, span: Span, what: str) -> list[float]:
-        m = re.fullmatch(r"\[([^\]]*)\]", text.strip())
+    def _vector(text: str, span: Span, what: str, at: int = 0) -> list[float]:
+        """The numbers of ``[a b c]``; ``text`` starts ``at`` characters into the value whose
+        span is ``span``, so that an error points at the number itself."""
+        m = re.fullmatch(r"\[([^\]]*)\]", text)
         if not m:
             raise FuzzySyntaxError(f"{what} takes a vector such as [0 1]; got '{text}'", span)
+        line_start = span.start - (span.column - 1)
         out = []
-        for tok in re.split(r"[\s,;]+", m.group(1).strip()):
-            if not tok:
-                continue
-            try:
-                out.append(float(tok))
-            except ValueError:
-                raise FuzzySyntaxError(f"'{tok}' in {what} is not a number", span) from None
+        for tok in re.finditer(r"[^\s,;]+", m.group(1)):
+            col = span.column - 1 + at + m.start(1) + tok.start()
+            out.append(finite(tok.group(), line_span(span.line, col, col + len(tok.group()),
+                                                     line_start), what))
         return out
 
     def _need(self, sec: _Section, key: str) -> _Entry:
@@ -350,7 +355,7 @@ class _Reader:
             raise FuzzySyntaxError(f"unexpected '{rest.strip()}' after the parameters of {e.key}",
                                    e.value_span)
         name = self.namer(raw_name, taken, f"term of '{var}'", e.value_span)
-        params = self._vector(vec, e.value_span, e.key)
+        params = self._vector(vec, e.value_span, e.key, m.start(3))
         t = mf_type.lower()
         if kind == "output" and sugeno:
             if t == "constant":
@@ -413,20 +418,19 @@ class _Reader:
                 raise FuzzySyntaxError(f"the comma must follow the {n_in} antecedent indices",
                                        at(commas[0]))
 
-            def number(i: int) -> float:
-                try:
-                    return float(toks[i][0])
-                except ValueError:
-                    raise FuzzySyntaxError(f"'{toks[i][0]}' is not a number", at(i)) from None
+            def index(i: int) -> int:
+                tok = toks[i][0]
+                if INDEX.fullmatch(tok):
+                    return _whole(tok, "an MF index", at(i))
+                if NUMBER.fullmatch(tok):
+                    raise UnsupportedError(
+                        f"fractional index {tok}: fuzzydsl reads whole MF indices (old MATLAB "
+                        "hedge encodings are not supported)", at(i))
+                raise FuzzySyntaxError(f"'{tok}' is not an MF index (a whole number)", at(i))
 
             literals: list[Is] = []
             for (i, _), var in zip(idx[:n_in], inputs):
-                v = number(i)
-                if v != int(v):
-                    raise UnsupportedError(
-                        f"fractional index {toks[i][0]}: fuzzydsl reads whole MF indices (old "
-                        "MATLAB hedge encodings are not supported)", at(i))
-                k = int(v)
+                k = index(i)
                 if k == 0:
                     continue
                 if abs(k) > len(var.terms):
@@ -437,11 +441,7 @@ class _Reader:
                                    variable_span=at(i), term_span=at(i)))
             consequents: list[Consequent] = []
             for (i, _), var in zip(idx[n_in:], outputs):
-                v = number(i)
-                k = int(v)
-                if v != k:
-                    raise UnsupportedError(f"fractional index {toks[i][0]} is not supported",
-                                           at(i))
+                k = index(i)
                 if k == 0:
                     continue
                 if k < 0:
@@ -453,7 +453,7 @@ class _Reader:
                 t = var.terms[k - 1].name
                 consequents.append(Consequent(variable=var.name, term=t, span=at(i),
                                               variable_span=at(i), term_span=at(i)))
-            weight = number(lpar + 1)
+            weight = finite(toks[lpar + 1][0], at(lpar + 1), "the rule weight")
             if not 0.0 <= weight <= 1.0:
                 raise FuzzyValueError(f"rule weight must lie in [0, 1]; got {toks[lpar + 1][0]}",
                                       at(lpar + 1))

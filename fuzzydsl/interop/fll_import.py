@@ -34,12 +34,13 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
+from ..errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import And, Consequent, Expression, Is, Or, Rule, Settings, System, Term, Variable
 from .fll import (DEFUZZIFIER_NAMES, FUZZYLITE_DEFAULT_RESOLUTION, SHAPE_NAMES, SNORM_NAMES,
                   TNORM_NAMES, FllExportError, to_fll)
 from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, line_span, num, unclamped_note)
+                      clamp_is_invisible, finite, line_span, num, source_lines,
+                      unclamped_note)
 
 TNORMS_BACK = {v: k for k, v in TNORM_NAMES.items()}
 SNORMS_BACK = {v: k for k, v in SNORM_NAMES.items()}
@@ -96,11 +97,7 @@ class _Reader:
 
     def _blocks(self) -> list[_Block]:
         blocks: list[_Block] = []
-        offset = 0
-        for no, raw in enumerate(self.text.splitlines(keepends=True), 1):
-            line = raw.rstrip("\r\n")
-            start = offset
-            offset += len(raw)
+        for no, line, start in source_lines(self.text):
             comment = ""
             if "#" in line:
                 line, comment = line[: line.index("#")], line[line.index("#") + 1:].strip()
@@ -153,8 +150,8 @@ class _Reader:
         settings, outputs = self._settings(ops, outputs)
         system = System(name=name, doc=doc, settings=settings, inputs=tuple(inputs),
                         outputs=tuple(outputs), rules=tuple(rules),
-                        span=engine.head.key_span if engine else Span(1, 1, 1, 2),
-                        name_span=engine.head.value_span if engine else Span(1, 1, 1, 2))
+                        span=engine.head.key_span if engine else line_span(1, 0, 1),
+                        name_span=engine.head.value_span if engine else line_span(1, 0, 1))
         system = self._resolutions(system)
         self._sugeno_losses(system)
         return Imported(system, self.losses)
@@ -166,10 +163,11 @@ class _Reader:
 
     @staticmethod
     def _number(text: str, span: Span) -> float:
-        try:
-            return float(text)
-        except ValueError:
-            raise FuzzySyntaxError(f"'{text}' is not a number", span) from None
+        """A number; ``nan`` too (fuzzylite's 'no value', e.g. ``default: nan``): whoever
+        takes it decides, and ``formats.require_finite`` refuses any left in the model."""
+        if text.lower() in ("nan", "-nan", "+nan"):
+            return math.nan
+        return finite(text, span)
 
     def _words(self, l: _Line) -> list[tuple[str, Span]]:
         return [(m.group(), line_span(l.line, l.offset + m.start(), l.offset + m.end(),
@@ -194,6 +192,9 @@ class _Reader:
         raw = b.head.value
         if not raw:
             raise FuzzySyntaxError(f"{b.kind} needs a name", b.head.value_span)
+        if raw in self.var_names:
+            raise FuzzyNameError(f"a variable named '{raw}' is declared twice; its rules would "
+                                 "be ambiguous", b.head.value_span)
         name = self.namer(raw, taken, kind, b.head.value_span)
         taken.append(name)
         self.var_names[raw] = name
@@ -295,11 +296,14 @@ class _Reader:
                                        "terms", words[0][1])
             res = FUZZYLITE_DEFAULT_RESOLUTION
             if len(words) > 1:
-                r = self._number(words[1][0], words[1][1])
-                if r != int(r) or r < 2:
-                    raise FuzzyValueError(f"resolution must be a whole number >= 2; got "
-                                          f"{words[1][0]}", words[1][1])
-                res = int(r)
+                text, span = words[1]
+                digits = text.split(".")[0]
+                if not re.fullmatch(r"\d+(?:\.0*)?", text, re.ASCII) or len(digits) > 9 \
+                        or int(digits) < 2:
+                    shown = text if len(text) <= 20 else text[:12] + "…"
+                    raise FuzzyValueError(f"resolution must be a whole number from 2 to "
+                                          f"999999999; got {shown}", span)
+                res = int(digits)
             self._defuzz[raw] = (defuzz, res, df.value_span)
         else:
             kind = words[1][0] if len(words) > 1 else "Automatic"
@@ -525,7 +529,9 @@ class _RuleParser:
     def here(self) -> Span:
         if self.i < len(self.toks):
             return self.toks[self.i][1]
-        last = self.toks[-1][1] if self.toks else self.span
+        if not self.toks:  # an empty rule: its (empty) value, just after 'rule:'
+            return self.span
+        last = self.toks[-1][1]
         return Span(last.end_line, last.end_column, last.end_line, last.end_column + 1)
 
     def take(self, expected: str | None = None) -> tuple[str, Span]:
