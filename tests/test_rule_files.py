@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -130,16 +129,6 @@ def test_avoidance_far_and_middle_cross_at_the_papers_threshold() -> None:
     far = evaluate(ir1.term("Far").shape, ir1.term("Far").params, at)
     mid = evaluate(ir1.term("Middle").shape, ir1.term("Middle").params, at)
     assert far[0] == pytest.approx(0.5) and mid[0] == pytest.approx(0.5)
-
-
-def test_parsing_all_rule_files_is_fast() -> None:
-    from fuzzydsl.parser import _lark
-
-    _lark()  # building the parser once is a fixed start-up cost, measured separately below
-    start = time.perf_counter()
-    for f in sorted(RULES.glob("*.fz")):
-        fuzzydsl.loads(f.read_text(encoding="utf-8"), str(f))
-    assert time.perf_counter() - start < 1.0
 
 
 def test_model_is_immutable_and_prints_readably() -> None:

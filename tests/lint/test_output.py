@@ -5,7 +5,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import time
 from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
@@ -30,12 +29,10 @@ def run(*args: str) -> tuple[int, str, str]:
     return status, out.getvalue(), err.getvalue()
 
 
-def test_rule_files_lint_without_errors_in_under_a_second():
-    start = time.perf_counter()
+def test_rule_files_lint_without_errors():
+    # (how long it takes is measured in benchmarks/large_files.py, not asserted here)
     found = lint_paths([RULES])
-    elapsed = time.perf_counter() - start
     assert not [d for d in found if d.severity == "error"], found
-    assert elapsed < 1.0, f"linting rules/ took {elapsed:.3f} s"
     status, out, _ = run(RULES)
     assert status == 0, out
 
