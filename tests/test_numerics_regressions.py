@@ -448,7 +448,7 @@ def test_eval_says_when_rules_fired_but_the_set_is_empty(tmp_path) -> None:
                         "--firing"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert "no rule fired" not in r.stdout and "give an empty set" in r.stdout
-    assert "1 of 1 rules fired" in r.stdout
+    assert "1 of 1 rule fired" in r.stdout  # (one rule: singular, issue 13 item 8)
 
 
 @pytest.mark.parametrize("points", [0.3, np.array([0.1, 0.3, 0.9])])

@@ -71,7 +71,8 @@ def test_a_system_without_rules_gives_the_no_rule_value(tmp_path, out) -> None:
 
 
 def test_a_range_beyond_float_is_refused_in_float_mode_at_the_range(tmp_path, fuzzyc) -> None:
-    text = ("system s { }\ninput e [1, 1e308] { A = triangle(1, 2, 1e308) }\n"
+    # 1e50: within the loader's ±1e100 limit, beyond float's 3.4e38
+    text = ("system s { }\ninput e [1, 1e50] { A = triangle(1, 2, 1e50) }\n"
             "output y [0, 1] { lo = triangle(0, 0, 0.5) }\nrules { if e is A then y is lo }\n")
     path = tmp_path / "s.fz"
     path.write_text(text, encoding="utf-8")
@@ -85,7 +86,7 @@ def test_a_range_beyond_float_is_refused_in_float_mode_at_the_range(tmp_path, fu
         assert r.returncode == 1, r.stderr
         # (the loader's numpy overflow warnings on such a range are issue 11 item 12's)
         first = next(ln for ln in r.stderr.splitlines() if ln.startswith(str(path)))
-        assert first.startswith(f"{path}:2:10: 'e': range end 1e+308 does not fit in a float")
+        assert first.startswith(f"{path}:2:10: 'e': range end 1e+50 does not fit in a float")
         assert "^" in r.stderr and "Traceback" not in r.stderr
         assert not (tmp_path / mode).exists()  # nothing half-written
 

@@ -215,17 +215,18 @@ rules {
     assert err[0] > 3 and table.max_error[0] >= err[0]
 
 
-def test_a_range_near_dbl_max_measures_without_overflow(tmp_path) -> None:
+def test_a_range_at_the_loaders_limit_measures_without_overflow(tmp_path) -> None:
     """Cell centres (a + b)/2 overflowed to inf near 1e308, which an out_of_range = error input
-    then rejected: the compile ended in an internal error."""
+    then rejected: the compile ended in an internal error. The loader now stops numbers beyond
+    ±1e100 (docs/language.md, load-time limits); the widest legal range measures finitely."""
     system = fuzzydsl.load(_write(tmp_path, """system big { out_of_range = error }
-input e [1, 1e308] { A = triangle(1, 2, 1e308) }
+input e [-1e100, 1e100] { A = triangle(-1e100, 2, 1e100) }
 output y [0, 1] { lo = triangle(0, 0, 0.5) }
 rules { if e is A then y is lo }
 """))
     with np.errstate(all="ignore"):
         table = compile_lut(system, 33)
     assert np.all(np.isfinite(table.max_error))
-    x = np.array([1.0, 2.0, 1e300, 5e307, 1e308])
+    x = np.array([-1e100, 2.0, 1e90, 5e99, 1e100])
     assert np.all(np.abs(table.evaluate({"e": x})["y"] - system.evaluate({"e": x})["y"])
                   <= table.max_error[0] + 1e-12)

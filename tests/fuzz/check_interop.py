@@ -45,6 +45,12 @@ def round_trip(system: Any, fmt: str) -> tuple[Any | None, str | None, bool, lis
     try:
         imp = f.load(out.text, f"roundtrip.{fmt}")
     except Exception as exc:  # noqa: BLE001
+        if isinstance(exc, FuzzyError) and _refused_by_load(system):
+            # the importers validate what they read as `fuzzydsl.load` validates a .fz file
+            # (the corpus is loaded with validate=False): refusing a system that load itself
+            # refuses is the rule, not a converter bug
+            return None, "refused as load refuses the original: " + str(exc).splitlines()[0], \
+                False, []
         kind = "refused-own-export" if isinstance(exc, FuzzyError) else "exception"
         return None, None, False, [Failure(fmt, kind, f"import of our own export: "
                                            f"{type(exc).__name__}: {str(exc).splitlines()[0]}",
@@ -61,6 +67,18 @@ def round_trip(system: Any, fmt: str) -> tuple[Any | None, str | None, bool, lis
                                            extra={"text": out.text})]
     outside = any("range" in l.message or "clamp" in l.message for l in notes)
     return back, None, outside, []
+
+
+def _refused_by_load(system: Any) -> bool:
+    """Whether ``fuzzydsl.load`` would refuse the original system (lint errors at load time)."""
+    from fuzzydsl import FuzzyError
+    from fuzzydsl.lint import validate
+
+    try:
+        validate(system)
+    except FuzzyError:
+        return True
+    return False
 
 
 def _same_meaning(a: Any, b: Any, p: dict[str, float], outputs: list[Any]) -> bool:
