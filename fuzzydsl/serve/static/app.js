@@ -1,0 +1,206 @@
+// fuzzyc serve's page: the editor, then every panel redrawn from the server's JSON for the last
+// text that loads (debounced 150 ms). No network but this server.
+"use strict";
+const state = { name: null, version: null, good: null, inputs: [], outputs: [], point: {},
+  editAt: null, timer: null, probeTimer: null, times: { firstLoad: null, editToSurface: [] } };
+window.fz = state;
+const $ = (id) => document.getElementById(id);
+const COLORS = ["#36c", "#c33", "#393", "#c90", "#939", "#099", "#666", "#e6a"];
+
+async function api(path, body) {
+  const r = await fetch(path, body === undefined ? {} :
+    { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const isJson = (r.headers.get("content-type") || "").includes("json");
+  const data = isJson ? await r.json() : await r.blob();
+  if (!r.ok) { const e = new Error((data && data.error) || r.statusText); e.status = r.status; e.data = data; throw e; }
+  return { data, headers: r.headers };
+}
+function status(msg, bad) { const s = $("status"); s.textContent = msg; s.style.color = bad ? "#f88" : "#cfc"; }
+
+function showDiagnostics(diags) {
+  const ul = $("diagnostics"); ul.innerHTML = "";
+  const doc = state.editor.view.state.doc;
+  const marks = [];
+  for (const d of diags) {
+    const li = document.createElement("li");
+    li.className = d.severity; li.dataset.line = d.line; li.dataset.code = d.code;
+    const w = d.witness ? " at " + Object.entries(d.witness).map(([k, v]) => `${k}=${(+v).toPrecision(3)}`).join(", ") : "";
+    li.textContent = `${d.line}:${d.column} ${d.severity} ${d.code}: ${d.message}${w}`;
+    ul.appendChild(li);
+    const at = (line, col) => { const l = doc.line(Math.min(Math.max(line, 1), doc.lines)); return Math.min(l.from + col - 1, l.to); };
+    const from = at(d.line, d.column);
+    marks.push({ from, to: Math.max(at(d.end_line, d.end_column), from + 1), severity: d.severity,
+      message: `${d.code}: ${d.message}${w}${d.fix ? " — " + d.fix : ""}` });
+  }
+  state.editor.setDiagnostics(marks);
+}
+
+function fillSelect(sel, names, keep) {
+  const old = sel.value; sel.innerHTML = "";
+  for (const n of names) { const o = document.createElement("option"); o.value = o.textContent = n; sel.appendChild(o); }
+  if (names.includes(old)) sel.value = old; else if (keep !== undefined && names[keep]) sel.value = names[keep];
+}
+
+function buildSliders(inputs) {
+  const box = $("sliders");
+  const same = box.dataset.sig === JSON.stringify(inputs.map((v) => [v.name, v.low, v.high]));
+  if (same) return;
+  box.innerHTML = ""; box.dataset.sig = JSON.stringify(inputs.map((v) => [v.name, v.low, v.high]));
+  for (const v of inputs) {
+    if (!(v.name in state.point) || state.point[v.name] < v.low || state.point[v.name] > v.high) state.point[v.name] = (v.low + v.high) / 2;
+    const row = document.createElement("div"); row.className = "slider";
+    row.innerHTML = `<label>${v.name}</label><input type="range" min="${v.low}" max="${v.high}" step="${(v.high - v.low) / 1000}" data-input="${v.name}"><span class="val"></span>`;
+    const inp = row.querySelector("input"); inp.value = state.point[v.name];
+    row.querySelector(".val").textContent = (+inp.value).toPrecision(4);
+    inp.addEventListener("input", () => {
+      state.point[v.name] = +inp.value; row.querySelector(".val").textContent = (+inp.value).toPrecision(4);
+      clearTimeout(state.probeTimer); state.probeTimer = setTimeout(() => { probe(); surface(); }, 30);
+    });
+    box.appendChild(row);
+  }
+}
+
+function drawCurve(canvas, xs, series, lo, hi, marker) {
+  const c = canvas.getContext("2d"), W = canvas.width, H = canvas.height;
+  c.clearRect(0, 0, W, H);
+  const px = (x) => ((x - lo) / (hi - lo || 1)) * (W - 10) + 5, py = (y) => H - 12 - y * (H - 20);
+  series.forEach((s, i) => {
+    c.strokeStyle = s.color || COLORS[i % COLORS.length]; c.fillStyle = c.strokeStyle; c.beginPath();
+    xs.forEach((x, k) => (k ? c.lineTo(px(x), py(s.ys[k])) : c.moveTo(px(x), py(s.ys[k]))));
+    if (s.fill) { c.lineTo(px(xs[xs.length - 1]), py(0)); c.lineTo(px(xs[0]), py(0)); c.globalAlpha = 0.35; c.fill(); c.globalAlpha = 1; }
+    c.stroke();
+    if (s.label) c.fillText(s.label, 6 + 60 * i, 10);
+  });
+  if (marker !== undefined) { c.strokeStyle = "#000"; c.beginPath(); c.moveTo(px(marker), 0); c.lineTo(px(marker), H); c.stroke(); }
+  c.fillStyle = "#444"; c.fillText(String(lo), 2, H - 1); const t = String(hi); c.fillText(t, W - c.measureText(t).width - 2, H - 1);
+}
+
+async function curves(text) {
+  const { data } = await api("/api/curves", { text, name: state.name });
+  const box = $("mfs"); box.innerHTML = "";
+  for (const v of data.variables) {
+    const div = document.createElement("div"); div.className = "mf";
+    div.innerHTML = `<div>${v.kind} <b>${v.name}</b> [${v.low}, ${v.high}]${v.unit ? " " + v.unit : ""}</div>`;
+    const cv = document.createElement("canvas"); cv.width = 320; cv.height = 90; cv.dataset.variable = v.name;
+    div.appendChild(cv); box.appendChild(div);
+    const series = v.terms.filter((t) => t.ys).map((t) => ({ ys: t.ys, label: t.name }));
+    drawCurve(cv, v.xs, series, v.low, v.high);
+  }
+}
+
+async function probe() {
+  if (!state.good) return;
+  const { data } = await api("/api/probe", { text: state.good, name: state.name, inputs: state.point });
+  const ol = $("rules"); ol.innerHTML = "";
+  for (const r of data.rules.filter((r) => r.strength > 0).sort((a, b) => b.strength - a.strength)) {
+    const li = document.createElement("li"); li.dataset.index = r.index; li.dataset.strength = r.strength;
+    li.innerHTML = `<span class="bar" style="width:${Math.round(60 * r.strength)}px"></span>${r.strength.toFixed(3)}  line ${r.line}: `;
+    li.appendChild(document.createTextNode(r.text)); ol.appendChild(li);
+  }
+  for (const [name, c] of Object.entries(data.clamped)) {
+    const el = document.querySelector(`.slider input[data-input="${name}"]`);
+    if (el) el.nextElementSibling.classList.toggle("clamped", c);
+  }
+  const box = $("outputs"); box.innerHTML = "";
+  for (const o of data.outputs) {
+    const div = document.createElement("div"); div.className = "out";
+    div.innerHTML = `<b>${o.name}</b> = <span class="value" id="out-${o.name}" data-value="${o.value}">${o.value.toPrecision(6)}</span>${o.fallback ? " (no rule fired: default)" : ""}`;
+    if (o.aggregate) {
+      const cv = document.createElement("canvas"); cv.width = 320; cv.height = 60; div.appendChild(cv);
+      drawCurve(cv, o.xs, [{ ys: o.aggregate, fill: true }], o.low, o.high, o.value);
+    }
+    box.appendChild(div);
+  }
+}
+
+function heat(t) { // blue → white → red
+  const a = Math.max(0, Math.min(1, t));
+  return a < 0.5 ? [Math.round(510 * a), Math.round(510 * a), 255] : [255, Math.round(510 * (1 - a)), Math.round(510 * (1 - a))];
+}
+
+async function surface() {
+  if (!state.good || state.inputs.length < 2) { $("surface-range").textContent = state.inputs.length < 2 ? "the surface needs two inputs" : ""; return; }
+  const x = $("sx").value, y = $("sy").value, output = $("sout").value;
+  if (x === y) { $("surface-range").textContent = "choose two different inputs"; return; }
+  const { data } = await api("/api/surface", { text: state.good, name: state.name, x, y, output, fixed: state.point, n: 41 });
+  const cv = $("surface"), c = cv.getContext("2d"), n = data.xs.length, m = data.ys.length;
+  const img = c.createImageData(n, m);
+  for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
+    const [r, g, b] = heat((data.z[j][i] - data.low) / (data.high - data.low || 1));
+    const k = 4 * ((m - 1 - j) * n + i); img.data[k] = r; img.data[k + 1] = g; img.data[k + 2] = b; img.data[k + 3] = 255;
+  }
+  const tmp = document.createElement("canvas"); tmp.width = n; tmp.height = m; tmp.getContext("2d").putImageData(img, 0, 0);
+  c.imageSmoothingEnabled = false; c.drawImage(tmp, 0, 0, cv.width, cv.height);
+  $("surface-range").textContent = `${output} over ${x} (→) and ${y} (↑), ${data.low} blue … ${data.high} red`;
+  cv.dataset.drawn = String(Date.now());
+  if (state.editAt !== null) { state.times.editToSurface.push(performance.now() - state.editAt); state.editAt = null; }
+}
+
+async function refresh(text) {
+  let a;
+  try { a = (await api("/api/analyse", { text, name: state.name })).data; }
+  catch (e) { status(e.message, true); return; }
+  if (text !== state.editor.getText()) return; // a newer edit is on its way
+  showDiagnostics(a.diagnostics);
+  if (!a.ok) { $("stale").hidden = false; status("does not load", true); state.editAt = null; return; }
+  $("stale").hidden = true; state.good = text; state.inputs = a.inputs; state.outputs = a.outputs;
+  const names = a.inputs.map((v) => v.name);
+  fillSelect($("sx"), names, 0); fillSelect($("sy"), names, 1); fillSelect($("sout"), a.outputs.map((v) => v.name), 0);
+  buildSliders(a.inputs);
+  try { await Promise.all([curves(text), probe(), surface()]); status(a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok"); }
+  catch (e) { status(e.message, true); }
+}
+
+function onEdit(text) {
+  state.editAt = performance.now();
+  clearTimeout(state.timer); state.timer = setTimeout(() => refresh(text), 150);
+}
+
+async function open(name) {
+  const { data } = await api("/api/file?name=" + encodeURIComponent(name));
+  state.name = data.name; state.version = data.version;
+  if (state.editor) state.editor.setText(data.text);
+  else state.editor = FzEditor.create($("editor"), data.text, onEdit);
+  state.editAt = null; clearTimeout(state.timer);
+  await refresh(data.text);
+}
+
+async function save(force) {
+  const text = state.editor.getText();
+  try {
+    const { data } = await api("/api/save", { name: state.name, text, version: state.version, force: !!force });
+    state.version = data.version; status("saved " + data.name);
+  } catch (e) {
+    if (e.data && e.data.needs_force && !force) {
+      if (confirm("The text does not parse. Save it anyway?")) return save(true);
+      status("not saved: the text does not parse", true);
+    } else status("not saved: " + e.message, true);
+  }
+}
+
+async function download(target) {
+  try {
+    const { data, headers } = await api("/api/compile", { text: state.editor.getText(), name: state.name, target });
+    const cd = headers.get("content-disposition") || ""; const m = /filename="([^"]+)"/.exec(cd);
+    const a = document.createElement("a"); a.href = URL.createObjectURL(data); a.download = m ? m[1] : "out";
+    a.click(); status("compiled: " + decodeURIComponent(headers.get("x-fuzzyc-recorded-error") || ""));
+  } catch (e) { status("compile failed: " + e.message, true); }
+}
+
+async function main() {
+  const { data } = await api("/api/files");
+  fillSelect($("file"), data.files, 0);
+  $("file").addEventListener("change", () => open($("file").value));
+  for (const id of ["sx", "sy", "sout"]) $(id).addEventListener("change", () => surface());
+  $("save").addEventListener("click", () => save(false));
+  $("format").addEventListener("click", async () => {
+    try { const { data } = await api("/api/format", { text: state.editor.getText(), name: state.name }); state.editor.setText(data.text); }
+    catch (e) { status("format: " + e.message, true); }
+  });
+  $("dl-lut").addEventListener("click", () => download("lut"));
+  $("dl-c").addEventListener("click", () => download("c"));
+  if (data.files.length) await open(data.files[0]); else status("no .fz files here", true);
+  state.times.firstLoad = performance.now();
+  document.body.dataset.ready = "1";
+}
+main().catch((e) => status(e.message, true));
