@@ -1,0 +1,170 @@
+"""End to end in a real headless Chromium (Debian's ``chromium``, driven by Playwright's Python
+API; never a downloaded browser): the real uvicorn server on a free port, the page, typing,
+a slider, saving. Screenshots of each state go to ``out/serve/``; the page's first load and
+the surface update after an edit are printed (measured, not asserted)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+import threading
+import time
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+import fuzzydsl
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+ROOT = Path(__file__).resolve().parents[2]
+SHOTS = Path(os.environ.get("FUZZYC_SERVE_SHOTS", ROOT / "out" / "serve"))
+
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+uvicorn = pytest.importorskip("uvicorn", reason="fuzzyc serve needs the [serve] extra")
+if not os.access(CHROMIUM, os.X_OK):
+    pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium)", allow_module_level=True)
+
+from fuzzydsl.serve.app import create_app  # noqa: E402
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[tuple[str, Path]]:
+    path = tmp_path / "avoidance.fz"
+    shutil.copy(ROOT / "rules" / "avoidance.fz", path)
+    port = _free_port()
+    srv = uvicorn.Server(uvicorn.Config(create_app(path), host="127.0.0.1", port=port,
+                                        log_level="warning"))
+    thread = threading.Thread(target=srv.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not srv.started:
+        assert time.monotonic() < deadline and thread.is_alive(), "uvicorn did not start"
+        time.sleep(0.05)
+    yield f"http://127.0.0.1:{port}/", path
+    srv.should_exit = True
+    thread.join(10)
+
+
+@pytest.fixture
+def browser() -> Iterator[object]:
+    with sync_api.sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def _shot(page: object, name: str) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / f"{name}.png"), full_page=True)  # type: ignore[attr-defined]
+
+
+def _select(page: object, line: int, column: int, length: int) -> None:
+    """Put the editor's selection on line:column (1-based) for ``length`` characters."""
+    page.evaluate("""([line, col, len]) => { const v = fz.editor.view;
+        const at = v.state.doc.line(line).from + col - 1;
+        v.dispatch({selection: {anchor: at, head: at + len}, scrollIntoView: true}); v.focus(); }""",
+                  [line, column, length])  # type: ignore[attr-defined]
+
+
+def test_edit_probe_and_save_in_chromium(server: tuple[str, Path], browser: object) -> None:
+    url, path = server
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})  # type: ignore[attr-defined]
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(url)
+    page.wait_for_selector("body[data-ready='1']", timeout=30000)
+    first_load = page.evaluate("fz.times.firstLoad")
+    page.wait_for_selector("#mfs canvas[data-variable='IR1']")
+    assert page.locator("#sliders input[type=range]").count() == 5
+    _shot(page, "1-loaded")
+
+    # a misspelt term: the diagnostic is on the line typed, a squiggle with the message on hover
+    text = path.read_text()
+    lines = text.splitlines()
+    row = next(i for i, ln in enumerate(lines) if ln.strip().startswith("if ") and " is Far " in ln)
+    col = lines[row].index(" is Far ") + len(" is ") + 1
+    drawn = page.get_attribute("#surface", "data-drawn")
+    _select(page, row + 1, col, 3)
+    page.keyboard.type("Farr")
+    item = page.wait_for_selector(f"#diagnostics li[data-line='{row + 1}']", timeout=10000)
+    assert "'Farr'" in item.inner_text() and item.get_attribute("class") == "error"
+    assert page.is_visible("#stale")  # the panels keep the last valid version
+    assert page.get_attribute("#surface", "data-drawn") == drawn
+    page.hover(".cm-lintRange-error")
+    page.wait_for_selector(".cm-tooltip-lint", timeout=5000)
+    assert "Farr" in page.inner_text(".cm-tooltip-lint")
+    _shot(page, "2-diagnostic")
+
+    # fix it again: the panels follow, and the surface update after the edit is timed
+    _select(page, row + 1, col, 4)
+    page.keyboard.type("Far")
+    page.wait_for_function("fz.times.editToSurface.length >= 1 && !fz.editAt", timeout=10000)
+    assert page.locator("#diagnostics li.error").count() == 0 and not page.is_visible("#stale")
+    edit_to_surface = page.evaluate("fz.times.editToSurface[fz.times.editToSurface.length-1]")
+
+    # drag the IR1 slider: the fired rules and the outputs are the engine's
+    slider = page.locator("#sliders input[data-input='IR1']")
+    box = slider.bounding_box()
+    page.mouse.move(box["x"] + 4, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] * 0.62, box["y"] + box["height"] / 2, steps=8)
+    page.mouse.up()
+    point = page.evaluate("fz.point")
+    assert point["IR1"] > 1.0  # it moved from the middle-of-range start towards 62 %
+    system = fuzzydsl.loads(page.evaluate("fz.editor.getText()"))
+    expected = system.engine.evaluate(point, firing=True)
+    for name in ("Vxob", "Vyob", "Omegaob"):
+        page.wait_for_function(
+            "([id, v]) => { const e = document.getElementById(id); "
+            "return e && Math.abs(+e.dataset.value - v) <= 1e-12 * (1 + Math.abs(v)); }",
+            arg=[f"out-{name}", expected[name]], timeout=10000)
+    fired = {int(li.get_attribute("data-index")): float(li.get_attribute("data-strength"))
+             for li in page.query_selector_all("#rules li")}
+    want = {r: float(w) for r, w in enumerate(expected.firing) if w > 0}
+    assert fired.keys() == want.keys() and fired == pytest.approx(want, abs=1e-12)
+    _shot(page, "3-probe")
+
+    # save: the file on disk is the editor's text
+    page.click(".cm-content")  # the focus is on the slider after the drag
+    page.keyboard.press("Control+End")
+    page.keyboard.type("\n# tuned in the browser\n")
+    page.click("#save")
+    page.wait_for_function("document.getElementById('status').textContent.startsWith('saved')",
+                           timeout=10000)
+    assert path.read_text() == page.evaluate("fz.editor.getText()")
+    assert path.read_text().endswith("# tuned in the browser\n")
+    _shot(page, "4-saved")
+
+    # a second tab that loaded before another save is refused with "changed on disk"
+    other = browser.new_page()  # type: ignore[attr-defined]
+    other.goto(url)
+    other.wait_for_selector("body[data-ready='1']", timeout=30000)
+    page.click(".cm-content")
+    page.keyboard.press("Control+End")
+    page.keyboard.type("# second save\n")
+    page.evaluate("document.getElementById('status').textContent = ''")
+    page.click("#save")
+    page.wait_for_function("document.getElementById('status').textContent.startsWith('saved')",
+                           timeout=10000)
+    assert path.read_text().endswith("# second save\n")
+    saved = path.read_text()
+    other.evaluate("fz.editor.setText(fz.editor.getText() + '# from the other tab\\n')")
+    other.click("#save")
+    other.wait_for_function("document.getElementById('status').textContent.includes('changed on disk')",
+                            timeout=10000)
+    assert path.read_text() == saved
+    _shot(other, "5-second-tab-refused")
+    assert errors == []
+    print(f"\nfuzzyc serve in Chromium: first load {first_load:.0f} ms; "
+          f"surface update after an edit {edit_to_surface:.0f} ms "
+          f"(of which 150 ms is the debounce); screenshots in {SHOTS}")
