@@ -60,8 +60,22 @@ def _guarded(fn: Handler) -> Handler:
     return handler
 
 
-def create_app(target: str | Path) -> Starlette:
+def _warm(ws: Workspace) -> None:
+    """Analyse the file the page opens first before serving, so the first load is quick."""
+    names = ws.names()
+    if not names:
+        return
+    try:
+        loaded = ws.read(names[0])
+    except ServeFileError:
+        return  # the page reports it when it asks
+    views.warm(loaded.text, str(ws.path(names[0])))
+
+
+def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
     ws = Workspace(target)
+    if warm:
+        _warm(ws)
 
     def path_of(body: dict[str, Any]) -> str | None:
         """The served path for lint configuration and messages; the page's name is only

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import functools
 import io
+import threading
 import zipfile
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping, TypeVar
 
 import numpy as np
 
@@ -20,6 +21,22 @@ from ..model import System, Variable
 
 CURVE_POINTS = 201
 MAX_SURFACE = 101
+T = TypeVar("T")
+
+
+def _cached(fn: Callable[..., T]) -> Callable[..., T]:
+    """``lru_cache`` whose concurrent calls with the same text wait for one computation: the
+    page asks for curves, probe, surface and diagnostics of one text at once."""
+    cached = functools.lru_cache(maxsize=8)(fn)
+    lock = threading.Lock()
+
+    @functools.wraps(fn)
+    def call(*args: Any) -> T:
+        with lock:  # loading one version takes ~0.1 s; a second thread would only redo it
+            return cached(*args)
+
+    call.cache_clear = cached.cache_clear  # type: ignore[attr-defined]
+    return call
 
 
 class ViewError(Exception):
@@ -36,6 +53,7 @@ def _span_json(span: Any) -> dict[str, int]:
             "end_column": span.end_column}
 
 
+@_cached
 def diagnostics(text: str, path: str | None) -> list[dict[str, Any]]:
     """The linter's findings (a parse error is one FZ1xx finding), as ``fuzzyc lint`` gives."""
     config = lint.config_for(path) if path else None
@@ -45,7 +63,7 @@ def diagnostics(text: str, path: str | None) -> list[dict[str, Any]]:
             for d in found]
 
 
-@functools.lru_cache(maxsize=8)
+@_cached
 def _load(text: str, path: str | None) -> tuple[System | None, str | None]:
     try:
         return loading.loads(text, path), None
@@ -53,7 +71,7 @@ def _load(text: str, path: str | None) -> tuple[System | None, str | None]:
         return None, err.render()
 
 
-@functools.lru_cache(maxsize=8)
+@_cached
 def _engine(text: str, path: str | None) -> Engine:
     return Engine(system(text, path))
 
@@ -64,6 +82,13 @@ def system(text: str, path: str | None) -> System:
     if sys_ is None:
         raise ViewError(error or "does not load")
     return sys_
+
+
+def warm(text: str, path: str | None) -> None:
+    """Load, lint and build the engine of ``text`` ahead of the page's first requests."""
+    analyse(text, path)
+    if _load(text, path)[0] is not None:
+        _engine(text, path)
 
 
 def analyse(text: str, path: str | None) -> dict[str, Any]:

@@ -109,7 +109,8 @@ def test_edit_probe_and_save_in_chromium(server: tuple[str, Path], browser: obje
     _select(page, row + 1, col, 4)
     page.keyboard.type("Far")
     page.wait_for_function("fz.times.editToSurface.length >= 1 && !fz.editAt", timeout=10000)
-    assert page.locator("#diagnostics li.error").count() == 0 and not page.is_visible("#stale")
+    page.wait_for_function("!document.querySelector('#diagnostics li.error')", timeout=10000)
+    assert not page.is_visible("#stale")
     edit_to_surface = page.evaluate("fz.times.editToSurface[fz.times.editToSurface.length-1]")
 
     # drag the IR1 slider: the fired rules and the outputs are the engine's

@@ -75,8 +75,7 @@ function drawCurve(canvas, xs, series, lo, hi, marker) {
   c.fillStyle = "#444"; c.fillText(String(lo), 2, H - 1); const t = String(hi); c.fillText(t, W - c.measureText(t).width - 2, H - 1);
 }
 
-async function curves(text) {
-  const { data } = await api("/api/curves", { text, name: state.name });
+function drawCurves(data) {
   const box = $("mfs"); box.innerHTML = "";
   for (const v of data.variables) {
     const div = document.createElement("div"); div.className = "mf";
@@ -137,18 +136,28 @@ async function surface() {
 }
 
 async function refresh(text) {
+  // the panels first (the surface is what an edit is waiting for), the linter's findings after
+  let c = null;
+  try { c = (await api("/api/curves", { text, name: state.name })).data; }
+  catch (e) { if (e.status !== 422) { status(e.message, true); return; } }
+  if (text !== state.editor.getText()) return; // a newer edit is on its way
+  if (c) {
+    $("stale").hidden = true; state.good = text;
+    state.inputs = c.variables.filter((v) => v.kind === "input");
+    state.outputs = c.variables.filter((v) => v.kind === "output");
+    const names = state.inputs.map((v) => v.name);
+    fillSelect($("sx"), names, 0); fillSelect($("sy"), names, 1); fillSelect($("sout"), state.outputs.map((v) => v.name), 0);
+    buildSliders(state.inputs);
+    drawCurves(c);
+    try { await Promise.all([probe(), surface()]); } catch (e) { status(e.message, true); }
+  } else { $("stale").hidden = false; state.editAt = null; }
   let a;
   try { a = (await api("/api/analyse", { text, name: state.name })).data; }
   catch (e) { status(e.message, true); return; }
-  if (text !== state.editor.getText()) return; // a newer edit is on its way
+  if (text !== state.editor.getText()) return;
   showDiagnostics(a.diagnostics);
-  if (!a.ok) { $("stale").hidden = false; status("does not load", true); state.editAt = null; return; }
-  $("stale").hidden = true; state.good = text; state.inputs = a.inputs; state.outputs = a.outputs;
-  const names = a.inputs.map((v) => v.name);
-  fillSelect($("sx"), names, 0); fillSelect($("sy"), names, 1); fillSelect($("sout"), a.outputs.map((v) => v.name), 0);
-  buildSliders(a.inputs);
-  try { await Promise.all([curves(text), probe(), surface()]); status(a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok"); }
-  catch (e) { status(e.message, true); }
+  status(!a.ok ? "does not load" : a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok", !a.ok);
+  document.body.dataset.analysed = String(Date.now());
 }
 
 function onEdit(text) {
