@@ -326,3 +326,50 @@ def test_the_command_refuses_a_missing_path(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "serve", str(tmp_path / "no.fz"),
                         "--no-browser"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_command_serves_on_127_0_0_1(served: Path) -> None:
+    """``fuzzyc serve FILE`` as a user runs it: a real uvicorn on the loopback address only."""
+    import socket
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen([sys.executable, "-m", "fuzzydsl.cli", "serve",
+                             str(served / "small.fz"), "--port", str(port), "--no-browser"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        import time
+
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/files", timeout=2) as r:
+                    assert r.read() == b'{"files":["small.fz"]}'
+                break
+            except OSError:
+                assert proc.poll() is None and time.monotonic() < deadline, proc.stderr
+                time.sleep(0.1)
+        conns = [c for c in _listening(port)]
+        assert conns and all(addr == "127.0.0.1" for addr in conns), conns
+    finally:
+        proc.terminate()
+        proc.wait(10)
+
+
+def _listening(port: int) -> list[str]:
+    """Addresses listening on ``port`` (from /proc/net/tcp*; empty where that is missing)."""
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            rows = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for row in rows:
+            local, state = row.split()[1], row.split()[3]
+            addr, p = local.split(":")
+            if int(p, 16) == port and state == "0A":  # LISTEN
+                raw = bytes.fromhex(addr)
+                found.append(".".join(str(b) for b in raw[::-1]) if len(raw) == 4 else addr)
+    return found
