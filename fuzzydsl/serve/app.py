@@ -15,7 +15,7 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from . import views
+from . import drive, views
 from .files import MAX_BYTES, ServeFileError, Workspace
 
 STATIC = Path(__file__).parent / "static"
@@ -148,6 +148,16 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
             # headers are latin-1: the summary (with ≤, ±) travels percent-encoded
             "X-Fuzzyc-Recorded-Error": quote(" ".join(recorded.split()))})
 
+    async def scenarios(request: Request) -> Response:
+        return JSONResponse({"scenarios": drive.scenarios()})
+
+    async def drive_(request: Request) -> Response:
+        body = await _body(request)
+        controller = body.get("controller") or None
+        return JSONResponse(await run_in_threadpool(
+            drive.drive, body.get("text", ""), path_of(body), str(body.get("scenario", "")),
+            None if controller is None else str(controller)))
+
     routes = [
         Route("/", index),
         Route("/api/files", _guarded(list_files)),
@@ -159,6 +169,8 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         Route("/api/format", _guarded(format_), methods=["POST"]),
         Route("/api/save", _guarded(save), methods=["POST"]),
         Route("/api/compile", _guarded(compile_), methods=["POST"]),
+        Route("/api/scenarios", _guarded(scenarios)),
+        Route("/api/drive", _guarded(drive_), methods=["POST"]),
         Mount("/static", StaticFiles(directory=STATIC), name="static"),
     ]
     return Starlette(routes=routes)

@@ -373,3 +373,49 @@ def _listening(port: int) -> list[str]:
                 raw = bytes.fromhex(addr)
                 found.append(".".join(str(b) for b in raw[::-1]) if len(raw) == 4 else addr)
     return found
+
+
+# --- drive ------------------------------------------------------------------------------------
+
+
+def _simulate(rules: Path, scenario: str) -> dict:
+    import json
+
+    r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "simulate", scenario,
+                        "--controller", "avoidance", "--param", f"rules={json.dumps(str(rules))}",
+                        "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode in (0, 1), r.stderr
+    return json.loads(r.stdout)
+
+
+def test_drive_runs_the_editors_rule_base_as_fuzzyc_simulate_does(served: Path,
+                                                                  client: TestClient) -> None:
+    scenario = "obstacle_left_2000_1500_phi40"
+    text = (served / "avoidance.fz").read_text()
+    # an edit the obstacle run notices: Vxob's terms in reverse (Zero is now the fastest)
+    edited = text.replace("Zero Forward ForwardBig = partition(triangle)",
+                          "ForwardBig Forward Zero = partition(triangle)")
+    assert edited != text
+    got = client.post("/api/drive", json={"text": edited, "name": "avoidance.fz",
+                                          "scenario": scenario}).json()
+    assert got["controller"] == "avoidance" and got["obstacles"] == [
+        {"circle": [0.81, 0.92, 0.15]}]
+    (served / "edited.fz").write_text(edited)
+    cli = _simulate(served / "edited.fz", scenario)
+    assert got["reason"] == cli["reason"] and got["time"] == cli["time"]
+    assert got["final"] == pytest.approx([cli["final_x"], cli["final_y"], cli["final_phi_deg"]],
+                                         abs=1e-12)
+    assert (got["x"][-1], got["y"][-1]) == pytest.approx(tuple(got["final"][:2]), abs=1e-5)
+    assert len(got["t"]) <= 601 and got["t"][0] == 0
+    assert (served / "avoidance.fz").read_text() == text  # the served file is not touched
+    unedited = _simulate(served / "avoidance.fz", scenario)  # the edit is what was driven
+    assert (unedited["final_x"], unedited["final_y"]) != (cli["final_x"], cli["final_y"])
+
+
+def test_drive_refuses_unknown_scenarios_and_controllers(client: TestClient) -> None:
+    r = client.post("/api/drive", json={"text": SMALL, "scenario": "../../etc/passwd"})
+    assert r.status_code == 404 and "no built-in scenario" in r.json()["error"]
+    r = client.post("/api/drive", json={"text": SMALL, "scenario": "target_3500_2000_phi0",
+                                        "controller": "pi"})
+    assert r.status_code == 400 and "takes no rule base" in r.json()["error"]
+    assert "target_3500_2000_phi0" in client.get("/api/scenarios").json()["scenarios"]

@@ -165,6 +165,13 @@ def test_edit_probe_and_save_in_chromium(server: tuple[str, Path], browser: obje
                             timeout=10000)
     assert path.read_text() == saved
     _shot(other, "5-second-tab-refused")
+    # drive the paper's left-obstacle scenario with the editor's rule base to its end
+    page.select_option("#scenario", "obstacle_left_2000_1500_phi40")
+    page.click("#drive")
+    page.wait_for_selector("#world[data-done='1']", timeout=120000)
+    assert "reached" in page.inner_text("#drive-status")
+    page.locator("#world").scroll_into_view_if_needed()
+    _shot(page, "6-drive")
     assert errors == []
     print(f"\nfuzzyc serve in Chromium: first load {first_load:.0f} ms; "
           f"surface update after an edit {edit_to_surface:.0f} ms "

@@ -196,6 +196,66 @@ async function download(target) {
   } catch (e) { status("compile failed: " + e.message, true); }
 }
 
+// --- Drive: a scenario with the current rule base, animated -----------------------------------
+const run = { data: null, frame: 0, playing: false, last: 0 };
+
+function drawWorld() {
+  const d = run.data; if (!d) return;
+  const cv = $("world"), c = cv.getContext("2d"), W = cv.width, H = cv.height;
+  const xs = [...d.x, 0, d.target[0]], ys = [...d.y, 0, d.target[1]];
+  for (const o of d.obstacles) if (o.circle) { xs.push(o.circle[0] - o.circle[2], o.circle[0] + o.circle[2]); ys.push(o.circle[1] - o.circle[2], o.circle[1] + o.circle[2]); }
+  const pad = 0.4, x0 = Math.min(...xs) - pad, x1 = Math.max(...xs) + pad, y0 = Math.min(...ys) - pad, y1 = Math.max(...ys) + pad;
+  const s = Math.min(W / (x1 - x0), H / (y1 - y0));
+  const px = (x) => (x - x0) * s, py = (y) => H - (y - y0) * s;
+  c.clearRect(0, 0, W, H);
+  c.fillStyle = "#999";
+  for (const o of d.obstacles) {
+    c.beginPath();
+    if (o.circle) c.arc(px(o.circle[0]), py(o.circle[1]), o.circle[2] * s, 0, 2 * Math.PI);
+    else o.polygon.forEach(([x, y], k) => (k ? c.lineTo(px(x), py(y)) : c.moveTo(px(x), py(y))));
+    c.fill();
+  }
+  c.strokeStyle = "#c33"; c.beginPath(); c.arc(px(d.target[0]), py(d.target[1]), 4, 0, 2 * Math.PI); c.stroke();
+  const k = run.frame;
+  c.strokeStyle = "#36c"; c.beginPath();
+  for (let i = 0; i <= k; i++) (i ? c.lineTo(px(d.x[i]), py(d.y[i])) : c.moveTo(px(d.x[i]), py(d.y[i])));
+  c.stroke();
+  const rx = px(d.x[k]), ry = py(d.y[k]), phi = d.phi[k], R = d.radius * s;
+  c.strokeStyle = d.mode[k] ? "#c90" : "#000"; c.beginPath(); c.arc(rx, ry, R, 0, 2 * Math.PI); c.stroke();
+  c.beginPath(); c.moveTo(rx, ry); c.lineTo(rx + R * Math.cos(phi), ry - R * Math.sin(phi)); c.stroke();
+  c.strokeStyle = "rgba(200,0,0,0.5)"; // the five front IR rays, longer for a higher voltage
+  [0, 1, 2, 7, 8].forEach((i) => { const a = phi + (i * 40 * Math.PI) / 180, v = d.ir[k][i], L = R + 4 + 12 * v;
+    c.beginPath(); c.moveTo(rx + R * Math.cos(a), ry - R * Math.sin(a)); c.lineTo(rx + L * Math.cos(a), ry - L * Math.sin(a)); c.stroke(); });
+  const sp = $("speeds"), g = sp.getContext("2d"); g.clearRect(0, 0, sp.width, sp.height);
+  const n = d.t.length, tx = (i) => (i / Math.max(n - 1, 1)) * (sp.width - 4) + 2;
+  [["vx", "#36c", 0.4], ["vy", "#393", 0.4], ["omega", "#c33", 1.5]].forEach(([key, col, scale]) => {
+    g.strokeStyle = col; g.beginPath();
+    d[key].forEach((v, i) => { const y = sp.height / 2 - (v / scale) * (sp.height / 2 - 4); i ? g.lineTo(tx(i), y) : g.moveTo(tx(i), y); });
+    g.stroke();
+  });
+  g.strokeStyle = "#000"; g.beginPath(); g.moveTo(tx(k), 0); g.lineTo(tx(k), sp.height); g.stroke();
+  $("scrub").value = k;
+  $("world").dataset.frame = k;
+}
+
+function tick(now) {
+  if (!run.playing || !run.data) return;
+  if (now - run.last > 30) { run.last = now; run.frame = Math.min(run.frame + 1, run.data.t.length - 1); drawWorld(); }
+  if (run.frame >= run.data.t.length - 1) { run.playing = false; $("play").textContent = "Play"; $("world").dataset.done = "1"; return; }
+  requestAnimationFrame(tick);
+}
+
+async function driveRun() {
+  $("drive-status").textContent = "running…"; $("world").dataset.done = "";
+  try {
+    const { data } = await api("/api/drive", { text: state.editor.getText(), name: state.name, scenario: $("scenario").value });
+    run.data = data; run.frame = 0; run.playing = true;
+    $("scrub").max = data.t.length - 1; $("scrub").disabled = false; $("play").disabled = false; $("play").textContent = "Pause";
+    $("drive-status").textContent = `${data.controller}: ${data.reason} after ${data.time.toFixed(1)} s, ${data.collisions} collision(s)`;
+    requestAnimationFrame(tick);
+  } catch (e) { $("drive-status").textContent = "drive failed: " + e.message; }
+}
+
 async function main() {
   const { data } = await api("/api/files");
   fillSelect($("file"), data.files, 0);
@@ -208,6 +268,12 @@ async function main() {
   });
   $("dl-lut").addEventListener("click", () => download("lut"));
   $("dl-c").addEventListener("click", () => download("c"));
+  $("drive").addEventListener("click", driveRun);
+  $("play").addEventListener("click", () => { if (!run.data) return; run.playing = !run.playing; $("play").textContent = run.playing ? "Pause" : "Play";
+    if (run.playing) { if (run.frame >= run.data.t.length - 1) run.frame = 0; requestAnimationFrame(tick); } });
+  $("scrub").addEventListener("input", () => { run.playing = false; $("play").textContent = "Play"; run.frame = +$("scrub").value; drawWorld(); });
+  api("/api/scenarios").then(({ data }) => { fillSelect($("scenario"), data.scenarios, 0);
+    if (data.scenarios.includes("obstacle_left_2000_1500_phi40")) $("scenario").value = "obstacle_left_2000_1500_phi40"; });
   if (data.files.length) await open(data.files[0]); else status("no .fz files here", true);
   state.times.firstLoad = performance.now();
   document.body.dataset.ready = "1";
