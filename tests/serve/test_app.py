@@ -419,3 +419,21 @@ def test_drive_refuses_unknown_scenarios_and_controllers(client: TestClient) -> 
                                         "controller": "pi"})
     assert r.status_code == 400 and "takes no rule base" in r.json()["error"]
     assert "target_3500_2000_phi0" in client.get("/api/scenarios").json()["scenarios"]
+
+
+def test_without_the_serve_extra_the_command_says_which_to_install(tmp_path: Path) -> None:
+    blocked = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("starlette", "uvicorn"):
+            raise ImportError(f"No module named {name!r} (blocked by the test)", name=name)
+        return None
+sys.meta_path.insert(0, Block())
+from fuzzydsl.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+    (tmp_path / "small.fz").write_text(SMALL)
+    r = subprocess.run([sys.executable, "-c", blocked, "serve", str(tmp_path / "small.fz"),
+                        "--no-browser"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "fuzzydsl[serve]" in r.stderr and "Traceback" not in r.stderr
