@@ -103,7 +103,7 @@ class Workspace:
             current = None
         if current != version:
             what = "deleted" if current is None else "changed"
-            raise ServeFileError(f"{name}: {what} on disk since it was loaded; reload it or "
-                                 "save again to overwrite", 409)
+            raise ServeFileError(f"{name}: {what} on disk since it was loaded; not saved "
+                                 "(reload the file to edit the version on disk)", 409)
         write_text(path, text, keep_mode=True)
         return Loaded(name, text, version_of(data))
