@@ -43,7 +43,10 @@ its ``static const`` node array (with the inverse cell widths beside it, so no d
 
 from __future__ import annotations
 
+import functools
 import math
+import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,28 +67,38 @@ MAX_SAMPLES = 1 << 16  # a sampled output keeps its samples in a local array of 
 # norms whose result is exactly the other operand when one operand is the identity (1 for a
 # t-norm, 0 for an s-norm): the engine's and/or groups fold identities in, C may leave them out
 _EXACT_IDENTITY = {"min", "prod", "drastic_product", "max", "probor", "bounded_sum",
-                   "drastic_sum", "einstein_sum", "hamacher_sum", "nilpotent_maximum"}
+                   "drastic_sum", "einstein_sum", "hamacher_sum", "nilpotent_maximum",
+                   "nilpotent_minimum"}
 
 
-def _env() -> Environment:
+@functools.lru_cache(maxsize=None)
+def _env() -> Environment:  # one per process: loading and compiling the templates is the cost
     env = Environment(loader=PackageLoader("fuzzydsl.compile", "templates"),
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                       keep_trailing_newline=True, autoescape=False)
     return env
 
 
-class _Num:
-    """Literal formatting for one floating-point type."""
+FLT_MAX = float(np.finfo(np.float32).max)
+MAX_STRING = 4095  # characters in a string literal that C99 guarantees (5.2.4.1)
 
-    def __init__(self, real: str) -> None:
+
+class _Num:
+    """Literal formatting for one floating-point type. ``fail(v)`` raises the (located) error
+    for a value the type cannot hold: non-finite, or beyond ±FLT_MAX in float."""
+
+    def __init__(self, real: str, fail: Any = None) -> None:
         self.real = real
         self.f = "f" if real == "float" else ""
         self.big = "1e30f" if real == "float" else "1e300"
+        self.fail = fail
 
     def __call__(self, v: float) -> str:
         v = float(v)
-        if not math.isfinite(v):
-            raise CompileError(f"cannot write the non-finite number {v} as a C literal")
+        if not math.isfinite(v) or (self.real == "float" and abs(v) > FLT_MAX):
+            if self.fail is not None:
+                self.fail(v)
+            raise CompileError(f"cannot write the number {v:g} as a C {self.real} literal")
         if self.real == "float":
             s = "%.9g" % float(np.float32(v))
         else:
@@ -128,14 +141,50 @@ class _Gen:
         self.system = system
         self.engine = Engine(system)
         self.ir: IR = self.engine.ir
-        self.num = _Num(real)
+        # what is being generated, for the message when a constant does not fit the type
+        self.where: tuple[str, Any] = (f"system '{system.name}'", system.name_span)
+        self.num = _Num(real, self._literal_error)
         self.real = real
         self.mode = mode
         self.needs: set[str] = set()
+        self.long_strings: list[tuple[str, list[str]]] = []
         names = unique_idents([system.name] + [v.name for v in system.inputs + system.outputs])
         self.sys_cname = names[0]
         self.in_cnames = names[1: 1 + len(system.inputs)]
         self.out_cnames = names[1 + len(system.inputs):]
+
+    def _literal_error(self, v: float, source: bool = False) -> None:
+        from .errors import located
+
+        what, span = self.where
+        if source:
+            raise located(self.system, f"{what} does not fit in a float (largest "
+                          f"{FLT_MAX:.3g})", span, hint="compile with --float double")
+        if self.real == "float" and math.isfinite(v):
+            raise located(self.system, f"{what}: the C code needs the constant {v:g}, beyond "
+                          f"float's range (±{FLT_MAX:.3g})", span,
+                          hint="compile with --float double, or use a smaller range")
+        raise located(self.system, f"{what}: the C code needs the constant {v:g}, which is not "
+                      f"a finite {self.real}", span, hint="use a smaller range")
+
+    def check_float_range(self) -> None:
+        """In float mode every number of the source must be a finite float: refuse, located at
+        the number's variable or term, before any derived constant is computed."""
+        if self.real != "float":
+            return
+        for v in self.system.inputs + self.system.outputs:
+            for end in (v.low, v.high):
+                if abs(end) > FLT_MAX:
+                    self.where = (f"'{v.name}': range end {end:g}", v.range_span)
+                    self._literal_error(end, source=True)
+            if v.default is not None and abs(v.default) > FLT_MAX:
+                self.where = (f"'{v.name}': default {v.default:g}", v.default_span)
+                self._literal_error(v.default, source=True)
+            for t in v.terms:
+                for p in t.params:
+                    if abs(p) > FLT_MAX:
+                        self.where = (f"term '{v.name}'.{t.name}: parameter {p:g}", t.span)
+                        self._literal_error(p, source=True)
 
     # -- shared context ---------------------------------------------------------------------------
 
@@ -163,11 +212,25 @@ class _Gen:
             "mode_comment": (f"{self.mode}, {self.real}; {ops}" if self.mode == "exact" else
                              f"lut ({self.real}), multilinear interpolation on a rectilinear grid"),
             "c_string": c_string, "n": n, "fn": n.fn, "big": n.big,
+            # norms.nilpotent_side's tie band, 4 ulp of 1 in the target type
+            "tie": n(2.0 ** (-21 if self.real == "float" else -50)),
+            "tie_floor": n(2.0 ** (-17 if self.real == "float" else -46)),
             "input_names": [c_string(v.name) for v in s.inputs],
             "input_units": [c_string(v.unit or "") for v in s.inputs],
             "output_names": [c_string(v.name) for v in s.outputs],
             "output_units": [c_string(v.unit or "") for v in s.outputs],
         }
+
+    def string(self, text: str) -> str:
+        """A C expression for the UTF-8 text: a string literal, or (beyond the 4095 characters
+        a C99 string literal is guaranteed to hold) a char array of its bytes, by name."""
+        data = text.encode("utf-8")
+        if len(data) <= MAX_STRING:
+            return c_string(text)
+        name = f"fz_str{len(self.long_strings)}"
+        self.long_strings.append((f"static const char {name}[{len(data) + 1}]",
+                                  [f"'\\{b:03o}'" for b in data] + ["0"]))
+        return name
 
     # -- exact mode: inputs and firing ------------------------------------------------------------
 
@@ -175,14 +238,12 @@ class _Gen:
         v = self.ir.inputs[i]
         shape, p = v.shape(t), v.term_params(t)
         n = self.num
+        term = self.system.inputs[i].terms[t]
+        self.where = (f"term '{v.name}'.{term.name}", term.span)
         if shape in ("triangle", "trapezoid"):
             a, b, c, d = (p[0], p[1], p[1], p[2]) if shape == "triangle" else p
-            ib = 1.0 / (b - a) if b > a else 1e300
-            ic = 1.0 / (d - c) if d > c else 1e300
             self.needs.add("trap")
-            big = self.num.big
-            return (f"fz_trap({x}, {n(b)}, {n(c)}, {n(ib) if b > a else big}, "
-                    f"{n(ic) if d > c else big})")
+            return f"fz_trap({self._side(x, a, b, 'rise')}, {self._side(x, c, d, 'fall')})"
         if shape == "points":
             xs, ys = p[0::2], p[1::2]
             self.needs.add("points")
@@ -198,7 +259,7 @@ class _Gen:
             if p[0] == p[1]:
                 return n(0)
             self.needs.add("clip01")
-            return f"fz_clip01(({x} - {n(p[0])}) / {n(p[1] - p[0])})"
+            return f"fz_clip01(({x} - {n(p[0])}) / {self._width(p[0], p[1])})"
         if shape == "gaussian":
             self.needs.add("gaussian")
             return f"fz_gaussian({x}, {n(p[0])}, {n(2.0 * p[1] * p[1])})"
@@ -221,29 +282,44 @@ class _Gen:
                 return f"({l1} * {l2})"
             return f"{n.fn('fabs')}({l1} - {l2})"
         if shape in ("s_shape", "z_shape", "pi_shape"):
+            # membership.s_shape/z_shape: each half computed directly (z keeps its tail)
             self.needs.add("s_shape")
+            w01, w23 = self._width(p[0], p[1]), self._width(p[-2], p[-1])
             if shape == "s_shape":
-                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])})"
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 0)"
             if shape == "z_shape":
-                return f"({n(1)} - fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])}))"
-            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1] - p[0])}) * ({n(1)} - "
-                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3] - p[2])})))")
-        if shape == "cosine" and self.real == "float":
-            # ½(1 + cos 2φ) = cos²φ: the same value without the cancellation of 1 + cos near the
-            # ends of the support, which costs float ~5% relative error in a weak rule's degree
-            # (strict <: at the ends the engine's value is exactly 0, float's cos(pi/2) is not)
-            self.needs.add("sq")
-            return (f"({n.fn('fabs')}({x} - {n(p[0])}) < {n(p[1] / 2.0)} ? fz_sq({n.fn('cos')}("
-                    f"{n(np.pi)} * ({x} - {n(p[0])}) / {n(p[1])})) : {n(0)})")
+                return f"fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 1)"
+            return (f"(fz_s_shape({x}, {n(p[0])}, {n(p[1])}, {w01}, 0) * "
+                    f"fz_s_shape({x}, {n(p[2])}, {n(p[3])}, {w23}, 1))")
         if shape == "cosine":
-            return (f"({n.fn('fabs')}({x} - {n(p[0])}) <= {n(p[1] / 2.0)} ? {n(0.5)} * ({n(1)} + "
-                    f"{n.fn('cos')}({n(2.0 * np.pi)} * ({x} - {n(p[0])}) / {n(p[1])})) : {n(0)})")
+            # membership.cosine: sin²(π·d/width), d the distance to the nearer end of the support
+            self.needs.add("cosine")
+            return f"fz_cosine({x}, {n(p[0])}, {n(p[1] / 2.0)}, {n(np.pi / p[1])})"
         if shape == "spike":
             return (f"{n.fn('exp')}(-{n.fn('fabs')}({n(10.0)} * ({x} - {n(p[0])}) / "
                     f"{n(p[1])}))")
         var = self.system.inputs[i]
         raise CompileError(f"cannot generate C for the '{shape}' membership function of "
                            f"'{var.name}'.{var.terms[t].name}", path=self.system.path)
+
+    def _side(self, x: str, p: float, q: float, kind: str) -> str:
+        """One side of a trapezoid as membership.sides: (x − p)/(q − p) rising, (q − x)/(q − p)
+        falling; a vertical side (p = q) as a comparison."""
+        n = self.num
+        if q > p:
+            w = self._width(p, q)
+            return f"(({x} - {n(p)}) / {w})" if kind == "rise" else f"(({n(q)} - {x}) / {w})"
+        if kind == "rise":
+            return f"({x} >= {n(q)} ? {n(1)} : {n(0)})"
+        return f"({x} <= {n(p)} ? {n(1)} : {n(0)})"
+
+    def _width(self, p: float, q: float) -> str:
+        """q − p as a literal, the difference taken in the target type: x = q then gives
+        (x − p)/(q − p) = 1 exactly in float too (the double difference rounded to float need
+        not be the float difference)."""
+        if self.real == "float":
+            return self.num(float(np.float32(q) - np.float32(p)))
+        return self.num(q - p)
 
     def hedge(self, name: str, e: str) -> str:
         n = self.num
@@ -285,7 +361,11 @@ class _Gen:
                 if ch == 0:
                     continue
                 e = self.rows[(i, t, 0)]
-                for mod in (MODIFIERS[k] for k in self.ir.chain_table[ch] if k):
+                mods = [MODIFIERS[k] for k in self.ir.chain_table[ch] if k]
+                if "any" in mods:  # 'any' ignores what came before it: μ ↦ 1
+                    last = len(mods) - 1 - mods[::-1].index("any")
+                    e, mods = self.num(1), mods[last + 1:]
+                for mod in mods:
                     e = self.hedge(mod, e)
                 name = f"m{i}_{t}_c{ch}"
                 lines.append(f"const {self.real} {name} = {e};")
@@ -376,11 +456,17 @@ class _Gen:
         plan = self.engine.outputs[o]
         out = self.ir.outputs[o]
         n = self.num
+        var = self.system.outputs[o]
+        self.where = (f"output '{var.name}'", var.name_span)
         prefix = f"fz_o{o}"
         blk: dict[str, Any] = {"o": o, "cname": self.out_cnames[o], "fallback": n(out.fallback),
                                "mid": n(plan.mid), "prefix": prefix, "tables": [],
                                "name_comment": comment_text(out.name)}
         tables = blk["tables"]
+        if len(plan.rules) == 0:  # no rule concludes this output: always its no-rule value
+            blk["kind"] = "none"
+            blk["levels"] = []
+            return blk
         if plan.sugeno:
             blk["kind"] = "sugeno"
             blk["levels"] = self.levels(plan, "sum", "W")
@@ -415,10 +501,13 @@ class _Gen:
         # sampled
         R = len(plan.x)
         if R > MAX_SAMPLES:
-            var = self.system.outputs[o]
-            raise CompileError(f"output '{var.name}' is sampled at {R} points; the C backend "
-                               f"keeps at most {MAX_SAMPLES} samples on the stack",
-                               path=self.system.path)
+            from .errors import located
+
+            span = var.span if var.resolution is not None else \
+                self.system.settings.spans.get("resolution", var.name_span)
+            raise located(self.system, f"output '{var.name}' is sampled at {R} points; the C "
+                          f"backend keeps at most {MAX_SAMPLES} samples on the stack", span,
+                          hint=f"use resolution = {MAX_SAMPLES} or fewer for --target c")
         blk["kind"] = "sampled"
         blk["R"] = R
         blk["defuzz"] = out.defuzzifier
@@ -557,6 +646,7 @@ class _Gen:
         size = table.size
         d = len(size)
         K = table.n_outputs
+        self.where = (f"the lookup table of system '{self.system.name}'", self.system.name_span)
         strides = [int(np.prod(size[i + 1:])) for i in range(d)]
         corners = [[(c >> (d - 1 - i)) & 1 for i in range(d)] for c in range(1 << d)]
         offsets = [sum(b * s for b, s in zip(bits, strides)) for bits in corners]
@@ -584,7 +674,9 @@ class _Gen:
                     lines += [f"a{k} += (a{k + width} - a{k}) * t{i};" for k in range(width)]
                 lines.append(f"out->{self.out_cnames[m]} = a0;")
                 unrolled.append(lines)
-        errors = [f"'{comment_text(o)}' {e:.3g}" for o, e in zip(table.output_names, table.max_error)]
+        jumpy = table.unbounded_outputs()
+        errors = [f"'{comment_text(o)}' {e:.3g}{' (not a bound: the output can jump)' if o in jumpy else ''}"
+                  for o, e in zip(table.output_names, table.max_error)]
         return {"axes": axes, "K": K, "d": d, "offsets": offsets, "unrolled": unrolled,
                 "n_values": int(values.size), "values": [n(v) for v in values],
                 "grid_comment": " x ".join(f"{comment_text(nm)}={k}" for nm, k in
@@ -603,7 +695,15 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     if mode not in ("exact", "lut"):
         raise CompileError(f"--mode must be exact or lut; got {mode!r}")
     g = _Gen(system, float_type, mode)
+    g.check_float_range()
     ctx = g.context()
+    # names and units beyond a C99 string literal's 4095 characters: char arrays (g.string)
+    for key, texts in (("input_names", [v.name for v in system.inputs]),
+                       ("input_units", [v.unit or "" for v in system.inputs]),
+                       ("output_names", [v.name for v in system.outputs]),
+                       ("output_units", [v.unit or "" for v in system.outputs])):
+        ctx[key] = [g.string(t) for t in texts]
+    ctx["long_strings"] = g.long_strings
     env = _env()
     if mode == "exact":
         g.tables = []
@@ -612,7 +712,7 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
         ctx["input_tables"] = g.tables
         ctx["needs"] = g.needs
-        body = env.get_template("exact.c.j2").render(**ctx)
+        body = _render_pruned(env.get_template("exact.c.j2"), ctx)
     else:
         if table is None:
             from .lut import compile_lut
@@ -624,6 +724,44 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         body = env.get_template("lut.c.j2").render(**ctx)
     header = env.get_template("header.h.j2").render(**ctx)
     return {f"{g.sys_cname}.h": header, f"{g.sys_cname}.c": body}
+
+
+_CODE_NOISE = re.compile(r'/\*.*?\*/|"(?:[^"\\\n]|\\.)*"', re.DOTALL)
+_LOCAL = re.compile(r"const \w+ (\w+) = ")
+_TABLE = re.compile(r"static const \w+ (\w+)\[")
+
+
+_IDENT_USE = re.compile(r"(?<![\w.])(?<!->)[A-Za-z_]\w*")
+
+
+def _uses(code: str) -> Counter:
+    """How often each identifier occurs in the code (a struct member ``->name`` does not)."""
+    return Counter(_IDENT_USE.findall(code))
+
+
+def _render_pruned(template: Any, ctx: dict[str, Any]) -> str:
+    """Render, then drop what nothing reads (a membership row that only an ``any`` hedge saw, a
+    table or helper function left without users), until nothing changes: the file builds under
+    -Wall -Wextra -Werror whatever the rules use."""
+    while True:
+        body = template.render(**ctx)
+        uses = _uses(_CODE_NOISE.sub(" ", body))
+        changed = False
+        for key in ("input_lines", "firing_lines"):
+            keep = [ln for ln in ctx[key]
+                    if not ((m := _LOCAL.match(ln)) and uses[m.group(1)] <= 1)]
+            changed |= len(keep) != len(ctx[key])
+            ctx[key] = keep
+        for tables in [ctx["input_tables"]] + [b["tables"] for b in ctx["blocks"]]:
+            keep = [t for t in tables
+                    if not ((m := _TABLE.match(t[0])) and uses[m.group(1)] <= 1)]
+            changed |= len(keep) != len(tables)
+            tables[:] = keep
+        unused = {k for k in ctx["needs"] if uses[f"fz_{k}"] <= 1}
+        changed |= bool(unused)
+        ctx["needs"] -= unused
+        if not changed:
+            return body
 
 
 def write_c(files: dict[str, str], directory: str | Path) -> list[Path]:
