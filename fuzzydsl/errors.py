@@ -8,8 +8,44 @@ their span; the loader fills in the path and text (``located``) before they reac
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from typing import Iterable
+
+#: What ends a line, everywhere (parser, caret, formatter, language server): exactly what LSP
+#: counts. Python's ``str.splitlines`` also splits at \v, \f, \x1c-\x1e, U+0085, U+2028 and
+#: U+2029, which editors do not agree on; the parser refuses the last three (see
+#: ``parser.UNSAFE_CHARACTERS``) and reads \v and \f as spaces, so never use ``splitlines`` on
+#: source text.
+LINE_END = re.compile(r"\r\n|\r|\n")
+
+
+def split_lines(text: str) -> list[str]:
+    """The lines of ``text`` without their ends (a final line end adds no empty line)."""
+    lines = LINE_END.split(text)
+    if len(lines) > 1 and lines[-1] == "":
+        lines.pop()
+    return lines
+
+
+def shown_line(line: str) -> str:
+    """A source line as printed above a caret: one column per character (a tab, form feed or
+    vertical tab shows as one space), so the caret lands under the reported column."""
+    return line.expandtabs(1).replace("\f", " ").replace("\v", " ")
+
+
+def line_column(text: str, offset: int) -> tuple[int, int]:
+    """1-based (line, column in characters) of a character offset (one between the \\r and the
+    \\n of a \\r\\n is the end of its line, as for LSP)."""
+    offset = max(0, min(offset, len(text)))
+    line, start = 1, 0
+    for m in LINE_END.finditer(text):
+        if m.end() <= offset:
+            line, start = line + 1, m.end()
+            continue
+        offset = min(offset, m.start())
+        break
+    return line, offset - start + 1
 
 
 @dataclass(frozen=True)
@@ -78,7 +114,7 @@ class FuzzyError(Exception):
     def source_line(self) -> str | None:
         if self.text is None:
             return None
-        lines = self.text.splitlines()
+        lines = split_lines(self.text)
         if 1 <= self.span.line <= len(lines):
             return lines[self.span.line - 1]
         return None
@@ -93,7 +129,7 @@ class FuzzyError(Exception):
         out = [self.headline()]
         src = self.source_line()
         if src is not None:
-            shown = src.expandtabs(1)
+            shown = shown_line(src)
             width = 1
             if self.span.end_line == self.span.line:
                 width = max(1, self.span.end_column - self.span.column)

@@ -8,19 +8,21 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterator
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken,
                              VisitError)
 from lark.lexer import PatternStr
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
-                     did_you_mean)
+                     did_you_mean, line_column, split_lines)
 from .membership import MATLAB_ALIASES
-from .model import (HEDGES, And, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, Span, System,
+from .model import (HEDGES, MAX_MAGNITUDE, MAX_NESTING, And, Cell, Consequent, Is, Name, Not, Or,
+                    Rule, Settings, Span, System, check_resolution,
                     Table, TableRow, Term, Variable, canonical, span_of)
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
@@ -35,7 +37,8 @@ KEYWORDS = {"system", "input", "output", "unit", "default", "rules", "if", "then
 
 
 class TablePostLexer:
-    """Passes newlines to the parser only inside a table body, where a line is a row.
+    """Passes newlines to the parser only inside a table body, where a line is a row, and
+    refuses parentheses nested deeper than MAX_NESTING.
 
     Runs of newlines become one; a newline right after the opening brace or right before the
     closing one is dropped, so the grammar reads ``{ header (NEWLINE row)* }``.
@@ -48,7 +51,15 @@ class TablePostLexer:
         in_table = False
         pending: Token | None = None
         just_opened = False
+        parens = 0
         for tok in stream:
+            if tok.type == "LPAR":  # redundant parentheses leave no trace in the tree: count here
+                parens += 1
+                if parens > MAX_NESTING:
+                    raise FuzzyValueError(f"parentheses nest deeper than the limit of "
+                                          f"{MAX_NESTING}", _span(tok))
+            elif tok.type == "RPAR":
+                parens -= 1
             if tok.type == "_NEWLINE":
                 if in_table and not just_opened:
                     pending = pending or tok
@@ -82,6 +93,10 @@ def _number(tok: Token) -> float:
     value = float(tok)
     if not math.isfinite(value):
         raise FuzzyValueError(f"number '{tok}' is not finite", _span(tok))
+    if abs(value) > MAX_MAGNITUDE:
+        raise FuzzyValueError(f"number '{tok}' is too large: numbers must lie within "
+                              f"±{MAX_MAGNITUDE:g}", _span(tok),
+                              hint="a range this wide cannot be sampled in double precision")
     return value
 
 
@@ -132,6 +147,10 @@ class ToModel(Transformer):
             _not_keyword(n)
         if str(call.name) == "partition":
             return _partition(names, call)
+        if str(call.name).lower() == "partition":  # keywords ignore case; function names do not
+            raise FuzzyNameError(f"'{call.name}' is written 'partition': keywords are "
+                                 "case-insensitive, but shape and function names are not",
+                                 call.span, hint="write partition(triangle)")
         if len(names) > 1:
             raise FuzzyValueError(
                 f"{len(names)} names share one '{call.name}(...)'; only partition(...) makes "
@@ -144,7 +163,7 @@ class ToModel(Transformer):
         tok = children[1]
         text = str(tok)
         if tok.type == "STRING":
-            text = _unquote(text)
+            text = _unquote(tok)
         return ("unit", text, tok)
 
     def default(self, children: list[Token]) -> tuple[str, Any, Token]:
@@ -186,7 +205,7 @@ class ToModel(Transformer):
             if what == "default":
                 attrs["default_span"] = _span(tok)
         if doc is not None:
-            attrs["doc"] = _unquote(str(doc))
+            attrs["doc"] = _unquote(doc)
         return _build(Variable, kind=kind, name=str(name), low=lo, high=hi, terms=tuple(terms),
                       span=_span(meta), name_span=_span(name), range_span=rspan, **attrs)
 
@@ -213,7 +232,7 @@ class ToModel(Transformer):
             field = {"and": "and_", "or": "or_"}.get(key, key)
             values[field] = _option_value(key, val)
         settings_model = _build(Settings, spans=spans, **values)
-        return {"name": str(name), "doc": _unquote(str(doc)) if doc is not None else None,
+        return {"name": str(name), "doc": _unquote(doc) if doc is not None else None,
                 "settings": settings_model, "span": _span(meta), "name_span": _span(name)}
 
     # -- rules --
@@ -301,21 +320,40 @@ def _not_keyword(tok: Token) -> None:
         raise FuzzyNameError(f"'{tok}' is a keyword and cannot name a variable or term", _span(tok))
 
 
-def _unquote(text: str) -> str:
-    body = text[1:-1]
-    return body.encode("latin-1", "backslashreplace").decode("unicode_escape") if "\\" in body else body
+def _unquote(tok: Token) -> str:
+    """A string literal's value: Python's escapes (\\n, \\t, \\", \\\\, \\xNN, \\uNNNN,
+    \\UNNNNNNNN), refused when malformed or when they make something that is not a Unicode scalar
+    value (a lone surrogate \\uD800 cannot be written as UTF-8, so no backend could emit it)."""
+    body = str(tok)[1:-1]
+    if "\\" in body:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # '\\q' stays '\\q'
+                body = body.encode("latin-1", "backslashreplace").decode("unicode_escape")
+        except UnicodeDecodeError as exc:
+            raise FuzzySyntaxError(f"bad escape in string: {exc.reason}", _span(tok),
+                                   hint="escapes are \\n, \\t, \\\", \\\\, \\xNN, \\uNNNN and "
+                                   "\\UNNNNNNNN; write \\\\ for a backslash") from None
+    bad = UNSAFE_CHARACTERS.search(body)  # what the file may not hold, its strings may not make
+    if bad is not None:
+        ch = bad.group()
+        what = ("a lone surrogate, not a Unicode scalar value" if 0xD800 <= ord(ch) <= 0xDFFF
+                else "which no .fz file may contain (docs/language.md, 'Lines, whitespace and "
+                "strings')")
+        raise FuzzyValueError(f"string contains U+{ord(ch):04X}, {what}", _span(tok))
+    return body
 
 
 def _option_value(key: str, tok: Token) -> Any:
     """A setting's or option's value, checked for its kind (number, name, 'exact')."""
     if key == "resolution":
         if tok.type == "NUMBER":
-            value = _number(tok)
-            if value != int(value):
+            value = float(tok)
+            if value != int(value) if math.isfinite(value) else True:
                 raise FuzzyValueError(f"resolution must be a whole number; got {tok}", _span(tok))
-            if value < 2:
-                raise FuzzyValueError(f"resolution must be at least 2; got {tok}", _span(tok))
-            return int(value)
+            whole = int(str(tok)) if re.fullmatch(r"[+-]?\d+", str(tok)) else int(value)
+            check_resolution(whole, _span(tok))
+            return whole
         if str(tok).lower() == "exact":
             return "exact"
         raise FuzzyValueError(f"resolution must be a whole number or 'exact'; got '{tok}'",
@@ -476,16 +514,10 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
     parser = _lark()
     if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
         exc = UnexpectedEOF(exc.expected)  # type: ignore[assignment]
-        line_count = text.count("\n") + 1
-        last = text.splitlines()[-1] if text.splitlines() else ""
-        exc.line, exc.column = line_count, len(last) + 1  # type: ignore[attr-defined]
     if isinstance(exc, UnexpectedEOF):
         expected = _expected(parser, set(exc.expected))
-        lines = text.splitlines() or [""]
-        line = len(lines) if not text.endswith("\n") else len(lines) + 1
-        col = len(lines[-1]) + 1 if not text.endswith("\n") else 1
-        if text.endswith("\n"):
-            line, col = len(lines), len(lines[-1]) + 1
+        lines = split_lines(text) or [""]  # at the end of the last line, not after its line end
+        line, col = len(lines), len(lines[-1]) + 1
         hint = "an opening brace is never closed" if "'}'" in expected else None
         return FuzzySyntaxError(f"unexpected end of file; expected {_join_words(expected)}",
                                 Span(line, col, line, col + 1), hint=hint)
@@ -514,7 +546,13 @@ def _syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
         hint = "is a 'then' missing before this?"
     if tok.type == "_NEWLINE" and "'/'" in expected or (tok.type == "RBRACE" and "the end of the line" in expected):
         hint = hint or "a table row ends early"
-    return FuzzySyntaxError(f"unexpected {found}; expected {_join_words(expected)}", _span(tok),
+    span = _span(tok)
+    if tok.type == "_NEWLINE":  # the line's end: where its \r\n, \r or \n starts
+        at = tok.start_pos - 1 if tok.start_pos > 0 and text[tok.start_pos - 1] == "\r" \
+            else tok.start_pos
+        line, col = line_column(text, at)
+        span = Span(line, col, line, col + 1, at, at + 1)
+    return FuzzySyntaxError(f"unexpected {found}; expected {_join_words(expected)}", span,
                             hint=hint)
 
 
@@ -531,19 +569,45 @@ def parse(text: str, path: str | None = None) -> System:
         raise err.located(path, text) from None
 
 
+#: Characters refused anywhere in a file, even in comments and strings: NUL (a binary file),
+#: lone surrogates (not Unicode scalar values: no UTF-8, no C string can hold them) and the
+#: Unicode line breaks that some editors show as a new line and others (and LSP) do not, so that
+#: line numbers would disagree (``errors.LINE_END``; docs/language.md, "Lines and whitespace").
+UNSAFE_CHARACTERS = re.compile("[\x00\x85\u2028\u2029\ud800-\udfff]")
+_UNSAFE_NAMES = {"\x00": "a NUL byte (U+0000): is it a binary file?",
+                 "\x85": "NEXT LINE (U+0085), a line break to some editors but not to others",
+                 "\u2028": "LINE SEPARATOR (U+2028), a line break to some editors but not to others",
+                 "\u2029": "PARAGRAPH SEPARATOR (U+2029), a line break to some editors but not to "
+                 "others"}
+
+
+def _check_characters(text: str) -> None:
+    m = UNSAFE_CHARACTERS.search(text)
+    if m is None:
+        return
+    ch = m.group()
+    line, col = line_column(text, m.start())
+    what = _UNSAFE_NAMES.get(ch) or f"U+{ord(ch):04X}, a lone surrogate (not a Unicode character)"
+    hint = "end lines with \\n, \\r\\n or \\r" if ch in "\x85\u2028\u2029" else None
+    raise FuzzySyntaxError(f"the file contains {what}", Span(line, col, line, col + 1,
+                                                             m.start(), m.start() + 1), hint=hint)
+
+
+def lexable(text: str) -> str:
+    """The text with every line end (\\r\\n, \\r, \\n) made a \\n, offsets unchanged: Lark
+    counts lines by \\n only, so its line:col then agree with ``errors.line_column``."""
+    return text.replace("\r\n", " \n").replace("\r", "\n")
+
+
 def _loads(text: str, path: str | None) -> System:
-    if "\x00" in text:
-        pos = text.index("\x00")
-        line = text.count("\n", 0, pos) + 1
-        col = pos - (text.rfind("\n", 0, pos) + 1) + 1
-        raise FuzzySyntaxError("the file contains a NUL byte: is it a binary file?",
-                               Span(line, col, line, col + 1))
-    if not text.strip() or all(not l.strip() or l.lstrip().startswith("#") for l in text.splitlines()):
+    _check_characters(text)
+    if all(not l.strip() or l.lstrip().startswith("#") for l in split_lines(text)):
         raise FuzzySyntaxError("empty file: expected a 'system' block", Span(1, 1, 1, 2))
     try:
-        tree = _lark().parse(text)
+        tree = _lark().parse(lexable(text))
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text) from None
+    _check_nesting(tree)
     try:
         items = ToModel().transform(tree)
     except VisitError as exc:
@@ -551,6 +615,29 @@ def _loads(text: str, path: str | None) -> System:
             raise exc.orig_exc from None
         raise
     return _assemble(items.children, path)
+
+
+_EXPRESSION_NODES = frozenset({"negation", "and_expr", "or_expr", "proposition"})
+
+
+def _check_nesting(tree: Tree) -> None:
+    """Refuse antecedents nested deeper than MAX_NESTING before anything recurses into them
+    (Lark's transformer, pydantic, the engine and the printer all do); walked with a stack."""
+    stack: list[tuple[Any, int]] = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if not isinstance(node, Tree):
+            continue
+        if node.data in _EXPRESSION_NODES:
+            depth += 1
+            if depth > MAX_NESTING:
+                first = node
+                while isinstance(first, Tree):  # its first token (Tree.scan_values recurses)
+                    first = first.children[0]
+                raise FuzzyValueError(f"this rule nests deeper than the limit of {MAX_NESTING} "
+                                      "levels of not, and, or and parentheses", _span(first),
+                                      hint="split it into several rules")
+        stack.extend((child, depth) for child in node.children)
 
 
 def _assemble(items: list[Any], path: str | None) -> System:
@@ -593,10 +680,8 @@ def read_text(path: str | Path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        prefix = data[: exc.start]
-        line = prefix.count(b"\n") + 1
-        col = exc.start - (prefix.rfind(b"\n") + 1) + 1
         text = data.decode("utf-8", errors="replace")
+        line, col = line_column(text, len(data[: exc.start].decode("utf-8", errors="replace")))
         raise FuzzySyntaxError(f"byte 0x{data[exc.start]:02x} is not UTF-8 text: is it a binary "
                                "file?", Span(line, col, line, col + 1), path=str(path),
                                text=text) from None

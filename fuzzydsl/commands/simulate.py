@@ -7,13 +7,15 @@ paper's kind of figure (path with obstacles and robot outline; x, y, φ; IR volt
 
 Controllers: pi, fuzzy_pi (section 3), two_fuzzy_pi (section 4), avoidance (section 5),
 straight and best (ours). ``--param KEY=VALUE`` (repeatable; VALUE is JSON, else a string)
-overrides the scenario's [controller.params]. Exit status: 0 reached the target, 1 stopped
-elsewhere (bumper, step limit), 2 bad input.
+overrides the scenario's [controller.params] (several may follow one --param: ``--param a=1
+b=2``). Exit status: 0 reached the target, 1 stopped elsewhere (bumper, step limit) or an
+invalid scenario, 2 a bad argument or an unreadable scenario.
 """
 
 from __future__ import annotations
 
 from ..atomic import write_text
+from ._common import EXIT_FINDINGS, EXIT_USAGE, split_items
 import argparse
 import csv
 import io
@@ -24,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 NAME = "simulate"
+LIST_FLAGS = ("--param",)
 HELP = "run one scenario in the Robotino simulator"
 
 
@@ -46,7 +49,7 @@ def _error(msg: str) -> int:
 
 def parse_params(items: list[str]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for item in items:
+    for item in split_items(items):  # "a=1,b=[1,2]" is two items
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--param expects KEY=VALUE, got {item!r}")
@@ -150,7 +153,7 @@ def _check_out(path: str | None, flag: str) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim import ScenarioError, compute_metrics, load_scenario, make_controller, run_scenario
+    from ..sim import ScenarioError, compute_metrics, load_scenario, make_batch_controller, simulate_runs
 
     if args.plot:
         from ..extras import require
@@ -171,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
             name = args.controller or sc.controller.name
             merged = params if args.controller else {**sc.controller.params, **params}
             try:
-                ctrl = make_controller(name, merged, robot)
+                ctrl = make_batch_controller(name, merged, robot)
             except KeyError as e:
                 return _error(str(e.args[0]))
             except ValidationError as e:
@@ -181,19 +184,24 @@ def run(args: argparse.Namespace) -> int:
                 return _error(f"controller {name!r}: {e}")
         else:
             name = sc.controller.name
-            ctrl = sc.make_controller(robot)
+            ctrl = sc.make_batch_controller(robot)
     except ScenarioError as e:
         print(f"fuzzyc simulate: {e}", file=sys.stderr)
-        return 2
-    traj = run_scenario(sc, ctrl)
+        # the one exit-code rule: unreadable input 2, a bad scenario (a bad file) 1
+        unreadable = bool(e.issues) and not e.issues[0].key
+        return EXIT_USAGE if unreadable else EXIT_FINDINGS
+    # the batched controller with a batch of one: the same floats as this run inside a sweep
+    (_, traj), = simulate_runs(ctrl, [sc.to_run()], robot, record=True)
     res = results(traj, compute_metrics(traj), sc.name or Path(args.scenario).stem, name)
     try:
         if args.csv:
             write_csv(traj, args.csv)
         if args.plot:
+            from ..progress import Progress
             from ..sim.plotting import plot_run
 
-            plot_run(traj, args.plot, title=f"{res['scenario']} — {name}")
+            with Progress().stage(f"drawing {args.plot}"):
+                plot_run(traj, args.plot, title=f"{res['scenario']} — {name}")
     except OSError as e:
         return _error(f"cannot write output: {e}")
     print(json.dumps(res, indent=2) if args.json else format_text(res))
