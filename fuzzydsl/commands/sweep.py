@@ -38,6 +38,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--chunk", type=int, default=0, metavar="N", help="runs per chunk (default: automatic)")
 
 
+from ._common import EXIT_FINDINGS, EXIT_USAGE, exit_status
+
+
 def _error(msg: str) -> int:
     print(f"fuzzyc sweep: {msg}", file=sys.stderr)
     return 2
@@ -68,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
             spec = load_spec(args.spec)
     except SpecError as e:
         print(f"fuzzyc sweep: {e}", file=sys.stderr)
-        return 2
+        # the one exit-code rule: an unreadable spec 2, a bad spec (a bad file) 1
+        unreadable = bool(e.issues) and not e.issues[0].key
+        return EXIT_USAGE if unreadable else EXIT_FINDINGS
     upd = {}
     if args.controller:
         try:
@@ -76,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
                                   for c in args.controller]
         except FuzzyError as e:
             print(e, file=sys.stderr)
-            return 2
+            return exit_status(e)
         except ValueError as e:
             return _error(str(e))
     if args.seed is not None:
