@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import LINE_END, FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..membership import SHAPES, evaluate
 from ..model import System, Variable, span_of
+from ..parser import UNSAFE_CHARACTERS
 
 LOST = "lost"
 NOTE = "note"
@@ -133,14 +134,18 @@ def require_finite(system: System) -> None:
 
 
 def require_text(system: System) -> None:
-    """UnsupportedError when the description or a unit holds a NUL character, which no .fz
-    string (and no C string) can carry."""
+    """UnsupportedError when the description or a unit holds a character that no .fz string can
+    carry (NUL, U+0085, U+2028, U+2029, a lone surrogate: ``parser.UNSAFE_CHARACTERS``; NUL
+    neither can a C string)."""
+
     for what, text, span in [("the description", system.doc, system.span)] + [
             (f"the unit of '{v.name}'", v.unit, v.span) for v in system.inputs + system.outputs] + [
             (f"the description of '{v.name}'", getattr(v, "doc", None), v.span)
             for v in system.inputs + system.outputs]:
-        if text is not None and "\x00" in text:
-            raise UnsupportedError(f"{what} contains a NUL character", span)
+        bad = UNSAFE_CHARACTERS.search(text) if text is not None else None
+        if bad is not None:
+            raise UnsupportedError(f"{what} contains U+{ord(bad.group()):04X}, which no .fz "
+                                   "string may contain", span)
 
 
 @_foreign
