@@ -28,20 +28,12 @@ NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 # --- positions --------------------------------------------------------------------------------
 
 
-class LineIndex:
-    """Offsets ↔ (0-based line, UTF-16 column), and 1-based spans → offsets.
+class LineIndex(quickfix.Source):
+    """Offsets ↔ (0-based line, UTF-16 column), and 1-based spans → offsets (``span_offsets``,
+    ``line_text`` and the line table come from the quick fixes' ``Source``).
 
     Lines end at \\n, \\r\\n or \\r (``errors.LINE_END``, what LSP counts), so these positions
     agree with the parser's line:col on any file."""
-
-    def __init__(self, text: str) -> None:
-        self.text = text
-        self.starts = [0]
-        self.ends = []  # where each line's text ends (before its line end)
-        for m in LINE_END.finditer(text):
-            self.ends.append(m.start())
-            self.starts.append(m.end())
-        self.ends.append(len(text))
 
     def offset(self, line: int, column16: int) -> int:
         """Offset of an LSP position (line 0-based, column in UTF-16 code units)."""
@@ -61,22 +53,6 @@ class LineIndex:
         start = self.starts[line]
         segment = self.text[start:min(offset, self.ends[line])]  # inside \\r\\n: the line's end
         return line, len(segment) + sum(1 for ch in segment if ord(ch) > 0xFFFF)
-
-    def span_offsets(self, span: Span) -> tuple[int, int]:
-        """(start, end) offsets of a 1-based span (end exclusive), clamped to the text."""
-
-        def at(line: int, col: int) -> int:
-            if line - 1 >= len(self.starts):
-                return len(self.text)
-            k = max(line - 1, 0)
-            return min(self.starts[k] + max(col - 1, 0), self.ends[k])
-
-        start = at(span.line, span.column)
-        end = at(span.end_line, span.end_column)
-        return start, max(start, end)
-
-    def line_text(self, line0: int) -> str:
-        return self.text[self.starts[line0]:self.ends[line0]]
 
 
 # --- the index of names -----------------------------------------------------------------------

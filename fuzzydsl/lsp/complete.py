@@ -44,7 +44,7 @@ def _tokens(text: str) -> list[str]:
 def complete(text_before: str, system: System | None) -> list[Item]:
     """Completion items for a cursor at the end of ``text_before``."""
     # the word being typed is the client's filter, not part of the context
-    text_before = re.sub(r"[A-Za-z_][A-Za-z0-9_]*$", "", text_before)
+    text_before = re.sub(r"[A-Za-z_][A-Za-z0-9_]*\Z", "", text_before)  # \Z: $ also matches before a final \n
     toks = _tokens(text_before)
     block, start = _block(toks)
     body = toks[start:]
