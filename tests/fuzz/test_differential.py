@@ -41,7 +41,8 @@ OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
 _KNOWN_FILE = Path(__file__).with_name("known.json")
 _RAW = json.loads(_KNOWN_FILE.read_text(encoding="utf-8")) if _KNOWN_FILE.exists() else {}
 KNOWN: dict[tuple[int, str], str] = {(int(k.rsplit("-", 1)[1]), k.rsplit("-", 1)[0]): v
-                                     for k, v in _RAW.items() if k.rsplit("-", 1)[1].isdigit()}
+                                     for k, v in _RAW.items()
+                                     if "-" in k and k.rsplit("-", 1)[1].isdigit()}
 
 
 @pytest.fixture(scope="session")
