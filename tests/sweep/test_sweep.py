@@ -125,10 +125,11 @@ def test_bad_spec_is_a_located_error(text, where, words):
     assert where in msg and words in msg and "^" in msg, msg
 
 
-def test_cli_bad_spec_exit_2_no_output(tmp_path, capsys):
+def test_cli_bad_spec_exit_1_no_output(tmp_path, capsys):
+    # a bad file exits 1 under the one exit-code rule (an unreadable one 2)
     spec = tmp_path / "s.toml"
     spec.write_text("[[families]]\nkind = \"targets\"\nruns = -1\n")
-    assert main(["sweep", str(spec), "-o", str(tmp_path / "r.csv")]) == 2
+    assert main(["sweep", str(spec), "-o", str(tmp_path / "r.csv")]) == 1
     err = capsys.readouterr().err
     assert "s.toml:3:1: families[0].runs" in err and "Traceback" not in err
     assert not (tmp_path / "r.csv").exists()
