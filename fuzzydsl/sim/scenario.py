@@ -78,7 +78,7 @@ import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Callable, Literal, TypeVar, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
@@ -87,6 +87,9 @@ from .robot import Pose, RobotParams
 from .batch import BatchController, Perturbation, Run, RunConfig, SensorModel
 from .sensors import IRSensorArray
 from .world import Circle, Polygon, World
+
+_T = TypeVar("_T")
+
 
 MM = 1e-3
 
@@ -319,24 +322,19 @@ class Scenario(_Strict):
         robot = params or self.robot_params()
         from .batch_controllers import make_batch_controller
 
-        text = _source_text(self._source)
-        try:
-            return make_batch_controller(self.controller.name, self.controller.params, robot)
-        except KeyError as e:
-            loc: tuple[Any, ...] = ("controller", "name")
-            raise ScenarioError(self._source, [ScenarioIssue("controller.name", str(e.args[0]), _line_of(text, loc))]) from None
-        except ValidationError as e:
-            issues = _issues(e, {"controller": {"params": self.controller.params}}, text, prefix=("controller", "params"))
-            raise ScenarioError(self._source, issues) from None
-        except (TypeError, ValueError) as e:
-            loc = ("controller", "params")
-            raise ScenarioError(self._source, [ScenarioIssue("controller.params", str(e), _line_of(text, loc))]) from None
+        return self._located(lambda: make_batch_controller(self.controller.name,
+                                                           self.controller.params, robot))
 
     def make_controller(self, params: RobotParams | None = None) -> Controller:
         """Build ``[controller]`` via the registry; bad names/params become ScenarioError."""
+        return self._located(lambda: make_controller(self.controller.name, self.controller.params,
+                                                     params or self.robot_params()))
+
+    def _located(self, build: Callable[[], _T]) -> _T:
+        """``build()``, with a bad ``[controller]`` name or params as a located ScenarioError."""
         text = _source_text(self._source)
         try:
-            return make_controller(self.controller.name, self.controller.params, params or self.robot_params())
+            return build()
         except KeyError as e:
             loc: tuple[Any, ...] = ("controller", "name")
             raise ScenarioError(self._source, [ScenarioIssue("controller.name", str(e.args[0]), _line_of(text, loc))]) from None
