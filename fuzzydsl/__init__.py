@@ -13,6 +13,9 @@ from .model import System
 from .loading import FuzzyImportWarning, load, loads
 from .inputs import FuzzyRangeWarning
 from .compile import load_lut
+# the layers above the model register themselves with it (System.evaluate, System.compile)
+from . import engine as _engine  # noqa: F401,E402
+from .compile import native as _native  # noqa: F401,E402
 
 __version__ = "0.1.0"  # the one version number (pyproject.toml reads it)
 

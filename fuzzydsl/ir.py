@@ -61,7 +61,8 @@ import numpy as np
 
 from .errors import FuzzyValueError
 from .membership import SHAPES
-from .model import HEDGES, And, Expression, Is, Not, Or, System, Variable
+from .model import (EXACT_AGGREGATIONS, EXACT_IMPLICATIONS, HEDGES, And, Expression, Is,
+                    Not, Or, System, Variable, exact_obstacle)
 
 SHAPE_NAMES: tuple[str, ...] = tuple(SHAPES)
 MODIFIERS: tuple[str, ...] = ("", *HEDGES, "not")
@@ -71,8 +72,6 @@ AND, OR, PROGRAM = 0, 1, 2
 OP_LOAD, OP_AND, OP_OR, OP_NOT = 0, 1, 2, 3
 DEFAULT_RESOLUTION = 101  # MATLAB's default number of samples
 
-EXACT_IMPLICATIONS = ("min", "prod")
-EXACT_AGGREGATIONS = ("max", "sum")
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -192,7 +191,7 @@ def _polylines(var: Variable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     polys = []
     for t in var.terms:
         shape = SHAPES[t.shape]
-        polys.append(shape.polyline(t.params, var.low, var.high) if shape.piecewise_linear
+        polys.append(shape.polyline(t.params, var.low, var.high) if shape.polyline is not None
                      else (np.zeros(0), np.zeros(0)))
     width = max(1, max(len(x) for x, _ in polys))
     px = np.full((len(polys), width), np.nan)
@@ -202,30 +201,6 @@ def _polylines(var: Variable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         py[i, : len(y)] = y
     lens = np.array([len(x) for x, _ in polys], dtype=np.int32)
     return _frozen(px), _frozen(py), _frozen(lens)
-
-
-def exact_obstacle(system: System, out: Variable) -> str | None:
-    """Why the centroid of ``out`` cannot be computed in closed form, or None when it can.
-
-    Exact needs: a Mamdani output with the centroid defuzzifier, every term piecewise-linear, the
-    implication min or prod (clipped or scaled polylines stay polylines) and the aggregation max
-    or sum (their upper envelope / sum stays a polyline; probor and the others make curves).
-    """
-    if out.is_sugeno:
-        return None  # weighted average/sum are exact by construction
-    defuzz = system.defuzzifier_of(out)
-    if defuzz != "centroid":
-        return f"the {defuzz} defuzzifier is computed on samples; only centroid has an exact form"
-    smooth = [t.name for t in out.terms if not SHAPES[t.shape].piecewise_linear]
-    if smooth:
-        return (f"term{'s' if len(smooth) > 1 else ''} {', '.join(smooth)} of '{out.name}' "
-                "are not piecewise-linear")
-    s = system.settings
-    if s.implication not in EXACT_IMPLICATIONS:
-        return f"implication '{s.implication}' is not min or prod"
-    if s.aggregation not in EXACT_AGGREGATIONS:
-        return f"aggregation '{s.aggregation}' is not max or sum"
-    return None
 
 
 def _output(system: System, out: Variable) -> OutputIR:

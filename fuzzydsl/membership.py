@@ -159,7 +159,8 @@ def bell(x: Array, center: float, width: float, slope: float) -> Array:
 def _logistic(z: Array) -> Array:
     # exp overflow for large |z| is harmless (→ 0 or 1); silence the warning.
     with np.errstate(over="ignore"):
-        return 1.0 / (1.0 + np.exp(-z))
+        result: Array = 1.0 / (1.0 + np.exp(-z))
+        return result
 
 
 def sigmoid(x: Array, inflection: float, slope: float) -> Array:
@@ -169,12 +170,14 @@ def sigmoid(x: Array, inflection: float, slope: float) -> Array:
 
 def sigmoid_difference(x: Array, left: float, rising: float, falling: float, right: float) -> Array:
     """μ = |sig(x; left, rising) − sig(x; right, falling)| (MATLAB dsigmf)."""
-    return np.abs(_logistic(rising * (x - left)) - _logistic(falling * (x - right)))
+    result: Array = np.abs(_logistic(rising * (x - left)) - _logistic(falling * (x - right)))
+    return result
 
 
 def sigmoid_product(x: Array, left: float, rising: float, falling: float, right: float) -> Array:
     """μ = sig(x; left, rising) · sig(x; right, falling) (MATLAB psigmf)."""
-    return _logistic(rising * (x - left)) * _logistic(falling * (x - right))
+    result: Array = _logistic(rising * (x - left)) * _logistic(falling * (x - right))
+    return result
 
 
 def _spline_halves(x: Array, start: float, end: float) -> tuple[Array, Array, Array]:
@@ -203,7 +206,8 @@ def z_shape(x: Array, start: float, end: float) -> Array:
 
 def pi_shape(x: Array, bottom_left: float, top_left: float, top_right: float, bottom_right: float) -> Array:
     """s_shape(bottom_left, top_left) · z_shape(top_right, bottom_right) (MATLAB pimf)."""
-    return s_shape(x, bottom_left, top_left) * z_shape(x, top_right, bottom_right)
+    result: Array = s_shape(x, bottom_left, top_left) * z_shape(x, top_right, bottom_right)
+    return result
 
 
 def cosine(x: Array, center: float, width: float) -> Array:
@@ -224,7 +228,8 @@ def spike(x: Array, center: float, width: float) -> Array:
 
 def singleton(x: Array, value: float) -> Array:
     """1 exactly at ``value``, 0 elsewhere (a crisp input term)."""
-    return (x == value).astype(float)
+    result: Array = (x == value).astype(float)
+    return result
 
 
 def points(x: Array, *xy: float) -> Array:

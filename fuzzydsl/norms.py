@@ -24,18 +24,21 @@ Hedge = Callable[[Array], Array]
 
 def t_min(a: Array, b: Array) -> Array:
     """min(a, b) (Zadeh, Gödel)."""
-    return np.minimum(a, b)
+    result: Array = np.minimum(a, b)
+    return result
 
 
 def t_prod(a: Array, b: Array) -> Array:
     """a · b (algebraic product)."""
-    return np.multiply(a, b)
+    result: Array = np.multiply(a, b)
+    return result
 
 
 def t_bounded_difference(a: Array, b: Array) -> Array:
     """max(0, a + b − 1) (Łukasiewicz), as max(0, lo − (1 − hi)): one rounding, so a small
     result keeps its relative accuracy (see ``nilpotent_side``)."""
-    return np.maximum(0.0, np.minimum(a, b) - (1.0 - np.maximum(a, b)))
+    result: Array = np.maximum(0.0, np.minimum(a, b) - (1.0 - np.maximum(a, b)))
+    return result
 
 
 def t_drastic_product(a: Array, b: Array) -> Array:
@@ -46,7 +49,8 @@ def t_drastic_product(a: Array, b: Array) -> Array:
 def t_einstein_product(a: Array, b: Array) -> Array:
     """a·b / (2 − (a + b − a·b)) (the denominator is in [1, 2]; at most 1, whatever the rounding)."""
     ab = np.multiply(a, b)
-    return np.minimum(ab / (2.0 - (np.add(a, b) - ab)), 1.0)
+    result: Array = np.minimum(ab / (2.0 - (np.add(a, b) - ab)), 1.0)
+    return result
 
 
 def t_hamacher_product(a: Array, b: Array) -> Array:
@@ -89,17 +93,20 @@ def nilpotent_side(a: Array, b: Array, tie: float = TIE, floor: float = TIE_FLOO
 
 def s_max(a: Array, b: Array) -> Array:
     """max(a, b) (Zadeh, Gödel)."""
-    return np.maximum(a, b)
+    result: Array = np.maximum(a, b)
+    return result
 
 
 def s_probor(a: Array, b: Array) -> Array:
     """a + b − a·b (probabilistic / algebraic sum), capped at 1 against rounding."""
-    return np.minimum(np.add(a, b) - np.multiply(a, b), 1.0)
+    result: Array = np.minimum(np.add(a, b) - np.multiply(a, b), 1.0)
+    return result
 
 
 def s_bounded_sum(a: Array, b: Array) -> Array:
     """min(1, a + b) (Łukasiewicz)."""
-    return np.minimum(1.0, np.add(a, b))
+    result: Array = np.minimum(1.0, np.add(a, b))
+    return result
 
 
 def s_drastic_sum(a: Array, b: Array) -> Array:
@@ -109,7 +116,8 @@ def s_drastic_sum(a: Array, b: Array) -> Array:
 
 def s_einstein_sum(a: Array, b: Array) -> Array:
     """(a + b) / (1 + a·b), capped at 1 against rounding."""
-    return np.minimum(np.add(a, b) / (1.0 + np.multiply(a, b)), 1.0)
+    result: Array = np.minimum(np.add(a, b) / (1.0 + np.multiply(a, b)), 1.0)
+    return result
 
 
 def s_hamacher_sum(a: Array, b: Array) -> Array:
@@ -133,7 +141,8 @@ def s_nilpotent_maximum(a: Array, b: Array) -> Array:
 
 def s_sum(a: Array, b: Array) -> Array:
     """a + b, unbounded (MATLAB's 'sum' aggregation; not a true s-norm)."""
-    return np.add(a, b)
+    result: Array = np.add(a, b)
+    return result
 
 
 TNORMS: dict[str, Norm] = {
@@ -164,12 +173,14 @@ AGGREGATIONS: dict[str, Norm] = {**SNORMS, "sum": s_sum}
 
 def h_very(x: Array) -> Array:
     """x² (concentration)."""
-    return np.square(x)
+    result: Array = np.square(x)
+    return result
 
 
 def h_somewhat(x: Array) -> Array:
     """√x (dilation)."""
-    return np.sqrt(x)
+    result: Array = np.sqrt(x)
+    return result
 
 
 def h_extremely(x: Array) -> Array:

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import fuzzydsl
-from fuzzydsl import engine as engine_module
+from fuzzydsl.engine import core as engine_core
+from fuzzydsl.engine import outputs as engine_module  # the block sizes
 from fuzzydsl.engine import Engine
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,6 +61,7 @@ def test_blocks_equal_one_pass_and_one_point_at_a_time(path: Path, defuzzifier: 
     blocked = Engine(system, resolution=resolution).evaluate(pts, firing=True)
     with monkeypatch.context() as m:  # one block for everything
         m.setattr(engine_module, "CHUNK", 10 * N)
+        m.setattr(engine_core, "CHUNK", 10 * N)
         m.setattr(engine_module, "SAMPLED_BLOCK", 10**12)
         whole = Engine(system, resolution=resolution)
         assert all(p.sugeno or p.exact or p.block >= N for p in whole.outputs)

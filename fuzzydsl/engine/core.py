@@ -1,0 +1,256 @@
+"""``Engine``: reads and checks the inputs, runs the firing and output plans block by block
+(or hands the checked points to a compiled backend), and assembles the ``Evaluation``."""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import Any, Callable, Literal, Protocol, overload
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import defuzz
+from ..errors import FuzzyValueError, Span
+from ..evaluation import Evaluation, Inputs, Value
+from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays, read_point,
+                      warns_when_clamped)
+from ..ir import lower
+from ..model import Evaluator, System, exact_obstacle, provide_engine
+from .firing import RuleFiring
+from .outputs import CHUNK, OutputPlan
+
+Array = NDArray[Any]
+
+
+class NumericalError(ArithmeticError):
+    """A firing strength or an output came out non-finite: an engine bug (or a number overflowing
+    double precision), reported rather than hidden behind the output's default."""
+
+
+class Kernel(Protocol):
+    """A compiled evaluator of checked points: X (n_inputs, N) clamped → (N, n_outputs)."""
+
+    def __call__(self, X: Array) -> Array: ...
+
+
+#: backend name → what builds its kernel for a system (``fuzzydsl.compile.native`` adds "c")
+BACKENDS: dict[str, Callable[[System], Kernel]] = {}
+
+
+def register_backend(name: str, build: Callable[[System], Kernel]) -> None:
+    """Make ``Engine(system, backend=name)`` run its batches through ``build(system)``."""
+    BACKENDS[name] = build
+
+
+class Engine:
+    """Evaluate one system on batches of points (see ``fuzzydsl.engine`` for the semantics).
+
+    ``resolution`` overrides every output's resolution (``"exact"``, a number of samples, or None
+    to keep the file's); ``grid`` picks the sample points (``"linspace"``, MATLAB's and the
+    language's, or ``"midpoint"``, pyfuzzylite's) — both for cross-checks against other tools.
+    ``backend`` ``"numpy"`` (the reference) or ``"c"``: the generated C, compiled once and called
+    on the points this engine has read and checked (``fuzzydsl.compile.native``); ``firing=True``
+    still runs the reference, which alone knows the rules' strengths.
+    """
+
+    def __init__(self, system: System, *, resolution: int | Literal["exact"] | None = None,
+                 grid: str = "linspace", backend: str = "numpy") -> None:
+        if grid not in ("linspace", "midpoint"):
+            raise ValueError(f"grid must be 'linspace' or 'midpoint', not {grid!r}")
+        if backend != "numpy" and backend not in BACKENDS:
+            known = ", ".join(["numpy", *BACKENDS])
+            raise ValueError(f"unknown backend {backend!r}; expected one of {known}")
+        self.system = system
+        self.backend = backend
+        self._local = threading.local()
+        self.ir = ir = lower(system)
+        self.input_names: tuple[str, ...] = ir.input_names
+        self.output_names: tuple[str, ...] = ir.output_names
+        self._specs = tuple(InputSpec(v.name, v.low, v.high, bool(i.clamp),
+                                      warns_when_clamped(system, v))
+                            for v, i in zip(system.inputs, ir.inputs))
+        self._firing = RuleFiring(ir)
+        self.inputs = self._firing.inputs
+        self.outputs: list[OutputPlan] = []
+        for o, out in enumerate(ir.outputs):
+            exact, n = out.exact, out.resolution
+            if resolution == "exact":
+                why = exact_obstacle(system, system.outputs[o])
+                if why is not None:
+                    raise FuzzyValueError(f"resolution = exact is impossible for output "
+                                          f"'{out.name}': {why}", system.outputs[o].span,
+                                          path=system.path)
+                exact = not out.sugeno
+            elif isinstance(resolution, int):
+                exact, n = False, resolution
+            self.outputs.append(OutputPlan(ir, o, out, exact and not out.sugeno, n, grid))
+        self._kernel = None if backend == "numpy" else BACKENDS[backend](system)
+
+    # -- public API ------------------------------------------------------------------------------
+
+    @overload
+    def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation: ...
+
+    @overload
+    def evaluate(self, inputs: NDArray[Any] | list[Any] | tuple[Any, ...], *,
+                 firing: Literal[False] = False) -> NDArray[np.float64]: ...
+
+    def evaluate(self, inputs: Any, *, firing: bool = False) -> Any:
+        """Outputs at the given points: name → array (input shape), or float for scalars, as an
+        ``Evaluation`` (a dict) whose ``fallback`` says where no rule fired; with
+        ``firing=True`` also ``firing`` (…, n_rules).
+
+        ``inputs`` may also be an (N, M) array, one row per point and one column per input in
+        declaration order (as MATLAB's ``evalfis``): the result is then an (N, K) array, one
+        column per output (``output_names``); a 1-D array of M numbers gives K numbers. With
+        ``firing=True`` a matrix gives the ``Evaluation`` of the mapping form."""
+        matrix = matrix_inputs(inputs, self.input_names, self.system.name, self._input_error)
+        if matrix is not None:
+            res = self.evaluate(matrix[0], firing=firing)
+            return res if firing else matrix_outputs(res, self.output_names, matrix[1])
+        X, shape, scalar = self._read_inputs(inputs)
+        if self._kernel is not None and not firing:
+            return self._evaluate_kernel(X, shape, scalar)
+        if scalar:
+            return self._evaluate_point(X, firing)
+        return self._evaluate_batch(X, shape, firing)
+
+    def firing(self, inputs: Inputs) -> NDArray[np.float64]:
+        """Firing strength of every rule, shape (*input_shape, n_rules)."""
+        return self.evaluate(inputs, firing=True).firing
+
+    def sampled_aggregate(self, inputs: Inputs, output: str) -> tuple[Array, Array]:
+        """(x (R,), μ (R, N)): a sampled Mamdani output's sample points and its aggregated set at
+        each of the N points (inputs as for ``evaluate``, flattened), what the defuzzifier
+        reduces; for cross-checks and plots."""
+        plan = next((p for p in self.outputs if p.name == output), None)
+        if plan is None or plan.sugeno or plan.exact:
+            raise ValueError(f"'{output}' is not a sampled Mamdani output")
+        X, _, _ = self._read_inputs(inputs)
+        ws = self._workspace()
+        w = self._firing(X, ws)
+        kind = plan.kind
+        v = (plan.levels(w, "max", ws) if kind == "max" else
+             plan.levels(w, "sum", ws) if kind == "sum-prod" else w)
+        return plan.x.copy(), plan.aggregate(v, ws).copy()
+
+    # -- internals ------------------------------------------------------------------------------
+
+    def _evaluate_batch(self, X: Array, shape: tuple[int, ...], firing: bool) -> Evaluation:
+        n = X.shape[1]
+        values = {o.name: np.empty(n) for o in self.outputs}
+        valid = {o.name: np.empty(n, dtype=bool) for o in self.outputs}
+        fire_all = np.empty((n, self.ir.n_rules)) if firing else None
+        ws = self._workspace()
+        for s in range(0, n, CHUNK):
+            e = min(n, s + CHUNK)
+            Xb = X[:, s:e]
+            w = self._firing(Xb, ws)
+            self._check_finite(w, Xb)
+            if fire_all is not None:
+                fire_all[s:e] = w.T
+            for plan in self.outputs:
+                v, ok = plan.evaluate(w, Xb, ws)
+                values[plan.name][s:e] = v
+                valid[plan.name][s:e] = ok
+        result: dict[str, Value] = {}
+        fallback: dict[str, Any] = {}
+        for plan in self.outputs:
+            ok = valid[plan.name]
+            bad = ok & ~np.isfinite(values[plan.name])
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise self._numerical(f"output '{plan.name}' is {float(values[plan.name][k])!r}",
+                                      X[:, k])
+            result[plan.name] = np.where(ok, values[plan.name], plan.out.fallback).reshape(shape)
+            fallback[plan.name] = (~ok).reshape(shape)
+        fire = None if fire_all is None else fire_all.reshape(shape + (self.ir.n_rules,))
+        return Evaluation(result, fire, fallback)
+
+    def _evaluate_point(self, X: Array, firing: bool) -> Evaluation:
+        """``evaluate`` for one point (all-scalar input), without the batch bookkeeping."""
+        ws = self._workspace()
+        w = self._firing(X, ws)
+        self._check_finite(w, X)
+        result: dict[str, Value] = {}
+        fallback: dict[str, bool] = {}
+        for plan in self.outputs:
+            v, ok = plan.evaluate(w, X, ws)
+            value = float(v[0])
+            good = bool(ok[0])
+            if good and not math.isfinite(value):
+                raise self._numerical(f"output '{plan.name}' is {value!r}", X[:, 0])
+            result[plan.name] = value if good else float(plan.out.fallback)
+            fallback[plan.name] = not good
+        return Evaluation(result, w[:, 0].copy() if firing else None, fallback)
+
+    def _evaluate_kernel(self, X: Array, shape: tuple[int, ...], scalar: bool) -> Evaluation:
+        assert self._kernel is not None
+        out = self._kernel(X)  # (N, n_outputs)
+        if scalar:
+            return Evaluation({name: float(out[0, j]) for j, name in enumerate(self.output_names)})
+        return Evaluation({name: out[:, j].reshape(shape)
+                           for j, name in enumerate(self.output_names)})
+
+    def _check_finite(self, w: Array, X: Array) -> None:
+        """Raise ``NumericalError`` if a firing strength is not finite (one sum: NaN and inf
+        propagate into it, and strengths in [0, 1] cannot overflow it)."""
+        if math.isfinite(float(np.sum(w))):
+            return
+        r, k = np.argwhere(~np.isfinite(w))[0]
+        raise self._numerical(f"rule {int(r) + 1}'s firing strength is {float(w[r, k])!r}",
+                              X[:, k])
+
+    def _numerical(self, what: str, x: Array) -> NumericalError:
+        at = ", ".join(f"{n}={float(v)!r}" for n, v in zip(self.input_names, x))
+        return NumericalError(f"{self.system.name}: {what} at {at}")
+
+    def _workspace(self) -> defuzz.Workspace:
+        # one per thread, kept between calls: repeated small evaluations skip the allocations
+        ws: defuzz.Workspace | None = getattr(self._local, "ws", None)
+        if ws is None or len(ws) > 256:  # many distinct batch sizes: start afresh
+            ws = self._local.ws = defuzz.Workspace()
+        return ws
+
+    def _error(self, message: str, span: Span | None = None,
+               hint: str | None = None) -> FuzzyValueError:
+        return FuzzyValueError(message, span or self.system.name_span, path=self.system.path,
+                               hint=hint)
+
+    def read_inputs(self, inputs: Inputs) -> tuple[Array, tuple[int, ...], bool]:
+        """(X (n_inputs, N), shape, scalar): the inputs checked, clamped and flattened, or the
+        error a user sees (names, numbers, NaN, ranges); what every backend runs on."""
+        return self._read_inputs(inputs)
+
+    def _read_inputs(self, inputs: Inputs) -> tuple[Array, tuple[int, ...], bool]:
+        check_names(inputs, self.input_names, self.system.name, self._input_error)
+        values = [inputs[name] for name in self.input_names]
+        if all(isinstance(v, (float, int)) for v in values):  # one point of plain numbers
+            return read_point(values, self._specs, self._input_error), (), True
+        return read_arrays(inputs, self._specs, self._input_error)
+
+    def _input_error(self, message: str, i: int | None, hint: str | None) -> FuzzyValueError:
+        # an error about one input points at its declaration, others at the system's name
+        span = self.system.inputs[i].span if i is not None else None
+        return self._error(message, span, hint)
+
+
+def evaluate(system: System, inputs: Inputs, *, firing: bool = False) -> Evaluation:
+    """``Engine(system).evaluate(inputs)`` with the engine cached on the system."""
+    return system.evaluate(inputs, firing=firing)
+
+
+def engine_of(system: System) -> Engine:
+    """The system's cached reference engine, typed as such (``System.engine`` is an
+    ``Evaluator``: the model does not know this class)."""
+    e = system.engine
+    assert isinstance(e, Engine)
+    return e
+
+
+def _build(system: System, backend: str) -> Evaluator:
+    return Engine(system, backend=backend)
+
+
+provide_engine(_build)
