@@ -4,6 +4,14 @@
     python benchmarks/engine.py --sizes 1,1000 --time 0.2
     python benchmarks/engine.py --no-peers       # ours only
 
+Rows, in one run: the reference engine (exact centroid, then 101 samples), the same engine with
+``backend="c"`` (the generated C through ctypes, the engine's input checks in front; skipped
+with the reason where no C compiler exists), the peers, and for Table 1 the *limit*: a small
+hand-written numpy kernel of that one system (dense firing, per-term max, the inclusion–exclusion
+closed form of the centroid; ``table1_limit``), checked against the engine before it is timed.
+The machine's load average is printed with the table: on a shared machine only the ratios of
+one run mean anything.
+
 The peers (pyfuzzylite 8.0.6, scikit-fuzzy 0.5.0) run in their own venv (``bash peers/setup.sh``;
 they need numpy < 2) through ``benchmarks/peers.py``, in the same run, on the FLL export of the
 same system (``tests/reference/<system>.fll``) at centroid resolution 100. Their 1e5 column for
@@ -61,10 +69,101 @@ def _fuzzydsl(resolution: int | str | None) -> Implementation:
     return bench
 
 
+def _native(path: Path, points: Points, batch: int, budget: float) -> float:
+    import fuzzydsl
+    from fuzzydsl.engine import Engine
+
+    engine = Engine(fuzzydsl.load(path), backend="c")
+    n = len(next(iter(points.values())))
+    if batch == 1:
+        single = [{k: float(v[i]) for k, v in points.items()} for i in range(n)]
+        return measure(lambda: [engine.evaluate(p) for p in single], n, budget)
+    return measure(lambda: engine.evaluate(points), n, budget)
+
+
 IMPLEMENTATIONS: dict[str, Implementation] = {
     "fuzzydsl exact": _fuzzydsl("exact"),
     "fuzzydsl sampled 101": _fuzzydsl(101),
+    "fuzzydsl backend=c": _native,
 }
+
+
+def table1_limit(e: np.ndarray, ed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """rules/fuzzy_pi.fz by hand: (dKp, dKi) at the points (e, ed), exact centroid.
+
+    Seven evenly spaced triangles per variable (shoulders at the ends), min/max, the paper's
+    Table 1. At most two output terms overlap, so the aggregate's area and moment are
+    Σ_t (clipped term t) − Σ_adjacent (clipped overlap), each a polynomial of its level:
+    a symmetric triangle of half-width d clipped at h has area d·h(2 − h) and its centroid at its
+    centre; a shoulder has area d·h(1 − h/2) and moment d²(h(1−h)²/2 + 1/6 − a²/2 + a³/3) from
+    its vertex (a = 1 − h); an overlap of neighbours is a triangle of height ½ and base d,
+    clipped at g = min(h_a, h_b) ≤ ½ it has area d·g(1 − g), centred between them.
+    """
+    c = np.linspace(-1.0, 1.0, 7)[:, None]
+    mu_e = np.maximum(0.0, 1.0 - 3.0 * np.abs(e[None, :] - c))  # (7, N)
+    mu_ed = np.maximum(0.0, 1.0 - 3.0 * np.abs(ed[None, :] - c))
+    w = np.minimum(mu_e[:, None, :], mu_ed[None, :, :])  # (7, 7, N)
+    outs = []
+    for table, (lo, hi) in ((_TABLE_KP, (-0.3, 0.3)), (_TABLE_KI, (-0.06, 0.06))):
+        d = (hi - lo) / 6.0
+        h = np.zeros((7, w.shape[2]))
+        for t in range(7):
+            h[t] = w[table == t].max(axis=0) if np.any(table == t) else 0.0
+        centres = np.linspace(lo, hi, 7)[:, None]
+        inner = h[1:6]
+        area = np.sum(d * inner * (2.0 - inner), axis=0)
+        moment = np.sum(centres[1:6] * d * inner * (2.0 - inner), axis=0)
+        for t, sign in ((0, 1.0), (6, -1.0)):
+            ht = h[t]
+            a = 1.0 - ht
+            m = d * d * (ht * a * a / 2.0 + 1.0 / 6.0 - a * a / 2.0 + a ** 3 / 3.0)
+            at = d * ht * (1.0 - ht / 2.0)
+            area += at
+            moment += centres[t, 0] * at + sign * m
+        g = np.minimum(np.minimum(h[:-1], h[1:]), 0.5)
+        ov = d * g * (1.0 - g)
+        area -= np.sum(ov, axis=0)
+        moment -= np.sum((centres[:-1] + d / 2.0) * ov, axis=0)
+        outs.append(np.divide(moment, area, out=np.zeros_like(area), where=area > 0))
+    return outs[0], outs[1]
+
+
+_NAMES = ["NB", "NM", "NS", "Z", "PS", "PM", "PB"]
+_CELLS = """PB/NB PB/NB PM/NM PM/NM PS/NS Z/Z Z/Z
+PB/NB PB/NB PM/NM PS/NS PS/NS Z/Z NS/Z
+PM/NB PM/NM PM/NS PS/NS PS/Z Z/PS NS/PS
+PM/NM PM/NM PS/NS Z/Z NS/PS NM/PM NM/PM
+PS/NM PS/NS Z/Z NS/PS NS/PS NM/PM NM/PB
+PS/Z Z/Z NS/PS NM/PS NM/PM NM/PB NB/PB
+Z/Z Z/Z NM/PS NM/PM NM/PM NB/PB NB/PB"""
+_TABLE_KP = np.array([[_NAMES.index(c.split("/")[0]) for c in row.split()]
+                      for row in _CELLS.splitlines()])
+_TABLE_KI = np.array([[_NAMES.index(c.split("/")[1]) for c in row.split()]
+                      for row in _CELLS.splitlines()])
+
+
+def limit_row(rel: str, sizes: list[int], points: dict[int, Points], budget: float
+              ) -> dict[int, float] | None:
+    """points/s of ``table1_limit`` per batch size (Table 1 only), after checking it agrees
+    with the engine to 1e-9 of each range."""
+    if Path(rel).stem != "fuzzy_pi":
+        return None
+    import fuzzydsl
+
+    system = fuzzydsl.load(ROOT / rel)
+    rates: dict[int, float] = {}
+    for n in sizes:
+        if n == 1:
+            continue
+        p = points[n]
+        want = system.evaluate(p)
+        got = table1_limit(p["e"], p["ed"])
+        for name, value, width in (("dKp", got[0], 0.6), ("dKi", got[1], 0.12)):
+            err = float(np.max(np.abs(value - want[name])))
+            if err > 1e-9 * width:
+                raise AssertionError(f"the Table 1 limit kernel is wrong: {name} off by {err:g}")
+        rates[n] = measure(lambda: table1_limit(p["e"], p["ed"]), n, budget)
+    return rates
 
 
 PEER_RESOLUTION = 100  # the resolution DESIGN.md measured the peers at
@@ -126,11 +225,22 @@ def main() -> None:
         baseline: dict[int, float] = {}
         for k, (name, bench) in enumerate(impls.items()):
             cells = []
-            for n in sizes:
-                rate = bench(path, points[n], n, args.time)
-                baseline.setdefault(n, rate)
-                cells.append(_rate(rate) + ("" if k == 0 else f" ({rate / baseline[n]:.2g}x)"))
+            try:
+                for n in sizes:
+                    rate = bench(path, points[n], n, args.time)
+                    baseline.setdefault(n, rate)
+                    cells.append(_rate(rate) + ("" if k == 0 else f" ({rate / baseline[n]:.2g}x)"))
+            except Exception as exc:  # e.g. no C compiler for the c backend: say so, go on
+                print(f"{Path(rel).stem:<14} {name:<24} (not run: {exc})")
+                continue
             print(f"{Path(rel).stem:<14} {name:<24}" + "".join(f"{c:>20}" for c in cells))
+        limit = limit_row(rel, sizes, points, args.time)
+        if limit:
+            cells = [f"{_rate(limit[n])} ({limit[n] / baseline[n]:.2g}x)" if n in limit else "-"
+                     for n in sizes]
+            print(f"{Path(rel).stem:<14} {'limit: hand kernel':<24}" + "".join(f"{c:>20}" for c in cells))
+            line = ", ".join(f"{_label(n)}: {baseline[n] / limit[n]:.2f}" for n in sizes if n in limit)
+            print(f"{'':<14} {'ours / limit':<24} {line}")
         if args.no_peers:
             continue
         try:
@@ -154,7 +264,11 @@ def main() -> None:
             line = ", ".join(f"{_label(n)}: {baseline[n] / fastest[n]:.0f}x" for n in sizes
                              if n in fastest)
             print(f"{'':<14} {'ours / fastest peer':<24} {line}")
-    print("\npoints/s, best of repeated runs; 'single' = one evaluate() call per point; "
+    import os
+
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    print(f"\nload average (1, 5, 15 min): {load} on {os.cpu_count()} CPUs")
+    print("points/s, best of repeated runs; 'single' = one evaluate() call per point; "
           "(Nx) = ratio to the first row of the same system; ~ = extrapolated")
 
 

@@ -19,6 +19,7 @@ from ..ir import lower
 from ..model import Evaluator, System, exact_obstacle, provide_engine
 from .firing import RuleFiring
 from .outputs import CHUNK, OutputPlan
+from .point import PointPlan
 
 Array = NDArray[Any]
 
@@ -85,6 +86,7 @@ class Engine:
             elif isinstance(resolution, int):
                 exact, n = False, resolution
             self.outputs.append(OutputPlan(ir, o, out, exact and not out.sugeno, n, grid))
+        self._point = PointPlan.build(ir, self._firing, self.outputs)
         self._kernel = None if backend == "numpy" else BACKENDS[backend](system)
 
     # -- public API ------------------------------------------------------------------------------
@@ -105,7 +107,9 @@ class Engine:
         declaration order (as MATLAB's ``evalfis``): the result is then an (N, K) array, one
         column per output (``output_names``); a 1-D array of M numbers gives K numbers. With
         ``firing=True`` a matrix gives the ``Evaluation`` of the mapping form."""
-        matrix = matrix_inputs(inputs, self.input_names, self.system.name, self._input_error)
+        # a plain dict is no matrix (and typing.Mapping's isinstance is slow on the one-point path)
+        matrix = (None if type(inputs) is dict else
+                  matrix_inputs(inputs, self.input_names, self.system.name, self._input_error))
         if matrix is not None:
             res = self.evaluate(matrix[0], firing=firing)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
@@ -169,21 +173,39 @@ class Engine:
         return Evaluation(result, fire, fallback)
 
     def _evaluate_point(self, X: Array, firing: bool) -> Evaluation:
-        """``evaluate`` for one point (all-scalar input), without the batch bookkeeping."""
+        """``evaluate`` for one point (all-scalar input), without the batch bookkeeping: in
+        plain floats where ``PointPlan`` applies, else the batch plans on one column."""
         ws = self._workspace()
-        w = self._firing(X, ws)
-        self._check_finite(w, X)
+        point = self._point
+        if point is None:
+            col = self._firing(X, ws)
+            self._check_finite(col, X)
+            w = col[:, 0]
+        else:
+            w = point.firing(X[:, 0].tolist())
+            if not math.isfinite(float(np.sum(w))):
+                self._check_finite(w[:, None], X)
+        cache: list[Array] = []
+
+        def column() -> Array:  # the strengths as the batch plans take them, made once
+            if not cache:
+                cache.append(w.reshape(-1, 1))
+            return cache[0]
+
+        x = X[:, 0].tolist()
         result: dict[str, Value] = {}
         fallback: dict[str, bool] = {}
-        for plan in self.outputs:
-            v, ok = plan.evaluate(w, X, ws)
-            value = float(v[0])
-            good = bool(ok[0])
+        for o, plan in enumerate(self.outputs):
+            if point is not None:
+                value, good = point.output(o, w, x, column, X, ws)
+            else:
+                v, ok = plan.evaluate(column(), X, ws)
+                value, good = float(v[0]), bool(ok[0])
             if good and not math.isfinite(value):
                 raise self._numerical(f"output '{plan.name}' is {value!r}", X[:, 0])
             result[plan.name] = value if good else float(plan.out.fallback)
             fallback[plan.name] = not good
-        return Evaluation(result, w[:, 0].copy() if firing else None, fallback)
+        return Evaluation(result, column()[:, 0].copy() if firing else None, fallback)
 
     def _evaluate_kernel(self, X: Array, shape: tuple[int, ...], scalar: bool) -> Evaluation:
         assert self._kernel is not None

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defuzz, norms
+from ..defuzz import pairwise
 from ..ir import IR, OutputIR
 from ..membership import evaluate as membership
 from .firing import UFUNCS
@@ -53,11 +54,18 @@ class OutputPlan:
         shapes = [(out.shape(t), out.term_params(t)) for t in range(out.n_terms)]
         if exact:
             verts = [out.polyline(t)[0] for t in range(out.n_terms)]
+            self.exact_form: Any
+            self.tiny_form: Any = None  # the form for levels too weak for exact_form's products
             if self.agg == "max":
                 split = self.impl == "min"
                 pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=split)
-                self.exact_form: Any = (defuzz.ExactMaxMin(pieces, self.mid) if split
-                                        else defuzz.ExactMaxProd(pieces, self.mid))
+                layered = (defuzz.ExactMaxMin(pieces, self.mid) if split
+                           else defuzz.ExactMaxProd(pieces, self.mid))
+                self.exact_form = layered
+                if split and pairwise.applies(pieces, self.present):
+                    # at most two terms overlap: inclusion–exclusion, a few polynomials a point
+                    self.exact_form = pairwise.ExactPairwise(pieces, self.mid, self.present)
+                    self.tiny_form = layered
             else:
                 pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=False)
                 self.exact_form = defuzz.ExactSum(pieces, self.mid, self.impl, self.rule_terms)
@@ -147,7 +155,8 @@ class OutputPlan:
                 # scaled by a power of two (exact; the centroid does not depend on it)
                 cols = np.flatnonzero(tiny)
                 vt = np.ascontiguousarray(v[:, cols])
-                area[cols], moment[cols] = form.area_moment(vt, None, defuzz.level_scale(vt))
+                weak = self.tiny_form or form
+                area[cols], moment[cols] = weak.area_moment(vt, None, defuzz.level_scale(vt))
             return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
         return self.sampled(firing, ws)
 
