@@ -1,0 +1,133 @@
+"""The engine's fast paths and backends against the reference forms they replace.
+
+- ``ExactPairwise`` (inclusion–exclusion, at most two overlapping terms) against the layered
+  ``ExactMaxMin`` on random partitions and random levels (hypothesis), weak levels included;
+- ``Engine(system, backend="c")`` and ``system.compile("c")`` against the numpy engine on fresh
+  points, with the engine's input errors in front and a clear error without a C compiler;
+- ``System.evaluate`` returns an ``Evaluation`` (a dict) whose type a downstream mypy sees.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fuzzydsl
+from fuzzydsl import defuzz
+from fuzzydsl.defuzz.pairwise import ExactPairwise, applies
+from fuzzydsl.engine import Engine, Evaluation
+from fuzzydsl.errors import FuzzyValueError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@st.composite
+def partitions(draw: st.DrawFn) -> tuple[list[tuple[str, tuple[float, ...]]], float, float]:
+    """Terms over [0, 1] of which at most two overlap: triangles/trapezoids whose feet reach at
+    most the next term's peak start (random widths, shoulders, gaps allowed)."""
+    n = draw(st.integers(2, 6))
+    cuts = sorted(draw(st.lists(st.floats(0.0, 1.0), min_size=2 * n, max_size=2 * n)))
+    shapes = []
+    for k in range(n):
+        b, c = cuts[2 * k], cuts[2 * k + 1]
+        a = cuts[2 * k - 1] if k else draw(st.sampled_from([b, max(0.0, b - 0.2)]))
+        d = cuts[2 * k + 2] if k + 1 < n else draw(st.sampled_from([c, min(1.0, c + 0.2)]))
+        shapes.append(("trapezoid", (a, b, c, d)))
+    return shapes, 0.0, 1.0
+
+
+@given(partitions(), st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6),
+       st.sampled_from([1.0, 1e-9, 1e-200]))
+@settings(max_examples=150, deadline=None)
+def test_pairwise_equals_the_layered_form(part, levels, scale) -> None:
+    shapes, lo, hi = part
+    from fuzzydsl.membership import SHAPES
+
+    verts = [SHAPES[s].polyline(p, lo, hi)[0] for s, p in shapes]
+    pieces = defuzz.Pieces(shapes, verts, lo, hi, split_crossings=True)
+    terms = np.arange(len(shapes))
+    assert applies(pieces, terms)
+    h = (np.array(levels[: len(shapes)]) * scale)[:, None]
+    want_a, want_m = defuzz.ExactMaxMin(pieces, 0.5).area_moment(h)
+    got_a, got_m = ExactPairwise(pieces, 0.5, terms).area_moment(h)
+    top = float(np.max(h))
+    # areas are at most the range times the top level; both forms are exact up to rounding
+    assert abs(got_a[0] - want_a[0]) <= 1e-12 * max(top, 1e-300)
+    assert abs(got_m[0] - want_m[0]) <= 1e-12 * max(top, 1e-300)
+    point_a, point_m = ExactPairwise(pieces, 0.5, terms).point(h[:, 0].tolist())
+    assert point_a == got_a[0] and point_m == got_m[0]  # the one-point path: the same doubles
+
+
+def test_table1_uses_the_pairwise_form_and_agrees_with_the_layered_one() -> None:
+    system = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    fast, layered = Engine(system), Engine(system)
+    assert all(isinstance(p.exact_form, ExactPairwise) for p in fast.outputs)
+    for p in layered.outputs:
+        p.exact_form, p.tiny_form = p.tiny_form, None
+    rng = np.random.default_rng(5)
+    pts = {v.name: rng.uniform(-1.1, 1.1, 5000) for v in system.inputs}
+    a, b = fast.evaluate(pts), layered.evaluate(pts)
+    for name, width in (("dKp", 0.6), ("dKi", 0.12)):
+        assert np.max(np.abs(a[name] - b[name])) <= 1e-12 * width
+
+
+def test_evaluate_returns_an_evaluation_dict() -> None:
+    system = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    res = system.evaluate({"e": 0.3, "ed": -0.2})
+    assert isinstance(res, Evaluation) and isinstance(res, dict)
+    assert set(res) == {"dKp", "dKi"} and res.fallback == {"dKp": False, "dKi": False}
+    with pytest.raises(AttributeError, match="firing=True"):
+        res.firing
+    assert system.evaluate({"e": 0.3, "ed": -0.2}, firing=True).firing.shape == (49,)
+
+
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
+                              reason="no C compiler on this machine")
+
+
+@pytest.fixture(autouse=True)
+def _cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+@needs_cc
+@pytest.mark.parametrize("name", ["fuzzy_pi", "avoidance", "angular_pi"])
+def test_c_backend_agrees_with_the_engine_on_fresh_points(name: str) -> None:
+    system = fuzzydsl.load(ROOT / "rules" / f"{name}.fz")
+    native = system.compile("c")
+    rng = np.random.default_rng(17)
+    pts = {v.name: rng.uniform(v.low, v.high, 3000) for v in system.inputs}
+    want, got = system.evaluate(pts), native.evaluate(pts)
+    for out in system.outputs:
+        assert np.max(np.abs(got[out.name] - want[out.name])) <= 1e-9 * (out.high - out.low)
+    one = {k: float(v[7]) for k, v in pts.items()}
+    for k, v in native.evaluate(one).items():
+        assert isinstance(v, float) and abs(v - want[k][7]) <= 1e-9
+
+
+@needs_cc
+def test_c_backend_checks_inputs_like_the_engine() -> None:
+    system = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    native = Engine(system, backend="c")
+    for bad in ({"e": 0.1}, {"e": float("nan"), "ed": 0.0}, {"e": "x", "ed": 0.0}):
+        with pytest.raises(FuzzyValueError) as theirs:
+            system.evaluate(bad)
+        with pytest.raises(FuzzyValueError) as ours:
+            native.evaluate(bad)
+        assert str(ours.value) == str(theirs.value)
+
+
+def test_no_c_compiler_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from fuzzydsl.compile.native import NativeUnavailable
+
+    monkeypatch.setenv("CC", "no-such-cc-xyz")
+    system = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    with pytest.raises(NativeUnavailable, match="no C compiler found"):
+        Engine(system, backend="c")
+    with pytest.raises(ValueError, match="unknown backend"):
+        Engine(system, backend="fortran")
