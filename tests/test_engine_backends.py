@@ -131,3 +131,46 @@ def test_no_c_compiler_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None
         Engine(system, backend="c")
     with pytest.raises(ValueError, match="unknown backend"):
         Engine(system, backend="fortran")
+
+
+@pytest.mark.parametrize("defuzzifier", ["centroid", "bisector", "mom", "som", "lom"])
+def test_sampled_outputs_do_not_depend_on_a_common_weak_scale(defuzzifier: str) -> None:
+    """With the prod implication and max aggregation, every sampled defuzzifier depends on the
+    rule strengths only up to a common positive factor: rule weights of 2^-1000 (products down in
+    the subnormals) give the values of weight 1 (issue 11: weak firing on sampled outputs)."""
+    base = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    settings = base.settings.model_copy(update={"implication": "prod"})
+    outputs = tuple(o.model_copy(update={"defuzzifier": defuzzifier, "resolution": 101})
+                    for o in base.outputs)
+    strong = base.model_copy(update={"settings": settings, "outputs": outputs})
+    weak = strong.model_copy(update={"rules": tuple(r.model_copy(update={"weight": 2.0 ** -1000})
+                                                    for r in strong.rules)})
+    rng = np.random.default_rng(3)
+    pts = {v.name: rng.uniform(-1, 1, 400) for v in base.inputs}
+    a, b = Engine(strong).evaluate(pts), Engine(weak).evaluate(pts)
+    for out in base.outputs:
+        assert not b.fallback[out.name].any()
+        assert np.max(np.abs(a[out.name] - b[out.name])) <= 1e-12 * (out.high - out.low)
+
+
+def test_subnormal_firing_on_a_sampled_output_keeps_its_centroid() -> None:
+    """tests/fuzz/known engine-183: one rule firing at a subnormal level on a gaussian output;
+    min(w, μ_k) is exact, so the centroid is Σ min(w, μ_k)·x_k / Σ min(w, μ_k) in rationals."""
+    from fractions import Fraction
+
+    from fuzzydsl.membership import evaluate as membership
+
+    system = fuzzydsl.loads("""system g { }
+input x0 [0, 1] { t1 = triangle(0, 0.6, 1) }
+output y1 [0.5, 0.5000000025] { NB = gaussian(0.5, 3e-11) }
+rules { if x0 is t1 then y1 is NB }
+""")
+    w = float(membership("triangle", (0, 0.6, 1), np.array([5e-324]))[0])
+    assert 0 < w < 1e-322
+    x = np.linspace(0.5, 0.5000000025, 101)
+    mu = np.minimum(w, membership("gaussian", (0.5, 3e-11), x))
+    num = sum(Fraction(float(m)) * Fraction(float(xi)) for m, xi in zip(mu, x))
+    den = sum(Fraction(float(m)) for m in mu)
+    want = float(num / den)
+    got = system.evaluate({"x0": 5e-324})["y1"]
+    assert abs(got - want) <= max(1e-12 * 2.5e-9, 4 * float(np.spacing(want)))  # a few ulps

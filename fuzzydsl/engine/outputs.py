@@ -18,6 +18,7 @@ Array = NDArray[Any]
 CHUNK = 2048  # points per block: keeps every (rows × points) array inside the CPU caches
 SAMPLED_BLOCK = 1 << 17  # samples × points per block on the sampled path (~1 MB per buffer)
 TINY_AREA = 2.0 ** -800  # exact centroids with a smaller area are recomputed with scaled levels
+WEAK_LEVEL = 2.0 ** -900  # sampled points whose levels are all weaker are rescaled (``_weak``)
 SMALL = 16  # up to this many points, fewer and larger numpy calls (one-point calls are overhead)
 
 
@@ -90,6 +91,8 @@ class OutputPlan:
             if len(nz):
                 support[t] = (int(nz[0]), int(nz[-1]) + 1)
         self.ufunc = UFUNCS.get(norms.TNORMS[self.impl])  # min/prod in place, else None
+        # scale-free exactly: min (exact) or prod (linear) implication, max or sum aggregation
+        self.rescalable = self.impl in ("min", "prod") and self.agg in ("max", "sum")
         if self.agg == "max":
             # max_r I(w_r, m) = I(max_r w_r, m) (t-norms are monotone): one pass per term, on
             # its support. The first term to reach a sample writes I there directly; later ones
@@ -171,14 +174,39 @@ class OutputPlan:
         else:
             v = firing
         if n <= self.block:
-            return self.sampled_defuzz(self.x, self.aggregate(v, ws), ws)
-        value = ws(self, "value", (n,))
-        ok = ws(self, "ok", (n,), bool)
-        size = -(-n // -(-n // self.block))  # equal blocks: 2048 → 2 × 1024, not 1297 + 751
-        for s in range(0, n, size):
-            e = min(n, s + size)
-            value[s:e], ok[s:e] = self.sampled_defuzz(self.x, self.aggregate(v[:, s:e], ws), ws)
+            value, ok = self.sampled_defuzz(self.x, self.aggregate(v, ws), ws)
+        else:
+            value = ws(self, "value", (n,))
+            ok = ws(self, "ok", (n,), bool)
+            size = -(-n // -(-n // self.block))  # equal blocks: 2048 → 2 × 1024, not 1297 + 751
+            for s in range(0, n, size):
+                e = min(n, s + size)
+                value[s:e], ok[s:e] = self.sampled_defuzz(self.x, self.aggregate(v[:, s:e], ws),
+                                                          ws)
+        own = v[self.rules] if self.kind == "rules" else v  # this output's levels
+        if self.rescalable and len(own):
+            top = np.max(own, axis=0)
+            weak = (top > 0) & (top < WEAK_LEVEL)
+            if weak.any():
+                cols = np.flatnonzero(weak)
+                value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),
+                                                   defuzz.level_scale(own[:, cols]))
         return value, ok
+
+    def _weak(self, v: Array, scale: Array) -> tuple[Array, Array]:
+        """The sampled defuzzifiers of points whose levels are all below ``WEAK_LEVEL``.
+
+        Centroid, bisector and the maxima depend on μ only up to a positive factor, so μ is
+        scaled by a power of two (exact) that brings the top level into [½, 1): products and
+        sums of subnormal degrees would otherwise round away. With the prod implication the
+        levels are scaled before (s·w·μ_t, rounded once, is what w·μ_t was meant to be), with
+        min after (min(w, μ_t) is exact, its products and sums are not)."""
+        if self.impl == "prod":
+            mu = self.aggregate(v * scale, defuzz.Workspace()).copy()
+        else:
+            mu = self.aggregate(v, defuzz.Workspace()) * scale
+        value, ok = self.sampled_defuzz(self.x, mu, defuzz.Workspace())
+        return value.copy(), ok.copy()
 
     def aggregate(self, v: Array, ws: defuzz.Workspace) -> Array:
         """The sampled aggregate (R, N): S_r I(w_r, μ_{t_r}(x_k)), from the per-term max levels
