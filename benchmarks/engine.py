@@ -3,6 +3,7 @@
     python benchmarks/engine.py                  # rules/fuzzy_pi.fz and rules/avoidance.fz
     python benchmarks/engine.py --sizes 1,1000 --time 0.2
     python benchmarks/engine.py --no-peers       # ours only
+    python benchmarks/engine.py --clock cpu      # CPU time: steadier on a shared machine
 
 Rows, in one run: the reference engine (exact centroid, then 101 samples), the same engine with
 ``backend="c"`` (the generated C through ctypes, the engine's input checks in front; skipped
@@ -41,15 +42,18 @@ Points = dict[str, np.ndarray]
 Implementation = Callable[[Path, Points, int, float], float]
 
 
+CLOCK: Callable[[], float] = time.perf_counter  # --clock cpu: time.process_time
+
+
 def measure(run: Callable[[], object], n_points: int, budget: float) -> float:
     """Best points/s over repeated runs within ``budget`` seconds (at least 3 runs)."""
     run()  # warm-up: builds the engine, fills caches
     best = float("inf")
     spent, runs = 0.0, 0
     while runs < 3 or spent < budget:
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         run()
-        dt = time.perf_counter() - t0
+        dt = CLOCK() - t0
         best, spent, runs = min(best, dt), spent + dt, runs + 1
     return n_points / best
 
@@ -210,7 +214,12 @@ def main() -> None:
     ap.add_argument("--time", type=float, default=0.5, help="seconds per measurement")
     ap.add_argument("--only", help="run implementations whose name contains this")
     ap.add_argument("--no-peers", action="store_true", help="skip pyfuzzylite and scikit-fuzzy")
+    ap.add_argument("--clock", choices=["wall", "cpu"], default="wall",
+                    help="cpu: this process's CPU time (steadier on a loaded machine; ours only, "
+                         "the peers always report wall time)")
     args = ap.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "cpu" else time.perf_counter
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     impls = {k: v for k, v in IMPLEMENTATIONS.items() if not args.only or args.only in k}
     head = f"{'system':<14} {'implementation':<24}" + "".join(f"{_label(n):>20}" for n in sizes)
