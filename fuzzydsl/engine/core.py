@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import Any, Callable, Literal, Protocol, overload
+from typing import Any, Callable, Literal, Protocol, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -17,6 +17,7 @@ from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, rea
                       warns_when_clamped)
 from ..ir import lower
 from ..model import Evaluator, System, exact_obstacle, provide_engine
+from ..model.system import Matrix
 from .firing import RuleFiring
 from .outputs import CHUNK, OutputPlan
 from .point import PointPlan
@@ -95,10 +96,11 @@ class Engine:
     def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation: ...
 
     @overload
-    def evaluate(self, inputs: NDArray[Any] | list[Any] | tuple[Any, ...], *,
-                 firing: Literal[False] = False) -> NDArray[np.float64]: ...
+    def evaluate(self, inputs: Matrix, *, firing: Literal[False] = False
+                 ) -> NDArray[np.float64]: ...
 
-    def evaluate(self, inputs: Any, *, firing: bool = False) -> Any:
+    def evaluate(self, inputs: Inputs | Matrix, *, firing: bool = False
+                 ) -> Evaluation | NDArray[np.float64]:
         """Outputs at the given points: name → array (input shape), or float for scalars, as an
         ``Evaluation`` (a dict) whose ``fallback`` says where no rule fired; with
         ``firing=True`` also ``firing`` (…, n_rules).
@@ -113,7 +115,7 @@ class Engine:
         if matrix is not None:
             res = self.evaluate(matrix[0], firing=firing)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
-        X, shape, scalar = self._read_inputs(inputs)
+        X, shape, scalar = self._read_inputs(cast(Inputs, inputs))  # a mapping (checked there)
         if self._kernel is not None and not firing:
             return self._evaluate_kernel(X, shape, scalar)
         if scalar:

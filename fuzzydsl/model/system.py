@@ -9,7 +9,7 @@ arrows stay text → model → IR → engine: nothing here imports the IR or the
 from __future__ import annotations
 
 from functools import cached_property
-from typing import Any, Callable, Literal, Protocol
+from typing import Any, Callable, Literal, Protocol, Union, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,6 +24,8 @@ from .base import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, MAMDANI_DEFUZZIFIERS, NO_
 from .rules import Rule, Table, propositions
 from .variables import Variable
 
+#: points as rows, inputs as columns (MATLAB's ``evalfis``)
+Matrix = Union[NDArray[Any], list[Any], tuple[Any, ...]]
 #: Implications and aggregations whose aggregate of polylines is again a polyline (exact centroid).
 EXACT_IMPLICATIONS = ("min", "prod")
 EXACT_AGGREGATIONS = ("max", "sum")
@@ -38,7 +40,12 @@ class Evaluator(Protocol):
     @property
     def output_names(self) -> tuple[str, ...]: ...
 
+    @overload
     def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation: ...
+
+    @overload
+    def evaluate(self, inputs: Matrix, *, firing: Literal[False] = False
+                 ) -> NDArray[np.float64]: ...
 
     def firing(self, inputs: Inputs) -> NDArray[np.float64]: ...
 
@@ -202,10 +209,21 @@ class System(Frozen):
 
     # -- evaluation: the model handed down the pipeline (model → IR → engine), via the hook --
 
-    def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation:
+    @overload
+    def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation: ...
+
+    @overload
+    def evaluate(self, inputs: Matrix, *, firing: Literal[False] = False
+                 ) -> NDArray[np.float64]: ...
+
+    def evaluate(self, inputs: Inputs | Matrix, *, firing: bool = False
+                 ) -> Evaluation | NDArray[np.float64]:
         """Evaluate the system at one point or a batch (see ``fuzzydsl.engine.Engine.evaluate``):
-        output name → float (all-scalar inputs) or array (the inputs' broadcast shape)."""
-        return self.engine.evaluate(inputs, firing=firing)
+        output name → float (all-scalar inputs) or array (the inputs' broadcast shape); an
+        (N, M) array of points (MATLAB's ``evalfis``) gives an (N, K) array."""
+        engine: Any = self.engine  # either overload, as the caller chose
+        result: Evaluation | NDArray[np.float64] = engine.evaluate(inputs, firing=firing)
+        return result
 
     @cached_property
     def engine(self) -> Evaluator:
