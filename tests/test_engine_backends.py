@@ -174,3 +174,20 @@ rules { if x0 is t1 then y1 is NB }
     want = float(num / den)
     got = system.evaluate({"x0": 5e-324})["y1"]
     assert abs(got - want) <= max(1e-12 * 2.5e-9, 4 * float(np.spacing(want)))  # a few ulps
+
+
+def test_one_point_at_a_tiny_level_is_the_batch_value() -> None:
+    """A pairwise output whose area is below the rescaling threshold: the one-point path hands
+    it to the batch plan (found by test_inputs' hypothesis test at x = 2.2e-309)."""
+    system = fuzzydsl.loads("""system g { }
+input x [0, 1] { a = triangle(0, 1, 2) }
+output y [0, 1] default 0.25 { lo mid hi = partition(triangle) }
+rules { if x is a then y is hi }
+""")
+    engine = Engine(system)
+    assert isinstance(engine.outputs[0].exact_form, ExactPairwise)
+    for x in (2.2e-309, 5e-324, 1e-200, 0.3):
+        one = engine.evaluate({"x": x})
+        batch = engine.evaluate({"x": np.array([x, 0.5])})
+        assert one.fallback["y"] is False and one["y"] == batch["y"][0]
+        assert 0.5 < one["y"] <= 1.0  # the centroid of the clipped 'hi' shoulder

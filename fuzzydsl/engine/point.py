@@ -88,17 +88,17 @@ class PointPlan:
         """(value, fired) of output o; ``column()`` the strengths as a column, for the batch
         plans."""
         plan, kind = self.outputs[o], self.fast[o]
-        if kind == "pairwise" or kind == "sugeno":
-            if kind == "pairwise":
-                h = self.levels(plan, w, np.maximum)
-                form: ExactPairwise = plan.exact_form
-                area, moment = form.point(h)
-                if area > 0 and any(v > 0 for v in h):
-                    if area >= TINY_AREA:
-                        return plan.mid + moment / area, True
-                else:
-                    return 0.0, False
+        if kind == "sugeno":
             return _sugeno(plan, self.levels(plan, w, np.add), x)
+        if kind == "pairwise":
+            h = self.levels(plan, w, np.maximum)
+            form: ExactPairwise = plan.exact_form
+            area, moment = form.point(h)
+            if not (area > 0 and any(v > 0 for v in h)):
+                return 0.0, False
+            if area >= TINY_AREA:
+                return plan.mid + moment / area, True
+            # levels so weak that the area is tiny: the batch plan rescales them
         v, ok = plan.evaluate(column(), X, ws)
         return float(v[0]), bool(ok[0])
 
