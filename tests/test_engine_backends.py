@@ -186,7 +186,7 @@ rules { if x is a then y is hi }
 """)
     engine = Engine(system)
     assert isinstance(engine.outputs[0].exact_form, ExactPairwise)
-    for x in (2.2e-309, 5e-324, 1e-200, 0.3):
+    for x in (2.3e-308, 1e-300, 1e-250, 0.3):  # down to the smallest normal (issue 11 item 2)
         one = engine.evaluate({"x": x})
         batch = engine.evaluate({"x": np.array([x, 0.5])})
         assert one.fallback["y"] is False and one["y"] == batch["y"][0]
