@@ -29,7 +29,6 @@ from numpy.typing import NDArray
 from ..engine import Engine, register_backend
 from ..evaluation import Evaluation, Inputs
 from ..model import System
-from .c import generate_c
 from .errors import CompileError
 
 Array = NDArray[Any]
@@ -57,6 +56,10 @@ def _compiler() -> str:
 def build_library(system: System) -> tuple[Path, str]:
     """(shared library, C system name), compiling only when the cache has no library for this
     source."""
+    # imported here, not at the top: `import fuzzydsl` registers this backend, and should not load
+    # the C generator and jinja2 for that (a downward import, no circle: c.py never imports this)
+    from .c import generate_c
+
     files: dict[str, str] = generate_c(system, float_type="double", mode="exact")
     c_name = next(n for n in files if n.endswith(".c"))
     h_name = next(n for n in files if n.endswith(".h"))
