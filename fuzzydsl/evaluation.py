@@ -35,7 +35,8 @@ class Evaluation(dict[str, Value]):
 
     @property
     def outputs(self) -> dict[str, Value]:
-        return dict(self)
+        """The mapping itself (what the earlier dataclass held as a field)."""
+        return self
 
     @property
     def firing(self) -> NDArray[np.float64]:
