@@ -117,6 +117,15 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         return JSONResponse(await run_in_threadpool(views.probe, body.get("text", ""),
                                                     path_of(body), body.get("inputs") or {}))
 
+    async def view(request: Request) -> Response:
+        body = await _body(request)
+        surface_of = body.get("surface")
+        if surface_of is not None and not isinstance(surface_of, dict):
+            raise ServeFileError("'surface' must be an object {x, y, output, n}", 400)
+        return JSONResponse(await run_in_threadpool(views.view, body.get("text", ""),
+                                                    path_of(body), body.get("inputs") or {},
+                                                    surface_of))
+
     async def format_(request: Request) -> Response:
         body = await _body(request)
         text = await run_in_threadpool(views.format_text, body.get("text", ""), path_of(body))
@@ -166,6 +175,7 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         Route("/api/curves", _guarded(curves), methods=["POST"]),
         Route("/api/surface", _guarded(surface), methods=["POST"]),
         Route("/api/probe", _guarded(probe), methods=["POST"]),
+        Route("/api/view", _guarded(view), methods=["POST"]),
         Route("/api/format", _guarded(format_), methods=["POST"]),
         Route("/api/save", _guarded(save), methods=["POST"]),
         Route("/api/compile", _guarded(compile_), methods=["POST"]),

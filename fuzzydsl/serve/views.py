@@ -6,6 +6,7 @@ version share one ``Engine``."""
 
 from __future__ import annotations
 
+import bisect
 import functools
 import io
 import threading
@@ -16,7 +17,9 @@ import numpy as np
 
 from .. import lint, loading, membership, norms
 from ..engine import Engine
-from ..errors import FuzzyError
+from ..errors import FuzzyError, Span
+from ..lint import fixes as quickfix
+from ..lint.diagnostic import Diagnostic, from_error
 from ..model import System, Variable
 
 CURVE_POINTS = 201
@@ -48,25 +51,80 @@ class ViewError(Exception):
         self.status = status
 
 
-def _span_json(span: Any) -> dict[str, int]:
+def _span_json(span: Span) -> dict[str, int]:
     return {"line": span.line, "column": span.column, "end_line": span.end_line,
             "end_column": span.end_column}
 
 
+class _Utf16:
+    """Python offsets (code points) → the page's (UTF-16 units, as CodeMirror counts)."""
+
+    def __init__(self, text: str) -> None:
+        self.astral = [i for i, ch in enumerate(text) if ord(ch) > 0xFFFF]
+
+    def __call__(self, offset: int) -> int:
+        return offset + bisect.bisect_left(self.astral, offset)
+
+
+def _fix_json(fix: quickfix.Fix, utf16: _Utf16) -> dict[str, Any]:
+    return {"title": fix.title, "edits": [{"from": utf16(e.start), "to": utf16(e.end),
+                                           "insert": e.text} for e in fix.edits]}
+
+
+def _fixes_of(text: str, system: System | None, error: FuzzyError | None,
+              d: Diagnostic, start: int) -> list[quickfix.Fix]:
+    """The quick fixes the language server offers for ``d`` (``lint.fixes``, shared with
+    ``fuzzyc lint --fix``), then "mark as deliberate" for a lint finding."""
+    if d.is_parse_error:
+        return quickfix.for_error(text, error) if error is not None else []
+    found = quickfix.for_diagnostic(text, system, d)
+    noqa = quickfix.noqa(text, d.code, start)
+    return found + ([noqa] if noqa is not None else [])
+
+
 @_cached
 def diagnostics(text: str, path: str | None) -> list[dict[str, Any]]:
-    """The linter's findings (a parse error is one FZ1xx finding), as ``fuzzyc lint`` gives."""
+    """The linter's findings (a parse error is one FZ1xx finding), as ``fuzzyc lint`` gives,
+    each with its span as the page's offsets and its quick fixes."""
     config = lint.config_for(path) if path else None
-    found = lint.lint_text(text, path, config=config)
-    return [{"code": d.code, "severity": d.severity, "message": d.message, "fix": d.fix,
-             "witness": dict(d.witness) if d.witness is not None else None, **_span_json(d.span)}
-            for d in found]
+    system, error = _parsed(text, path)
+    found = [from_error(error)] if error is not None else []
+    if system is not None:
+        try:
+            found = lint.lint(system, config=config, text=text)
+        except FuzzyError as err:
+            error = err.located(path, text)
+            found = [from_error(error)]
+    src, utf16 = quickfix.Source(text), _Utf16(text)
+    out = []
+    for d in found:
+        start, end = src.span_offsets(d.span)
+        fixes = _fixes_of(text, system, error, d, start)
+        out.append({"code": d.code, "severity": d.severity, "message": d.message, "fix": d.fix,
+                    "witness": dict(d.witness) if d.witness is not None else None,
+                    **_span_json(d.span), "from": utf16(start), "to": utf16(max(end, start)),
+                    "fixes": [_fix_json(f, utf16) for f in fixes]})
+    return out
+
+
+@_cached
+def _parsed(text: str, path: str | None) -> tuple[System | None, FuzzyError | None]:
+    """The parsed model before validation, shared by the loader and the linter (one parse per
+    text: the parse is most of a view's time)."""
+    try:
+        return lint.parse(text, path), None
+    except FuzzyError as err:
+        return None, err.located(path, text)
 
 
 @_cached
 def _load(text: str, path: str | None) -> tuple[System | None, str | None]:
+    """The validated system, as ``loading.loads`` gives for a ``.fz`` text, or the error."""
+    parsed, error = _parsed(text, path)
     try:
-        return loading.loads(text, path), None
+        if parsed is None:
+            raise error or FuzzyError("does not parse")
+        return loading.validated(parsed, text), None
     except FuzzyError as err:
         return None, err.render()
 
@@ -192,9 +250,29 @@ def _aggregate(sys_: System, out: Variable, strengths: np.ndarray, xs: np.ndarra
     return np.round(total, 6).tolist()
 
 
+def _sugeno(sys_: System, out: Variable, strengths: np.ndarray,
+            point: Mapping[str, float]) -> dict[str, Any]:
+    """A Sugeno output's aggregated "set": each term's value z_t at the (clamped) point and the
+    summed strength W_t of the rules concluding it — the spikes whose weighted average (or sum)
+    is the output."""
+    x = np.array([min(max(point[v.name], v.low), v.high) for v in sys_.inputs])
+    weights = dict.fromkeys(out.term_names, 0.0)
+    for r, rule in enumerate(sys_.rules):
+        for c in rule.consequents:
+            if c.variable == out.name:
+                weights[c.term] += float(strengths[r])
+    spikes = []
+    for t in out.terms:
+        p = np.asarray(t.params, dtype=float)
+        z = float(p[0]) if t.shape == "constant" else float(p[:-1] @ x + p[-1])
+        spikes.append({"term": t.name, "z": z, "weight": weights[t.name]})
+    return {"defuzzifier": sys_.defuzzifier_of(out), "spikes": spikes}
+
+
 def probe(text: str, path: str | None, inputs: Mapping[str, Any]) -> dict[str, Any]:
-    """What the engine does at one point: rule strengths, each output's aggregated set and
-    defuzzified value, which inputs were clamped and which outputs fell back to their default."""
+    """What the engine does at one point: rule strengths, each output's aggregated set (a
+    Mamdani output's sampled set, a Sugeno output's weighted consequents) and defuzzified value,
+    which inputs were clamped and which outputs fell back to their default."""
     sys_ = system(text, path)
     point = _point(sys_, inputs)
     clamped = {v.name: not (v.low <= point[v.name] <= v.high) for v in sys_.inputs}
@@ -210,12 +288,42 @@ def probe(text: str, path: str | None, inputs: Mapping[str, Any]) -> dict[str, A
         entry: dict[str, Any] = {"name": out.name, "value": float(ev[out.name]),
                                  "fallback": bool(ev.fallback[out.name]),
                                  "low": out.low, "high": out.high}
-        if not any(_is_sugeno_term(t.shape) for t in out.terms):
+        if out.is_sugeno:
+            entry["sugeno"] = _sugeno(sys_, out, strengths, point)
+        else:
             xs = np.linspace(out.low, out.high, CURVE_POINTS)
             entry["xs"] = xs.tolist()
             entry["aggregate"] = _aggregate(sys_, out, strengths, xs)
         outputs.append(entry)
     return {"inputs": point, "clamped": clamped, "rules": rules, "outputs": outputs}
+
+
+def _in_range(sys_: System, given: Mapping[str, Any]) -> dict[str, Any]:
+    """The page's slider values for this text: a value its (maybe edited) range no longer holds
+    goes back to the middle, as the page's sliders do."""
+    point = _point(sys_, given)
+    return {v.name: point[v.name] if v.low <= point[v.name] <= v.high else 0.5 * (v.low + v.high)
+            for v in sys_.inputs}
+
+
+def view(text: str, path: str | None, inputs: Mapping[str, Any],
+         surface_of: Mapping[str, Any] | None) -> dict[str, Any]:
+    """Everything the panels draw for one text in one answer (one load, one round trip): the
+    curves, the probe at the sliders' point and the surface through it. The surface's x, y and
+    output are the page's choice when this text has them, else its first two inputs and first
+    output (an edit may rename them); no surface for fewer than two inputs."""
+    sys_ = system(text, path)
+    point = _in_range(sys_, inputs)
+    out: dict[str, Any] = {"curves": curves(text, path), "probe": probe(text, path, point)}
+    ins, outs = [v.name for v in sys_.inputs], [v.name for v in sys_.outputs]
+    want = surface_of or {}
+    x, y, output = want.get("x"), want.get("y"), want.get("output")
+    if len(ins) >= 2:
+        x = x if x in ins else (ins[0] if y != ins[0] else ins[1])
+        y = y if y in ins and y != x else next(n for n in ins if n != x)
+        output = output if output in outs else outs[0]
+        out["surface"] = surface(text, path, x, y, output, point, int(want.get("n", 41)))
+    return out
 
 
 def format_text(text: str, path: str | None) -> str:

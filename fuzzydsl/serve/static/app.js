@@ -2,7 +2,7 @@
 // text that loads (debounced 150 ms). No network but this server.
 "use strict";
 const state = { name: null, version: null, good: null, inputs: [], outputs: [], point: {},
-  editAt: null, timer: null, probeTimer: null, times: { firstLoad: null, editToSurface: [] } };
+  editAt: null, timer: null, probeTimer: null, times: { firstLoad: null, editToSurface: [], phases: [] } };
 window.fz = state;
 const $ = (id) => document.getElementById(id);
 const COLORS = ["#36c", "#c33", "#393", "#c90", "#939", "#099", "#666", "#e6a"];
@@ -19,7 +19,6 @@ function status(msg, bad) { const s = $("status"); s.textContent = msg; s.style.
 
 function showDiagnostics(diags) {
   const ul = $("diagnostics"); ul.innerHTML = "";
-  const doc = state.editor.view.state.doc;
   const marks = [];
   for (const d of diags) {
     const li = document.createElement("li");
@@ -27,12 +26,12 @@ function showDiagnostics(diags) {
     const w = d.witness ? " at " + Object.entries(d.witness).map(([k, v]) => `${k}=${(+v).toPrecision(3)}`).join(", ") : "";
     li.textContent = `${d.line}:${d.column} ${d.severity} ${d.code}: ${d.message}${w}`;
     ul.appendChild(li);
-    const at = (line, col) => { const l = doc.line(Math.min(Math.max(line, 1), doc.lines)); return Math.min(l.from + col - 1, l.to); };
-    const from = at(d.line, d.column);
-    marks.push({ from, to: Math.max(at(d.end_line, d.end_column), from + 1), severity: d.severity,
+    // the server's offsets are the editor's (UTF-16, as CodeMirror counts)
+    marks.push({ from: d.from, to: Math.max(d.to, d.from + 1), severity: d.severity, fixes: d.fixes,
       message: `${d.code}: ${d.message}${w}${d.fix ? " — " + d.fix : ""}` });
   }
-  state.editor.setDiagnostics(marks);
+  state.editor.setDiagnostics(marks, (fix, applied) =>
+    status(applied ? "fixed: " + fix.title : "the text changed since this fix was offered; try again", !applied));
 }
 
 function fillSelect(sel, names, keep) {
@@ -89,7 +88,21 @@ function drawCurves(data) {
 
 async function probe() {
   if (!state.good) return;
-  const { data } = await api("/api/probe", { text: state.good, name: state.name, inputs: state.point });
+  drawProbe((await api("/api/probe", { text: state.good, name: state.name, inputs: state.point })).data);
+}
+
+function drawSugeno(cv, o) {
+  // a Sugeno output's aggregate: a spike of height W_t at each term's value z_t, the output marked
+  const spikes = o.sugeno.spikes, c = cv.getContext("2d"), W = cv.width, H = cv.height;
+  const top = Math.max(1, ...spikes.map((s) => s.weight));
+  const px = (x) => ((x - o.low) / (o.high - o.low || 1)) * (W - 10) + 5, py = (y) => H - 12 - (y / top) * (H - 20);
+  c.clearRect(0, 0, W, H); c.strokeStyle = COLORS[0]; c.lineWidth = 3;
+  for (const s of spikes) if (s.weight > 0) { c.beginPath(); c.moveTo(px(s.z), py(0)); c.lineTo(px(s.z), py(s.weight)); c.stroke(); }
+  c.lineWidth = 1; c.strokeStyle = "#000"; c.beginPath(); c.moveTo(px(o.value), 0); c.lineTo(px(o.value), H); c.stroke();
+  c.fillStyle = "#444"; c.fillText(String(o.low), 2, H - 1); const t = String(o.high); c.fillText(t, W - c.measureText(t).width - 2, H - 1);
+}
+
+function drawProbe(data) {
   const ol = $("rules"); ol.innerHTML = "";
   for (const r of data.rules.filter((r) => r.strength > 0).sort((a, b) => b.strength - a.strength)) {
     const li = document.createElement("li"); li.dataset.index = r.index; li.dataset.strength = r.strength;
@@ -104,9 +117,18 @@ async function probe() {
   for (const o of data.outputs) {
     const div = document.createElement("div"); div.className = "out";
     div.innerHTML = `<b>${o.name}</b> = <span class="value" id="out-${o.name}" data-value="${o.value}">${o.value.toPrecision(6)}</span>${o.fallback ? " (no rule fired: default)" : ""}`;
-    if (o.aggregate) {
-      const cv = document.createElement("canvas"); cv.width = 320; cv.height = 60; div.appendChild(cv);
-      drawCurve(cv, o.xs, [{ ys: o.aggregate, fill: true }], o.low, o.high, o.value);
+    if (o.aggregate || o.sugeno) {
+      const cv = document.createElement("canvas"); cv.width = 320; cv.height = 60; cv.dataset.output = o.name; div.appendChild(cv);
+      if (o.aggregate) drawCurve(cv, o.xs, [{ ys: o.aggregate, fill: true }], o.low, o.high, o.value);
+      else {
+        drawSugeno(cv, o);
+        const ul = document.createElement("ul"); ul.className = "spikes";
+        for (const sp of o.sugeno.spikes) {
+          const li = document.createElement("li"); li.dataset.term = sp.term; li.dataset.z = sp.z; li.dataset.weight = sp.weight;
+          li.textContent = `${sp.term}: z = ${sp.z.toPrecision(4)}, weight ${sp.weight.toFixed(3)}`; ul.appendChild(li);
+        }
+        div.appendChild(ul); div.appendChild(document.createTextNode(o.sugeno.defuzzifier));
+      }
     }
     box.appendChild(div);
   }
@@ -121,7 +143,10 @@ async function surface() {
   if (!state.good || state.inputs.length < 2) { $("surface-range").textContent = state.inputs.length < 2 ? "the surface needs two inputs" : ""; return; }
   const x = $("sx").value, y = $("sy").value, output = $("sout").value;
   if (x === y) { $("surface-range").textContent = "choose two different inputs"; return; }
-  const { data } = await api("/api/surface", { text: state.good, name: state.name, x, y, output, fixed: state.point, n: 41 });
+  drawSurface((await api("/api/surface", { text: state.good, name: state.name, x, y, output, fixed: state.point, n: 41 })).data);
+}
+
+function drawSurface(data) {
   const cv = $("surface"), c = cv.getContext("2d"), n = data.xs.length, m = data.ys.length;
   const img = c.createImageData(n, m);
   for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
@@ -130,39 +155,78 @@ async function surface() {
   }
   const tmp = document.createElement("canvas"); tmp.width = n; tmp.height = m; tmp.getContext("2d").putImageData(img, 0, 0);
   c.imageSmoothingEnabled = false; c.drawImage(tmp, 0, 0, cv.width, cv.height);
-  $("surface-range").textContent = `${output} over ${x} (→) and ${y} (↑), ${data.low} blue … ${data.high} red`;
+  $("surface-range").textContent = `${data.output} over ${data.x} (→) and ${data.y} (↑), ${data.low} blue … ${data.high} red`;
   cv.dataset.drawn = String(Date.now());
-  if (state.editAt !== null) { state.times.editToSurface.push(performance.now() - state.editAt); state.editAt = null; }
 }
 
+// One view request in flight at a time: an edit made meanwhile is sent when it returns, so a
+// fast typist never queues work on the server and the last text is always the one drawn. This,
+// not a long debounce, keeps the server to one view at a time.
+const flight = { busy: false, again: false };
+
 async function refresh(text) {
-  // the panels first (the surface is what an edit is waiting for), the linter's findings after
-  let c = null;
-  try { c = (await api("/api/curves", { text, name: state.name })).data; }
-  catch (e) { if (e.status !== 422) { status(e.message, true); return; } }
-  if (text !== state.editor.getText()) return; // a newer edit is on its way
-  if (c) {
+  if (flight.busy) { flight.again = true; return; }
+  flight.busy = true;
+  let ok = false;
+  try { ok = await refreshView(text); } finally { flight.busy = false; }
+  if (flight.again) {
+    flight.again = false; const t = state.editor.getText();
+    if (t !== text) { refresh(t); return; }
+  }
+  if (ok) analyse(text); // the linter's findings after the panels
+}
+
+async function refreshView(text) {
+  // the panels in one answer: curves, probe and the surface an edit is waiting for
+  const t0 = performance.now();
+  let v = null;
+  try {
+    v = (await api("/api/view", { text, name: state.name, inputs: state.point,
+      surface: { x: $("sx").value, y: $("sy").value, output: $("sout").value, n: 41 } })).data;
+  } catch (e) { if (e.status !== 422) { status(e.message, true); return false; } }
+  const t1 = performance.now();
+  if (text !== state.editor.getText()) return false; // a newer edit is on its way
+  if (v) {
     $("stale").hidden = true; state.good = text;
-    state.inputs = c.variables.filter((v) => v.kind === "input");
-    state.outputs = c.variables.filter((v) => v.kind === "output");
-    const names = state.inputs.map((v) => v.name);
-    fillSelect($("sx"), names, 0); fillSelect($("sy"), names, 1); fillSelect($("sout"), state.outputs.map((v) => v.name), 0);
+    const c = v.curves;
+    state.inputs = c.variables.filter((x) => x.kind === "input");
+    state.outputs = c.variables.filter((x) => x.kind === "output");
+    Object.assign(state.point, v.probe.inputs);
+    const names = state.inputs.map((x) => x.name);
+    fillSelect($("sx"), names, 0); fillSelect($("sy"), names, 1); fillSelect($("sout"), state.outputs.map((x) => x.name), 0);
     buildSliders(state.inputs);
+    if (v.surface) {
+      $("sx").value = v.surface.x; $("sy").value = v.surface.y; $("sout").value = v.surface.output;
+      drawSurface(v.surface);
+      if (state.editAt !== null) {
+        const done = performance.now();
+        state.times.editToSurface.push(done - state.editAt);
+        state.times.phases.push({ debounce: t0 - state.editAt, server: t1 - t0, draw: done - t1 });
+        state.editAt = null;
+      }
+    } else $("surface-range").textContent = "the surface needs two inputs";
+    drawProbe(v.probe);
     drawCurves(c);
-    try { await Promise.all([probe(), surface()]); } catch (e) { status(e.message, true); }
   } else { $("stale").hidden = false; state.editAt = null; }
+  return true;
+}
+
+async function analyse(text) {
   let a;
   try { a = (await api("/api/analyse", { text, name: state.name })).data; }
   catch (e) { status(e.message, true); return; }
   if (text !== state.editor.getText()) return;
+  state.analysed = text;
   showDiagnostics(a.diagnostics);
   status(!a.ok ? "does not load" : a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok", !a.ok);
   document.body.dataset.analysed = String(Date.now());
 }
 
+const DEBOUNCE_MS = 50; // an edit waits this long for a next keystroke (a burst is drawn once)
+
 function onEdit(text) {
   state.editAt = performance.now();
-  clearTimeout(state.timer); state.timer = setTimeout(() => refresh(text), 150);
+  clearTimeout(state.timer); state.timer = setTimeout(() => refresh(text), DEBOUNCE_MS);
 }
 
 async function open(name) {

@@ -1,5 +1,6 @@
 // The editor of fuzzyc serve: CodeMirror 6 with a StreamLanguage for .fz and lint squiggles
-// whose diagnostics the page sets from the server's /api/analyse answer.
+// whose diagnostics (and their quick fixes, as lint actions) the page sets from the server's
+// /api/analyse answer.
 import { EditorView, basicSetup } from "codemirror";
 import { EditorState } from "@codemirror/state";
 import { StreamLanguage } from "@codemirror/language";
@@ -23,7 +24,7 @@ const fz = StreamLanguage.define({
     if (word) {
       const w = word[0].toLowerCase();
       if (KEYWORDS.has(w)) return "keyword";
-      if (SHAPES.has(w)) return "function";
+      if (SHAPES.has(w)) return "variableName.function";
       return "variableName";
     }
     stream.next();
@@ -44,12 +45,24 @@ export function create(parent, text, onChange) {
     view,
     getText: () => view.state.doc.toString(),
     setText: (t) => view.dispatch({ changes: { from: 0, to: view.state.doc.length, insert: t } }),
-    // diagnostics: [{from, to, severity, message}] as character offsets
-    setDiagnostics: (diags) => {
-      const n = view.state.doc.length;
+    // diagnostics: [{from, to, severity, message, fixes: [{title, edits: [{from, to, insert}]}]}]
+    // with offsets into the current document. A fix is one transaction of all its edits, applied
+    // only to the text it was computed for: once the text has changed it is refused (onFix is
+    // told) until the next analysis brings fixes for the new text.
+    setDiagnostics: (diags, onFix) => {
+      const n = view.state.doc.length, doc = view.state.doc;
       const list = diags.map((d) => ({
         from: Math.min(d.from, n), to: Math.min(Math.max(d.to, d.from), n),
         severity: d.severity === "info" ? "info" : d.severity, message: d.message,
+        actions: (d.fixes || []).map((f) => ({
+          name: f.title,
+          apply: (v) => {
+            if (!v.state.doc.eq(doc)) { if (onFix) onFix(f, false); return; }
+            v.dispatch({ changes: f.edits.map((e) => ({ from: e.from, to: e.to, insert: e.insert })),
+              userEvent: "input.fix" });
+            if (onFix) onFix(f, true);
+          },
+        })),
       }));
       view.dispatch(setDiagnostics(view.state, list));
     },
