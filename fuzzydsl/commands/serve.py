@@ -23,6 +23,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0: any free)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    p.add_argument("--scenarios", metavar="FILE.toml|DIR", action="append", default=[],
+                   help="scenario files for the drive panel (repeatable; a folder's *.toml); "
+                   "a served folder's own *.toml are offered too")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -37,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from ..serve.files import ServeFileError
 
     try:
-        app = create_app(args.path)
+        app = create_app(args.path, scenarios=args.scenarios)
     except ServeFileError as err:
         print(f"fuzzyc serve: {err.message}", file=sys.stderr)
         return 2

@@ -5,7 +5,7 @@ and ``/api/save`` touch the disk, and only through ``files.Workspace``."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Awaitable, Callable
+from typing import Any, Awaitable, Callable, Iterable
 from urllib.parse import quote
 
 from starlette.applications import Starlette
@@ -72,8 +72,11 @@ def _warm(ws: Workspace) -> None:
     views.warm(loaded.text, str(ws.path(names[0])))
 
 
-def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
-    ws = Workspace(target)
+def create_app(target: str | Path, *, warm: bool = True,
+               scenarios: Iterable[str | Path] = ()) -> Starlette:
+    """The app serving ``target`` (a ``.fz`` file or a folder of them) and, for the drive panel,
+    the scenario files in that folder and in ``scenarios`` (files or folders)."""
+    ws = Workspace(target, scenarios)
     if warm:
         _warm(ws)
 
@@ -158,14 +161,16 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
             "X-Fuzzyc-Recorded-Error": quote(" ".join(recorded.split()))})
 
     async def scenarios(request: Request) -> Response:
-        return JSONResponse({"scenarios": drive.scenarios()})
+        return JSONResponse({"scenarios": drive.scenarios(), "files": sorted(ws.scenarios())})
 
     async def drive_(request: Request) -> Response:
         body = await _body(request)
         controller = body.get("controller") or None
+        file = body.get("file")
+        scenario_file = None if file is None else ws.scenario_path(file)
         return JSONResponse(await run_in_threadpool(
             drive.drive, body.get("text", ""), path_of(body), str(body.get("scenario", "")),
-            None if controller is None else str(controller)))
+            None if controller is None else str(controller), scenario_file))
 
     routes = [
         Route("/", index),

@@ -1,7 +1,7 @@
-"""Drive: one built-in scenario in the Robotino simulator with the editor's rule base.
+"""Drive: one scenario in the Robotino simulator with the editor's rule base.
 
-The page names a scenario from ``fuzzydsl.data.scenario_names()`` (never a path) and a
-controller; the current text is written to a private temporary file that the controller
+The page names a built-in scenario from ``fuzzydsl.data.scenario_names()`` or a scenario file
+the server was given (``files.Workspace.scenarios``; never a path) and a controller; the current text is written to a private temporary file that the controller
 loads as its rule base (``rules`` of avoidance/best, ``tuner`` of the fuzzy PIs), exactly as
 ``fuzzyc simulate --param rules=FILE`` would."""
 
@@ -20,6 +20,8 @@ from .views import ViewError, system
 # which parameter of each controller is the rule base the editor holds
 RULE_PARAM = {"avoidance": "rules", "best": "rules", "fuzzy_pi": "tuner",
               "two_fuzzy_pi": "tuner"}
+# which rule bases each reads: the IR-sensor avoidance rules, or a fuzzy PI's gain tuner
+FAMILY = {"avoidance": "ir", "best": "ir", "fuzzy_pi": "tuner", "two_fuzzy_pi": "tuner"}
 MAX_FRAMES = 600  # the page animates at most this many samples of the run
 
 
@@ -33,20 +35,32 @@ def default_controller(text: str, path: str | None) -> str:
     return "avoidance" if any(n.upper().startswith("IR") for n in names) else "fuzzy_pi"
 
 
-def drive(text: str, path: str | None, scenario: str, controller: str | None) -> dict[str, Any]:
+def drive(text: str, path: str | None, scenario: str, controller: str | None,
+          scenario_file: Path | None = None) -> dict[str, Any]:
+    """Run ``scenario`` (a built-in name), or the file ``scenario_file`` the server lists, with
+    ``text`` as the controller's rule base. A bad scenario file is a ``ViewError`` whose message
+    is the simulator's located one (``file:line:col: key: message``, the line, a caret)."""
     from ..sim.metrics import compute_metrics
     from ..sim.runner import run_scenario
     from ..sim.scenario import ScenarioError, load_scenario
     from ..sim.world import Circle
 
-    if scenario not in scenarios():
+    if scenario_file is None and scenario not in scenarios():
         raise ViewError(f"no built-in scenario named {scenario!r}", 404)
+    given = controller
     controller = controller or default_controller(text, path)
     if controller not in RULE_PARAM:
         raise ViewError(f"controller {controller!r} takes no rule base; one of "
                         f"{', '.join(RULE_PARAM)}", 400)
     sys_ = system(text, path)
-    sc = load_scenario(data.scenarios_dir() / f"{scenario}.toml")
+    try:
+        sc = load_scenario(scenario_file if scenario_file is not None
+                           else data.scenarios_dir() / f"{scenario}.toml")
+    except ScenarioError as err:
+        raise ViewError(str(err), 422) from None
+    if (given is None and scenario_file is not None
+            and FAMILY.get(sc.controller.name) == FAMILY[controller]):
+        controller = sc.controller.name  # a file's own controller, if it reads such rules
     with tempfile.TemporaryDirectory(prefix="fuzzyc-serve-") as tmp:
         rules = Path(tmp) / f"{sys_.name}.fz"
         rules.write_text(text, encoding="utf-8")
@@ -65,7 +79,8 @@ def drive(text: str, path: str | None, scenario: str, controller: str | None) ->
     idx = np.unique(idx)
     r = lambda a: np.round(np.asarray(a)[idx], 5).tolist()  # noqa: E731
     return {
-        "scenario": scenario, "controller": controller, "reason": m.reason,
+        "scenario": scenario if scenario_file is None else scenario_file.name,
+        "controller": controller, "reason": m.reason,
         "reached": m.reached, "final": [m.final_x, m.final_y, m.final_phi_deg],
         "time": m.time, "collisions": m.collisions,
         "target": [traj.target.x, traj.target.y, traj.target.phi],

@@ -1,5 +1,6 @@
 """The files the server may touch: the one ``.fz`` file it was started with, or the ``.fz``
-files directly in the folder it was given. The page names a file by the name this module lists;
+files directly in the folder it was given; and, read only, the scenario files (``.toml``) in
+that folder or given with ``--scenarios``. The page names a file by the name this module lists;
 a name that is not in the list (``../x``, an absolute path, a symlink leading out) is refused,
 so no path that comes from the page is ever opened."""
 
@@ -8,6 +9,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterable
 
 from ..atomic import write_text
 
@@ -50,12 +52,43 @@ def decode(data: bytes, name: str) -> str:
 class Workspace:
     """The served file or folder."""
 
-    def __init__(self, target: str | Path) -> None:
+    def __init__(self, target: str | Path, scenarios: Iterable[str | Path] = ()) -> None:
         path = Path(target).resolve()
         if not path.exists():
             raise ServeFileError(f"{target}: no such file or directory", 404)
         self.root = path if path.is_dir() else path.parent
         self.single = None if path.is_dir() else path
+        # where scenario files come from: the served folder, then each --scenarios file/folder
+        self.scenario_sources = [] if self.single is not None else [self.root]
+        for given in scenarios:
+            source = Path(given).resolve()
+            if not source.exists():
+                raise ServeFileError(f"{given}: no such file or directory", 404)
+            self.scenario_sources.append(source)
+
+    def scenarios(self) -> dict[str, Path]:
+        """The scenario files by the name the page shows (a file name; the first of equal
+        names wins)."""
+        found: dict[str, Path] = {}
+        for source in self.scenario_sources:
+            if source.is_file():
+                found.setdefault(source.name, source)
+                continue
+            for p in sorted(source.glob("*.toml")):
+                try:
+                    p.resolve().relative_to(source)
+                except ValueError:
+                    continue  # a symlink leading out of the folder given
+                if p.is_file():
+                    found.setdefault(p.name, p)
+        return found
+
+    def scenario_path(self, name: str) -> Path:
+        """The path of a listed scenario file; anything else is refused (403)."""
+        path = self.scenarios().get(name) if isinstance(name, str) else None
+        if path is None:
+            raise ServeFileError(f"{name!r} is not a scenario file this server serves", 403)
+        return path
 
     def names(self) -> list[str]:
         if self.single is not None:

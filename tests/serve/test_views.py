@@ -170,3 +170,74 @@ def test_fix_offsets_hold_for_any_comment_text(client: TestClient, prefix: str) 
     diags = client.post("/api/analyse", json={"text": text}).json()["diagnostics"]
     [d] = [d for d in diags if d["code"] == "FZ505"]
     assert _apply_utf16(text, d["fixes"][0]["edits"]) == quickfix.fix_text(text).text
+
+
+# --- scenario files in the drive panel -----------------------------------------------------------
+
+SCENARIO = (ROOT / "examples" / "scenarios" / "obstacle_left_2000_1500_phi40.toml").read_text()
+
+
+def _simulate(rules: Path, scenario: Path) -> dict:
+    import json
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "simulate", str(scenario),
+                        "--controller", "avoidance", "--param", f"rules={json.dumps(str(rules))}",
+                        "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode in (0, 1), r.stderr
+    return json.loads(r.stdout)
+
+
+def test_a_scenario_file_is_driven_as_fuzzyc_simulate_runs_it(served: Path) -> None:
+    # the obstacle moved: a file of the user's, not a built-in one
+    moved = SCENARIO.replace("x = 810.0        # mm", "x = 700.0        # mm")
+    assert moved != SCENARIO
+    (served / "moved.toml").write_text(moved)
+    extra = served.parent / "more"
+    extra.mkdir()
+    (extra / "also.toml").write_text(SCENARIO)
+    client = TestClient(create_app(served, scenarios=[extra]))
+    listed = client.get("/api/scenarios").json()
+    assert listed["files"] == ["also.toml", "moved.toml"]
+    assert "obstacle_left_2000_1500_phi40" in listed["scenarios"]
+    text = (served / "avoidance.fz").read_text()
+    got = client.post("/api/drive", json={"text": text, "name": "avoidance.fz",
+                                          "file": "moved.toml"}).json()
+    assert got["scenario"] == "moved.toml"
+    [obstacle] = got["obstacles"]
+    assert obstacle["circle"] == pytest.approx([0.7, 0.92, 0.15], abs=1e-12)  # mm -> m
+    cli = _simulate(served / "avoidance.fz", served / "moved.toml")
+    assert got["reason"] == cli["reason"] and got["time"] == cli["time"]
+    assert got["final"] == pytest.approx([cli["final_x"], cli["final_y"], cli["final_phi_deg"]],
+                                         abs=1e-12)
+
+
+def test_a_bad_scenario_file_is_a_located_error(served: Path) -> None:
+    bad = SCENARIO.replace("radius = 150.0   # mm", "radius = \"wide\"   # mm")
+    (served / "bad.toml").write_text(bad)
+    client = TestClient(create_app(served))
+    r = client.post("/api/drive", json={"text": (served / "avoidance.fz").read_text(),
+                                        "file": "bad.toml"})
+    assert r.status_code == 422
+    msg = r.json()["error"]
+    line = bad.splitlines().index('radius = "wide"   # mm') + 1
+    assert f"bad.toml:{line}:" in msg and 'radius = "wide"' in msg and "^" in msg
+
+
+@pytest.mark.parametrize("name", ["../outside.toml", "/etc/passwd", "small.fz", "nope.toml"])
+def test_scenario_files_only_by_their_listed_name(served: Path, name: str) -> None:
+    (served.parent / "outside.toml").write_text(SCENARIO)
+    (served / "link.toml").symlink_to(served.parent / "outside.toml")
+    client = TestClient(create_app(served))
+    assert client.get("/api/scenarios").json()["files"] == []  # the symlink leads out
+    r = client.post("/api/drive", json={"text": SMALL, "file": name})
+    assert r.status_code == 403 and "not a scenario file" in r.json()["error"]
+
+
+def test_a_single_file_server_offers_no_folder_scenarios(served: Path) -> None:
+    (served / "moved.toml").write_text(SCENARIO)
+    client = TestClient(create_app(served / "small.fz"))
+    assert client.get("/api/scenarios").json()["files"] == []
+    client = TestClient(create_app(served / "small.fz", scenarios=[served / "moved.toml"]))
+    assert client.get("/api/scenarios").json()["files"] == ["moved.toml"]

@@ -309,15 +309,32 @@ function tick(now) {
   requestAnimationFrame(tick);
 }
 
+function fillScenarios(data) {
+  // built-in scenarios by name, the served scenario files as "file:NAME" in their own group
+  const sel = $("scenario"); sel.innerHTML = "";
+  const group = (label, names, prefix) => {
+    const g = document.createElement("optgroup"); g.label = label;
+    for (const n of names) { const o = document.createElement("option"); o.value = prefix + n; o.textContent = n; g.appendChild(o); }
+    if (names.length) sel.appendChild(g);
+  };
+  group("built-in", data.scenarios, ""); group("files", data.files || [], "file:");
+  if (data.scenarios.includes("obstacle_left_2000_1500_phi40")) sel.value = "obstacle_left_2000_1500_phi40";
+}
+
 async function driveRun() {
-  $("drive-status").textContent = "running…"; $("world").dataset.done = "";
+  $("drive-status").textContent = "running…"; $("world").dataset.done = ""; $("drive-error").hidden = true;
+  const choice = $("scenario").value;
+  const which = choice.startsWith("file:") ? { file: choice.slice(5) } : { scenario: choice };
   try {
-    const { data } = await api("/api/drive", { text: state.editor.getText(), name: state.name, scenario: $("scenario").value });
+    const { data } = await api("/api/drive", { text: state.editor.getText(), name: state.name, ...which });
     run.data = data; run.frame = 0; run.playing = true;
     $("scrub").max = data.t.length - 1; $("scrub").disabled = false; $("play").disabled = false; $("play").textContent = "Pause";
     $("drive-status").textContent = `${data.controller}: ${data.reason} after ${data.time.toFixed(1)} s, ${data.collisions} collision(s)`;
     requestAnimationFrame(tick);
-  } catch (e) { $("drive-status").textContent = "drive failed: " + e.message; }
+  } catch (e) {
+    // the simulator's own located message (file:line:col, the line, a caret) in monospace
+    $("drive-status").textContent = "drive failed"; $("drive-error").textContent = e.message; $("drive-error").hidden = false;
+  }
 }
 
 async function main() {
@@ -336,8 +353,7 @@ async function main() {
   $("play").addEventListener("click", () => { if (!run.data) return; run.playing = !run.playing; $("play").textContent = run.playing ? "Pause" : "Play";
     if (run.playing) { if (run.frame >= run.data.t.length - 1) run.frame = 0; requestAnimationFrame(tick); } });
   $("scrub").addEventListener("input", () => { run.playing = false; $("play").textContent = "Play"; run.frame = +$("scrub").value; drawWorld(); });
-  api("/api/scenarios").then(({ data }) => { fillSelect($("scenario"), data.scenarios, 0);
-    if (data.scenarios.includes("obstacle_left_2000_1500_phi40")) $("scenario").value = "obstacle_left_2000_1500_phi40"; });
+  api("/api/scenarios").then(({ data }) => fillScenarios(data));
   if (data.files.length) await open(data.files[0]); else status("no .fz files here", true);
   state.times.firstLoad = performance.now();
   document.body.dataset.ready = "1";
