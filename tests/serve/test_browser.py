@@ -7,9 +7,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import socket
-import threading
-import time
 from pathlib import Path
 from typing import Iterator
 
@@ -17,50 +14,32 @@ import pytest
 
 import fuzzydsl
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
 ROOT = Path(__file__).resolve().parents[2]
 SHOTS = Path(os.environ.get("FUZZYC_SERVE_SHOTS", ROOT / "out" / "serve"))
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 uvicorn = pytest.importorskip("uvicorn", reason="fuzzyc serve needs the [serve] extra")
-if not os.access(CHROMIUM, os.X_OK):
-    pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium)", allow_module_level=True)
 
-from fuzzydsl.serve.app import create_app  # noqa: E402
+from fuzzydsl.lint import fixes as quickfix  # noqa: E402
+from fuzzydsl.serve import chromium  # noqa: E402
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+if chromium.executable() is None:
+    pytest.skip("no chromium on PATH (apt-get install chromium; .ci/run installs it)",
+                allow_module_level=True)
 
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[tuple[str, Path]]:
     path = tmp_path / "avoidance.fz"
     shutil.copy(ROOT / "rules" / "avoidance.fz", path)
-    port = _free_port()
-    srv = uvicorn.Server(uvicorn.Config(create_app(path), host="127.0.0.1", port=port,
-                                        log_level="warning"))
-    thread = threading.Thread(target=srv.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 20
-    while not srv.started:
-        assert time.monotonic() < deadline and thread.is_alive(), "uvicorn did not start"
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}/", path
-    srv.should_exit = True
-    thread.join(10)
+    with chromium.serving(path) as url:
+        yield url, path
 
 
 @pytest.fixture
 def browser() -> Iterator[object]:
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+    with chromium.browser() as b:
         yield b
-        b.close()
 
 
 def _shot(page: object, name: str) -> None:
@@ -176,6 +155,97 @@ def test_edit_probe_and_save_in_chromium(server: tuple[str, Path], browser: obje
     page.locator("#world").scroll_into_view_if_needed()
     _shot(page, "6-drive")
     assert errors == []
-    print(f"\nfuzzyc serve in Chromium: first load {first_load:.0f} ms; "
-          f"surface update after an edit {edit_to_surface:.0f} ms "
-          f"(of which 150 ms is the debounce); screenshots in {SHOTS}")
+    print(f"\nfuzzyc serve in Chromium: first load {first_load:.0f} ms; one surface update "
+          f"after an edit {edit_to_surface:.0f} ms (debounce included; the distribution: "
+          f"python benchmarks/serve.py); screenshots in {SHOTS}")
+
+
+def _open(browser: object, url: str, errors: list[str]) -> object:
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})  # type: ignore[attr-defined]
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(url)
+    page.wait_for_selector("body[data-ready='1']", timeout=30000)
+    return page
+
+
+def test_quick_fix_and_sugeno_probe_in_chromium(tmp_path: Path, browser: object) -> None:
+    from .conftest import SMALL
+
+    folder = tmp_path / "served"
+    folder.mkdir()
+    # an astral character before the finding: the page's offsets are UTF-16 units
+    text = "# 🤖 tuned by hand\n" + SMALL.replace("output y [0, 10] default 5 {",
+                                                "output y [0, 10] {")
+    (folder / "a_small.fz").write_text(text)
+    shutil.copy(ROOT / "tests" / "systems" / "s12_sugeno_linear.fz", folder / "b_sugeno.fz")
+    errors: list[str] = []
+    with chromium.serving(folder) as url:
+        page = _open(browser, url, errors)
+        line = text.splitlines().index("output y [0, 10] {") + 1
+        page.wait_for_selector(f"#diagnostics li[data-code='FZ505'][data-line='{line}']",
+                               timeout=10000)
+        # the squiggle's tooltip offers the linter's fixes as buttons; the first adds the default
+        page.hover(".cm-lintRange-warning, .cm-lintRange-info, .cm-lintRange-error")
+        button = page.wait_for_selector(".cm-tooltip-lint .cm-diagnosticAction", timeout=5000)
+        assert button.inner_text().startswith("Add 'default 5'")
+        _shot(page, "7-quick-fix")
+        button.click()
+        assert page.evaluate("fz.editor.getText()") == quickfix.fix_text(text).text
+        page.wait_for_function("!document.querySelector(\"#diagnostics li[data-code='FZ505']\")",
+                               timeout=10000)
+        assert page.inner_text("#status").startswith("ok") or "finding" in page.inner_text(
+            "#status")
+
+        # the Sugeno file: each term's value and weight, which average to the engine's output
+        page.select_option("#file", "b_sugeno.fz")
+        page.wait_for_selector("#outputs ul.spikes li", timeout=10000)
+        point = {"x": 1.3, "y": -0.2}
+        page.evaluate("(p) => { Object.assign(fz.point, p); }", point)
+        page.locator("#sliders input[data-input='x']").fill(str(point["x"]))
+        page.locator("#sliders input[data-input='y']").fill(str(point["y"]))
+        engine = fuzzydsl.loads((folder / "b_sugeno.fz").read_text()).engine
+        expected = engine.evaluate(point)
+        for name in ("f", "g"):
+            page.wait_for_function(
+                "([id, v]) => { const e = document.getElementById(id); "
+                "return e && Math.abs(+e.dataset.value - v) <= 1e-12 * (1 + Math.abs(v)); }",
+                arg=[f"out-{name}", expected[name]], timeout=10000)
+        spikes = page.evaluate("""() => [...document.querySelectorAll('#outputs .out')].map(
+            (d) => [...d.querySelectorAll('ul.spikes li')].map(
+                (li) => [+li.dataset.z, +li.dataset.weight]))""")
+        z, w = (sum(zi * wi for zi, wi in spikes[0]), sum(wi for _, wi in spikes[0]))
+        assert z / w == pytest.approx(expected["f"], rel=1e-9)  # weighted_average
+        assert sum(zi * wi for zi, wi in spikes[1]) == pytest.approx(expected["g"], rel=1e-9)
+        _shot(page, "8-sugeno-probe")
+    assert errors == []
+
+
+def test_scenario_files_in_the_drive_panel(tmp_path: Path, browser: object) -> None:
+    folder = tmp_path / "served"
+    folder.mkdir()
+    shutil.copy(ROOT / "rules" / "avoidance.fz", folder / "avoidance.fz")
+    scenario = (ROOT / "examples" / "scenarios" / "target_3500_2000_phi0.toml").read_text()
+    bad = scenario.replace("[target]", "[target]\nspeed = 3", 1)
+    (folder / "bad.toml").write_text(bad)
+    (folder / "mine.toml").write_text(scenario)
+    errors: list[str] = []
+    with chromium.serving(folder) as url:
+        page = _open(browser, url, errors)
+        page.wait_for_selector("#scenario option[value='file:bad.toml']", state="attached",
+                               timeout=10000)
+        page.select_option("#scenario", "file:bad.toml")
+        page.click("#drive")
+        page.wait_for_selector("#drive-error:not([hidden])", timeout=30000)
+        line = bad.splitlines().index("speed = 3") + 1
+        shown = page.inner_text("#drive-error")
+        assert f"bad.toml:{line}:1: target.speed" in shown
+        assert "speed = 3" in shown and "^" in shown
+        page.locator("#drive-error").scroll_into_view_if_needed()
+        _shot(page, "9-scenario-error")
+        page.select_option("#scenario", "file:mine.toml")
+        page.click("#drive")
+        page.wait_for_selector("#world[data-done='1']", timeout=120000)
+        assert page.is_hidden("#drive-error")
+        assert page.inner_text("#drive-status").startswith("avoidance: ")
+        assert page.evaluate("run.data.scenario") == "mine.toml"
+    assert errors == []
