@@ -86,7 +86,7 @@ def create_app(target: str | Path, *, warm: bool = True,
         name = body.get("name")
         if name is None:
             return None
-        return str(ws.path(name))
+        return str(ws.path(str(name)))
 
     async def index(request: Request) -> Response:
         return FileResponse(STATIC / "index.html")
@@ -139,6 +139,8 @@ def create_app(target: str | Path, *, warm: bool = True,
         name, text = body.get("name"), body.get("text")
         if not isinstance(text, str):
             raise ServeFileError("'text' is required", 400)
+        if not isinstance(name, str):
+            raise ServeFileError("'name' is required", 400)
         path = str(ws.path(name))
         if not body.get("force"):
             loaded, error = views._load(text, path)
@@ -160,7 +162,7 @@ def create_app(target: str | Path, *, warm: bool = True,
             # headers are latin-1: the summary (with ≤, ±) travels percent-encoded
             "X-Fuzzyc-Recorded-Error": quote(" ".join(recorded.split()))})
 
-    async def scenarios(request: Request) -> Response:
+    async def list_scenarios(request: Request) -> Response:
         return JSONResponse({"scenarios": drive.scenarios(), "files": sorted(ws.scenarios())})
 
     async def drive_(request: Request) -> Response:
@@ -184,7 +186,7 @@ def create_app(target: str | Path, *, warm: bool = True,
         Route("/api/format", _guarded(format_), methods=["POST"]),
         Route("/api/save", _guarded(save), methods=["POST"]),
         Route("/api/compile", _guarded(compile_), methods=["POST"]),
-        Route("/api/scenarios", _guarded(scenarios)),
+        Route("/api/scenarios", _guarded(list_scenarios)),
         Route("/api/drive", _guarded(drive_), methods=["POST"]),
         Mount("/static", StaticFiles(directory=STATIC), name="static"),
     ]

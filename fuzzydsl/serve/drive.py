@@ -77,7 +77,11 @@ def drive(text: str, path: str | None, scenario: str, controller: str | None,
     step = max(1, -(-traj.n // MAX_FRAMES))
     idx = np.r_[np.arange(0, traj.n, step), traj.n - 1] if traj.n else np.arange(0)
     idx = np.unique(idx)
-    r = lambda a: np.round(np.asarray(a)[idx], 5).tolist()  # noqa: E731
+
+    def r(a: Any) -> list[float]:
+        rounded: list[float] = np.round(np.asarray(a)[idx], 5).tolist()
+        return rounded
+
     return {
         "scenario": scenario if scenario_file is None else scenario_file.name,
         "controller": controller, "reason": m.reason,

@@ -19,6 +19,7 @@ from .. import lint, loading, membership, norms
 from ..engine import Engine
 from ..errors import FuzzyError, Span
 from ..lint import fixes as quickfix
+from ..lint.config import config_for
 from ..lint.diagnostic import Diagnostic, from_error
 from ..model import System, Variable
 
@@ -86,7 +87,7 @@ def _fixes_of(text: str, system: System | None, error: FuzzyError | None,
 def diagnostics(text: str, path: str | None) -> list[dict[str, Any]]:
     """The linter's findings (a parse error is one FZ1xx finding), as ``fuzzyc lint`` gives,
     each with its span as the page's offsets and its quick fixes."""
-    config = lint.config_for(path) if path else None
+    config = config_for(path) if path else None
     system, error = _parsed(text, path)
     found = [from_error(error)] if error is not None else []
     if system is not None:
@@ -247,7 +248,8 @@ def _aggregate(sys_: System, out: Variable, strengths: np.ndarray, xs: np.ndarra
             mu = membership.evaluate(term.shape, term.params, xs)
             cut = implication(np.full_like(xs, strengths[r]), mu)
             total = total + cut if agg_name == "sum" else norms.SNORMS[agg_name](total, cut)
-    return np.round(total, 6).tolist()
+    rounded: list[float] = np.round(total, 6).tolist()
+    return rounded
 
 
 def _sugeno(sys_: System, out: Variable, strengths: np.ndarray,
