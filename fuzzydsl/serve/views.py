@@ -300,18 +300,22 @@ def probe(text: str, path: str | None, inputs: Mapping[str, Any]) -> dict[str, A
     return {"inputs": point, "clamped": clamped, "rules": rules, "outputs": outputs}
 
 
-def _in_range(sys_: System, given: Mapping[str, Any]) -> dict[str, Any]:
-    """The page's slider values for this text: a value its (maybe edited) range no longer holds
-    goes back to the middle, as the page's sliders do."""
+def _in_range(sys_: System, given: Mapping[str, Any]) -> dict[str, float]:
+    """The page's point for this text. An input that refuses values outside its range
+    (``out_of_range = error``) and no longer holds its value after an edit of the range goes
+    back to the middle; the others keep their value and the probe shows it clamped."""
     point = _point(sys_, given)
-    return {v.name: point[v.name] if v.low <= point[v.name] <= v.high else 0.5 * (v.low + v.high)
-            for v in sys_.inputs}
+    for v in sys_.inputs:
+        strict = (v.out_of_range or sys_.settings.out_of_range) == "error"
+        if strict and not v.low <= point[v.name] <= v.high:
+            point[v.name] = 0.5 * (v.low + v.high)
+    return point
 
 
 def view(text: str, path: str | None, inputs: Mapping[str, Any],
          surface_of: Mapping[str, Any] | None) -> dict[str, Any]:
     """Everything the panels draw for one text in one answer (one load, one round trip): the
-    curves, the probe at the sliders' point and the surface through it. The surface's x, y and
+    curves, the probe at the sliders' point (``_in_range``) and the surface through it. The surface's x, y and
     output are the page's choice when this text has them, else its first two inputs and first
     output (an edit may rename them); no surface for fewer than two inputs."""
     sys_ = system(text, path)

@@ -217,6 +217,16 @@ def test_quick_fix_and_sugeno_probe_in_chromium(tmp_path: Path, browser: object)
         assert z / w == pytest.approx(expected["f"], rel=1e-9)  # weighted_average
         assert sum(zi * wi for zi, wi in spikes[1]) == pytest.approx(expected["g"], rel=1e-9)
         _shot(page, "8-sugeno-probe")
+        # a value typed outside x's range [0, 4]: marked clamped, the output the engine's at 4
+        page.locator("#sliders input[data-value-of='x']").fill("7.5")
+        page.locator("#sliders input[data-value-of='x']").dispatch_event("change")
+        page.wait_for_selector("#sliders input.val.clamped[data-value-of='x']", timeout=10000)
+        at_edge = engine.evaluate({"x": 4.0, "y": point["y"]})["f"]
+        page.wait_for_function(
+            "(v) => Math.abs(+document.getElementById('out-f').dataset.value - v) <= 1e-12 * (1 + Math.abs(v))",
+            arg=at_edge, timeout=10000)
+        assert "clamps it to 4" in page.get_attribute("#sliders input[data-value-of='x']", "title")
+        assert not page.is_visible("#sliders input.val.clamped[data-value-of='y']")
     assert errors == []
 
 

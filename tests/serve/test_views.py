@@ -54,8 +54,13 @@ def test_the_view_follows_renamed_inputs_and_edited_ranges(client: TestClient) -
                               "    lo = triangle(0, 0, 4)\n    hi = triangle(0, 4, 4)\n", 1)
     got = client.post("/api/view", json={"text": renamed, "inputs": {"p": 9, "b": 3},
                                          "surface": {"x": "a", "y": "b", "output": "y"}}).json()
-    assert got["probe"]["inputs"] == {"p": 2.0, "b": 3.0}
+    assert got["probe"]["inputs"] == {"p": 9.0, "b": 3.0}  # clamp: kept, and shown clamped
+    assert got["probe"]["clamped"] == {"p": True, "b": False}
     assert (got["surface"]["x"], got["surface"]["y"]) == ("p", "b")
+    # an input that refuses outside values goes back to the middle instead of failing the view
+    strict = renamed.replace("input p [0, 4]", "input p [0, 4] out_of_range error")
+    got = client.post("/api/view", json={"text": strict, "inputs": {"p": 9, "b": 3}}).json()
+    assert got["probe"]["inputs"] == {"p": 2.0, "b": 3.0}
     one_input = ("system one { }\ninput a [0, 1] { lo = triangle(0, 0, 1) }\n"
                  "output y [0, 1] { s = triangle(0, 0, 1) }\nrules { if a is lo then y is s }\n")
     got = client.post("/api/view", json={"text": one_input}).json()

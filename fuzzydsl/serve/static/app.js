@@ -41,19 +41,23 @@ function fillSelect(sel, names, keep) {
 }
 
 function buildSliders(inputs) {
+  // a slider over the input's range and a box that takes any value: a value outside the range
+  // is what the engine clamps, and the probe marks it
   const box = $("sliders");
-  const same = box.dataset.sig === JSON.stringify(inputs.map((v) => [v.name, v.low, v.high]));
-  if (same) return;
-  box.innerHTML = ""; box.dataset.sig = JSON.stringify(inputs.map((v) => [v.name, v.low, v.high]));
+  const sig = JSON.stringify(inputs.map((v) => [v.name, v.low, v.high]));
+  if (box.dataset.sig === sig) return;
+  box.innerHTML = ""; box.dataset.sig = sig;
   for (const v of inputs) {
-    if (!(v.name in state.point) || state.point[v.name] < v.low || state.point[v.name] > v.high) state.point[v.name] = (v.low + v.high) / 2;
+    if (!(v.name in state.point)) state.point[v.name] = (v.low + v.high) / 2;
     const row = document.createElement("div"); row.className = "slider";
-    row.innerHTML = `<label>${v.name}</label><input type="range" min="${v.low}" max="${v.high}" step="${(v.high - v.low) / 1000}" data-input="${v.name}"><span class="val"></span>`;
-    const inp = row.querySelector("input"); inp.value = state.point[v.name];
-    row.querySelector(".val").textContent = (+inp.value).toPrecision(4);
-    inp.addEventListener("input", () => {
-      state.point[v.name] = +inp.value; row.querySelector(".val").textContent = (+inp.value).toPrecision(4);
-      clearTimeout(state.probeTimer); state.probeTimer = setTimeout(() => { probe(); surface(); }, 30);
+    row.innerHTML = `<label>${v.name}</label><input type="range" min="${v.low}" max="${v.high}" step="${(v.high - v.low) / 1000}" data-input="${v.name}"><input type="number" class="val" step="any" data-value-of="${v.name}">`;
+    const inp = row.querySelector("input[type=range]"), num = row.querySelector("input.val");
+    inp.value = state.point[v.name]; num.value = +(+state.point[v.name]).toPrecision(4);
+    const changed = () => { clearTimeout(state.probeTimer); state.probeTimer = setTimeout(() => { probe(); surface(); }, 30); };
+    inp.addEventListener("input", () => { state.point[v.name] = +inp.value; num.value = +(+inp.value).toPrecision(4); changed(); });
+    num.addEventListener("change", () => {
+      if (num.value === "" || !isFinite(+num.value)) return;
+      state.point[v.name] = +num.value; inp.value = num.value; changed();
     });
     box.appendChild(row);
   }
@@ -110,8 +114,11 @@ function drawProbe(data) {
     li.appendChild(document.createTextNode(r.text)); ol.appendChild(li);
   }
   for (const [name, c] of Object.entries(data.clamped)) {
-    const el = document.querySelector(`.slider input[data-input="${name}"]`);
-    if (el) el.nextElementSibling.classList.toggle("clamped", c);
+    const el = document.querySelector(`.slider input[data-value-of="${name}"]`);
+    if (!el) continue;
+    const v = state.inputs.find((x) => x.name === name);
+    el.classList.toggle("clamped", c);
+    el.title = c && v ? `outside [${v.low}, ${v.high}]: the engine clamps it to ${data.inputs[name] < v.low ? v.low : v.high}` : "";
   }
   const box = $("outputs"); box.innerHTML = "";
   for (const o of data.outputs) {
