@@ -3,10 +3,11 @@
     python benchmarks/serve.py [--edits N] [--file rules/avoidance.fz]
 
 Starts ``fuzzyc serve`` (its own process, as a user runs it) on a copy of the file, opens the
-page in headless Debian Chromium (Playwright), and types N one-character edits into a membership
-function's parameter (each after a pause, as a person edits: the previous edit's diagnostics are
-in). For each edit the page records the time from the keystroke to the new surface on the
-canvas, split into the debounce wait, the /api/view round trip and the drawing; this prints the
+page in headless Debian Chromium (Playwright), and makes N edits: each replaces a membership
+function's parameter with a new number (one input event, as a paste; every text new to the
+server, whose caches would answer a repeated one for free), after a pause, as a person edits:
+the previous edit's diagnostics are in. For each edit the page records the time from the edit
+to the new surface on the canvas, split into the debounce wait, the /api/view round trip and the drawing; this prints the
 distribution. Then the server-side parts of one view, in this process: loading the text, curves,
 probe, surface and the JSON size of each. The machine's load matters: ``uptime`` is printed.
 """
@@ -24,6 +25,8 @@ import tempfile
 import time
 import urllib.request
 from pathlib import Path
+
+import numpy as np
 
 from fuzzydsl.serve import chromium, views
 
@@ -56,14 +59,15 @@ def _start(path: Path) -> tuple[subprocess.Popen[bytes], str]:
 def browser_edits(path: Path, edits: int) -> None:
     text = path.read_text()
     lines = text.splitlines()
-    # the first triangle's middle parameter: one digit, typed back and forth (stays valid)
+    # the first triangle's middle parameter, set to a new value by each edit: every text is one
+    # the server has not seen (its caches hold recent texts, a repeated text would be free)
     row = next(i for i, ln in enumerate(lines) if "triangle(" in ln)
     args = lines[row].index("triangle(") + len("triangle(")
-    second = lines[row].index(",", args) + 2  # 0-based start of the second number
-    col = next(k for k in range(second, len(lines[row])) if lines[row][k].isdigit()
-               and lines[row][k] != "0")
-    original = lines[row][col]
-    other = str(int(original) - 1)  # 0.9 -> 0.8: the triangle stays ordered, the text valid
+    col = lines[row].index(",", args) + 2  # 0-based start of the second number
+    low, peak, high = (float(a) for a in lines[row][args:lines[row].index(")", args)].split(","))
+    values = [f"{v:.6f}" for v in np.linspace(peak, low, edits + 2)[1:-1]]
+    assert all(low < float(v) < high for v in values)  # the triangle stays ordered
+    current = len(lines[row][col:lines[row].index(",", col)])
     proc, url = _start(path)
     try:
         with chromium.browser() as b:
@@ -77,18 +81,21 @@ def browser_edits(path: Path, edits: int) -> None:
             page = b.new_page(viewport={"width": 1400, "height": 1000})
             page.goto(url)
             page.wait_for_selector("body[data-ready='1']", timeout=30000)
-            for k in range(edits):
-                page.evaluate("""([line, col]) => { const v = fz.editor.view;
+            for k, value in enumerate(values):
+                page.evaluate("""([line, col, n]) => { const v = fz.editor.view;
                     const at = v.state.doc.line(line).from + col;
-                    v.dispatch({selection: {anchor: at, head: at + 1}}); v.focus(); }""",
-                              [row + 1, col])
+                    v.dispatch({selection: {anchor: at, head: at + n}}); v.focus(); }""",
+                              [row + 1, col, current])
                 before = page.evaluate("document.body.dataset.analysed")
-                page.keyboard.type(other if k % 2 == 0 else original)
+                page.keyboard.insert_text(value)  # one edit (as a paste), the number replaced
+                current = len(value)
                 page.wait_for_function(f"fz.times.editToSurface.length >= {k + 1}",
                                        timeout=20000)
                 page.wait_for_function(f"document.body.dataset.analysed !== '{before}'",
                                        timeout=20000)
                 page.wait_for_timeout(300)
+            assert page.evaluate("fz.editor.getText()").splitlines()[row][col:].startswith(
+                values[-1])
             times = [float(t) for t in page.evaluate("fz.times.editToSurface")]
             phases = page.evaluate("fz.times.phases")
     finally:

@@ -19,7 +19,7 @@ from .. import lint, loading, membership, norms
 from ..engine import Engine
 from ..errors import FuzzyError, Span
 from ..lint import fixes as quickfix
-from ..lint.config import config_for
+from ..lint.config import LintConfig, config_for
 from ..lint.diagnostic import Diagnostic, from_error
 from ..model import System, Variable
 
@@ -118,16 +118,23 @@ def _parsed(text: str, path: str | None) -> tuple[System | None, FuzzyError | No
         return None, err.located(path, text)
 
 
+# The load-time validation runs only the checks that can refuse a model (``INVALIDATING``): the
+# same refusals as ``loading.loads`` in a fraction of the time (the coverage proofs are most of a
+# full lint; the page's findings come from ``diagnostics`` after the panels are drawn).
+_FATAL_ONLY = LintConfig(select=lint.INVALIDATING)
+
+
 @_cached
 def _load(text: str, path: str | None) -> tuple[System | None, str | None]:
-    """The validated system, as ``loading.loads`` gives for a ``.fz`` text, or the error."""
+    """The system ``loading.loads`` accepts for a ``.fz`` text, or its error message."""
     parsed, error = _parsed(text, path)
     try:
         if parsed is None:
             raise error or FuzzyError("does not parse")
-        return loading.validated(parsed, text), None
+        lint.validate(parsed, text=text, config=_FATAL_ONLY)
+        return parsed, None
     except FuzzyError as err:
-        return None, err.render()
+        return None, err.located(path, text).render()
 
 
 @_cached

@@ -246,3 +246,44 @@ def test_a_single_file_server_offers_no_folder_scenarios(served: Path) -> None:
     assert client.get("/api/scenarios").json()["files"] == []
     client = TestClient(create_app(served / "small.fz", scenarios=[served / "moved.toml"]))
     assert client.get("/api/scenarios").json()["files"] == ["moved.toml"]
+
+
+# --- the view's quick validation refuses exactly what loading.loads refuses ------------------------
+
+_NUMBER = __import__("re").compile(r"(?<![\w.])-?\d+(?:\.\d+)?")
+_SOURCES = [SMALL, (ROOT / "rules" / "avoidance.fz").read_text(), SUGENO]
+
+
+def _loads_verdict(text: str) -> str | None:
+    from fuzzydsl import loading
+    from fuzzydsl.errors import FuzzyError
+
+    try:
+        loading.loads(text, "t.fz")
+        return None
+    except FuzzyError as err:
+        return err.render()
+
+
+@settings(max_examples=60, deadline=None)
+@given(source=st.sampled_from(_SOURCES), data=st.data())
+def test_the_views_validation_is_loads(source: str, data: st.DataObject) -> None:
+    from fuzzydsl.serve import views
+
+    text = source
+    spots = list(_NUMBER.finditer(text))
+    for _ in range(data.draw(st.integers(1, 3))):  # numbers changed: terms leave their range,
+        m = data.draw(st.sampled_from(spots))      # triangles lose their order, ...
+        new = data.draw(st.sampled_from(["0", "-1", "1.5", "3", "12", "0.25"]))
+        text = text[:m.start()] + new + text[m.end():]
+        spots = list(_NUMBER.finditer(text))
+    lines = text.splitlines(keepends=True)
+    rules = [i for i, ln in enumerate(lines) if ln.strip().startswith("if ")]
+    if rules and data.draw(st.booleans()):  # a rule repeated with another conclusion: FZ401
+        i = data.draw(st.sampled_from(rules))
+        lines.insert(i + 1, lines[i].replace(" is ", " is not ", 1) if data.draw(st.booleans())
+                     else lines[i])
+        text = "".join(lines)
+    sys_, error = views._load(text, "t.fz")
+    assert error == _loads_verdict(text)
+    assert (sys_ is None) == (error is not None)
