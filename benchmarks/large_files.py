@@ -47,7 +47,7 @@ def rules_text(n: int) -> str:
 
 def _run(what: str, text: str, queue: "mp.Queue[tuple[float, float, float]]") -> None:
     from fuzzydsl.lint import lint, parse
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t0, c0 = time.perf_counter(), time.process_time()

@@ -4,8 +4,8 @@
 ``.fll`` files are imported (``fuzzydsl.interop``), as ``fuzzyc convert`` does. Either way the
 model then passes the linter's load-time validation (``fuzzydsl.lint.validate``: a contradiction
 or a term outside its range is an error; its other findings are attached as
-``system.diagnostics``). This is the one place that joins the parser and the linter, so that the
-parser never imports the linter.
+``system.diagnostics``). This is the one place that joins reading a file, the parser, the
+formats and the linter; the parser imports none of them.
 
 What an importer could carry over only approximately (another defuzzification grid, another
 no-rule value) is kept in ``Imported.losses`` by ``load_imported``; ``load`` turns the ones that
@@ -19,14 +19,19 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterable
+from typing import Iterable
 
 from .errors import FuzzyError, FuzzyFileError
-from .model import Findings, System
+from .interop.common import LOST, Imported, Loss
+from .model import System
 from .parser import parse, read_text
 
-if TYPE_CHECKING:
-    from .interop.formats import Imported, Loss
+# The linter and the registry of formats (which imports every reader and writer) are imported
+# where they are used: ``import fuzzydsl`` (and so ``import fuzzydsl.parser``) stays as light as
+# the parser. Neither imports this module, so these deferred imports close no circle
+# (tests/test_architecture.py counts them as edges all the same).
+
+__all__ = ["FuzzyImportWarning", "load", "loads", "load_imported", "loads_imported", "validated"]
 
 
 class FuzzyImportWarning(UserWarning):
@@ -41,14 +46,10 @@ def _known() -> str:
 
 
 def validated(system: System, text: str | None = None) -> System:
-    """``system`` with the linter's load-time validation applied (raises on a fatal finding)."""
-    from .lint import validate
+    """``system`` with the linter's load-time validation applied (``fuzzydsl.lint.validated``)."""
+    from .lint import validated as lint_validated
 
-    try:
-        found = validate(system, text=text if text is not None else "")
-    except FuzzyError as err:
-        raise err.located(system.path, text) from None
-    return system.model_copy(update={"diagnostics": Findings(found)})
+    return lint_validated(system, text)
 
 
 def loads(text: str, path: str | None = None, *, validate: bool = True,
@@ -69,7 +70,7 @@ def load(path: str | Path, *, validate: bool = True) -> System:
     return loads(read_text(path), str(path), validate=validate)
 
 
-def load_imported(path: str | Path) -> "Imported":
+def load_imported(path: str | Path) -> Imported:
     """The system of any known format with the losses of its import (none for ``.fz``),
     validated; for commands that print the losses themselves instead of warning."""
     text = read_text(path)
@@ -97,10 +98,10 @@ def _format_name(path: str | None, format: str | None) -> str:
 
 
 def loads_imported(text: str, path: str | None = None, *, format: str | None = None
-                   ) -> "Imported":
+                   ) -> Imported:
     """Parse or import ``text`` without the linter's validation; the ``Imported`` (system and
     losses) of ``fuzzydsl.interop.formats``."""
-    from .interop.formats import FORMATS, Imported
+    from .interop.formats import FORMATS
 
     name = _format_name(path, format)
     if name == "fz":
@@ -112,9 +113,7 @@ def loads_imported(text: str, path: str | None = None, *, format: str | None = N
         raise err.located(path, text) from None
 
 
-def _warn(losses: Iterable["Loss"], path: str | None) -> None:
-    from .interop.formats import LOST
-
+def _warn(losses: Iterable[Loss], path: str | None) -> None:
     for loss in losses:
         if loss.severity == LOST:
             warnings.warn(loss.render(path), FuzzyImportWarning, stacklevel=3)

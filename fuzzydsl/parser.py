@@ -686,17 +686,3 @@ def read_text(path: str | Path) -> str:
                                "file?", Span(line, col, line, col + 1), path=str(path),
                                text=text) from None
 
-
-def load(path: str | Path) -> System:
-    """Deprecated alias of ``fuzzydsl.loading.load`` (validated, any format by extension); kept
-    so that old imports work. Imported when called, so parsing never depends on the linter."""
-    from .loading import load as _load
-
-    return _load(path)
-
-
-def loads(text: str, path: str | None = None, *, validate: bool = True) -> System:
-    """Deprecated alias of ``fuzzydsl.loading.loads``; see ``load``."""
-    from .loading import loads as _loads_validated
-
-    return _loads_validated(text, path, validate=validate)

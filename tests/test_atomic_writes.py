@@ -22,7 +22,7 @@ from fuzzydsl import atomic
 from fuzzydsl.cli import main
 from fuzzydsl.compile.pair import matches
 from fuzzydsl.engine import Engine
-from fuzzydsl.parser import load
+from fuzzydsl.loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PI = ROOT / "rules" / "fuzzy_pi.fz"

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from fuzzydsl.errors import FuzzyError
 from fuzzydsl.model import MAX_MAGNITUDE, MAX_NESTING, MAX_RESOLUTION
-from fuzzydsl.parser import loads
+from fuzzydsl.loading import loads
 
 HEAD = "system s { %s }\n"
 X = "input x [0, 1] { lo = triangle(0, 0, 1) hi = triangle(0, 1, 1) }\n"

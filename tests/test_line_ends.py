@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from fuzzydsl.errors import FuzzyError, line_column, split_lines
 from fuzzydsl.fmt import format_text
 from fuzzydsl.lsp.analysis import LineIndex, analyse
-from fuzzydsl.parser import loads
+from fuzzydsl.loading import loads
 
 ROOT = Path(__file__).resolve().parent.parent
 FILES = sorted((ROOT / "rules").glob("*.fz")) + sorted((ROOT / "tests" / "systems").glob("*.fz"))

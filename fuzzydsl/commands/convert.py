@@ -25,7 +25,8 @@ import sys
 
 from ..atomic import write_text
 from ..errors import FuzzyError, FuzzyFileError
-from ..interop.formats import FORMATS, LOST, format_of
+from ..interop.common import LOST
+from ..interop.formats import FORMATS, format_of
 from ..parser import read_text
 
 NAME = "convert"

@@ -1,4 +1,5 @@
-"""Other tools' formats: one module per format (``fll`` today; ``fis`` and ``fcl`` to come).
+"""Other tools' formats: MATLAB ``.fis``, IEC 61131-7 ``.fcl``, fuzzylite ``.fll``.
 
-Each module reads only the model and knows only its own format's vocabulary.
+``formats.py`` is the registry (extension -> reader and writer); ``common.py`` what the readers
+and writers share. Each format module reads only the model and knows only its own vocabulary.
 """

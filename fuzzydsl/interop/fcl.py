@@ -53,7 +53,7 @@ from typing import Any
 from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable, span_of)
-from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
+from .common import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
                       Positions, clamp_is_invisible, num, unclamped_note)
 
 TNORMS = {"MIN": "min", "PROD": "prod", "BDIF": "bounded_difference", "DPROD": "drastic_product",

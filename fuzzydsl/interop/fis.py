@@ -43,7 +43,7 @@ from typing import Any
 from ..errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
 from ..model import (And, Consequent, Expression, Is, Not, Or, Rule, Settings, System, Term,
                      Variable)
-from .formats import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
+from .common import (LOST, NOTE, NUMBER, Exported, Imported, Loss, Namer, UnsupportedError,
                       clamp_is_invisible, finite, line_span, num, resampled_difference,
                       source_lines, unclamped_note)
 

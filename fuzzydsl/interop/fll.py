@@ -27,7 +27,7 @@ from __future__ import annotations
 from typing import Iterable
 
 from ..model import And, Expression, Is, Not, Rule, System, Variable
-from .formats import num  # shortest text that reads back as the same double
+from .common import num  # shortest text that reads back as the same double
 
 __all__ = ["to_fll", "FllExportError", "TNORM_NAMES", "SNORM_NAMES", "DEFUZZIFIER_NAMES",
            "SHAPE_NAMES", "FUZZYLITE_DEFAULT_RESOLUTION"]

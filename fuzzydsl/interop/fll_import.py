@@ -38,7 +38,7 @@ from ..errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueErr
 from ..model import And, Consequent, Expression, Is, Or, Rule, Settings, System, Term, Variable
 from .fll import (DEFUZZIFIER_NAMES, FUZZYLITE_DEFAULT_RESOLUTION, SHAPE_NAMES, SNORM_NAMES,
                   TNORM_NAMES, FllExportError, to_fll)
-from .formats import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
+from .common import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
                       clamp_is_invisible, finite, line_span, num, source_lines,
                       unclamped_note)
 

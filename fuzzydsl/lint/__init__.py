@@ -18,7 +18,8 @@ from pathlib import Path
 from typing import Iterable, Iterator
 
 from ..errors import FuzzyError, FuzzyValueError, Span
-from ..model import System
+from ..model import Findings, System
+from ..parser import parse as parse_model, read_text
 from .config import ConfigError, LintConfig, config_for, suppressions
 from .context import Context
 from .diagnostic import Diagnostic, Related, from_error
@@ -43,7 +44,7 @@ def lint(system: System, *, config: LintConfig | None = None, text: str | None =
             text = Path(system.path).read_text(encoding="utf-8-sig")
         except OSError:
             text = None
-    ctx = Context(system, epsilon=cfg.epsilon)
+    ctx = Context(system, epsilon=cfg.epsilon, checks=CHECKS)
     found: list[Diagnostic] = []
     for chk in CHECKS.values():
         if chk.func is None or not cfg.enabled(chk.code, system.path):
@@ -81,11 +82,19 @@ def validate(system: System, *, text: str | None = None, config: LintConfig | No
     return found
 
 
+def validated(system: System, text: str | None = None) -> System:
+    """``system`` with the load-time ``validate`` applied: raises, located in ``text``, on a
+    model-invalidating finding; the other findings are attached as ``system.diagnostics``."""
+    try:
+        found = validate(system, text=text if text is not None else "")
+    except FuzzyError as err:
+        raise err.located(system.path, text) from None
+    return system.model_copy(update={"diagnostics": Findings(found)})
+
+
 def parse(text: str, path: str | None = None) -> System:
     """Text → System without the load-time ``validate`` (the linter reports those findings
     itself, as diagnostics, instead of stopping at the first)."""
-    from ..parser import parse as parse_model
-
     return parse_model(text, path)
 
 
@@ -100,8 +109,6 @@ def lint_text(text: str, path: str | None = None, *, config: LintConfig | None =
 
 
 def lint_file(path: str | Path, *, config: LintConfig | None = None) -> list[Diagnostic]:
-    from ..parser import read_text
-
     try:
         text = read_text(path)
     except FuzzyError as err:

@@ -14,15 +14,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import product
-from typing import Iterator, Mapping
+from typing import Iterator, Mapping, Protocol
 
 import numpy as np
 
 from ..errors import Span
 from ..model import And, Expression, Is, Not, Rule, System, Table, Variable
 from . import evaluate as ev
-from .diagnostic import Diagnostic, Related
-from .registry import CHECKS
+from .diagnostic import Diagnostic, Related, Severity
 
 TOL = 1e-9
 MAX_COMBOS = 1_000_000  # larger term grids are not enumerated (the completeness checks skip)
@@ -40,9 +39,23 @@ class Gap:
     span: Span | None = None
 
 
+class RuleInfo(Protocol):
+    """What ``diag`` needs of a rule code: the registry's ``Check`` is one. The registry is
+    handed in by ``lint.lint`` rather than imported, so that the registry may name ``Context``
+    (a check is a function of it) without an import circle."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def severity(self) -> Severity: ...
+
+
 class Context:
-    def __init__(self, system: System, epsilon: float = 0.5) -> None:
+    def __init__(self, system: System, epsilon: float = 0.5, *,
+                 checks: Mapping[str, RuleInfo]) -> None:
         self.system = system
+        self.checks = checks
         self.epsilon = float(epsilon)
         self.inputs = system.inputs
         self.index = {v.name: i for i, v in enumerate(self.inputs)}
@@ -54,7 +67,7 @@ class Context:
 
     def diag(self, code: str, message: str, span: Span, *, witness: Mapping[str, float] | None = None,
              fix: str | None = None, related: tuple[Related, ...] = ()) -> Diagnostic:
-        c = CHECKS[code]
+        c = self.checks[code]
         w = {k: float(v) for k, v in witness.items()} if witness is not None else None
         return Diagnostic(code=code, severity=c.severity, message=message, span=span,
                           path=self.system.path, witness=w, fix=fix, name=c.name, related=related)

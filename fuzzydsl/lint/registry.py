@@ -12,14 +12,12 @@ import importlib
 import pkgutil
 import sys
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Iterable, Iterator
+from typing import Callable, Iterable, Iterator
 
+from .context import Context
 from .diagnostic import Diagnostic, Severity
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .context import Context
-
-CheckFn = Callable[["Context"], Iterable[Diagnostic]]
+CheckFn = Callable[[Context], Iterable[Diagnostic]]
 
 FAMILIES = ("syntax", "coverage", "partition", "consistency", "usage")
 FAMILY_TITLES = {

@@ -28,8 +28,9 @@ TOL = 1e-9
 def round_trip(system: Any, fmt: str) -> tuple[Any | None, str | None, bool, list[Failure]]:
     """(system back, refusal reason, values may differ outside the ranges, failures)."""
     from fuzzydsl import FuzzyError
-    from fuzzydsl.interop.formats import FORMATS as ALL, NOTE, UnsupportedError, lost
-    from fuzzydsl.parser import loads
+    from fuzzydsl.interop.common import NOTE, UnsupportedError, lost
+    from fuzzydsl.interop.formats import FORMATS as ALL
+    from fuzzydsl.loading import loads
 
     f = ALL[f".{fmt}"]
     try:

@@ -35,7 +35,8 @@ from fuzzydsl.compile.lut import load_lut  # noqa: E402
 from fuzzydsl.errors import shown_line, split_lines  # noqa: E402
 from fuzzydsl.errors import FuzzyError, FuzzyFileError  # noqa: E402
 from fuzzydsl.interop.formats import FORMATS  # noqa: E402
-from fuzzydsl.parser import loads, read_text  # noqa: E402
+from fuzzydsl.loading import loads  # noqa: E402
+from fuzzydsl.parser import read_text  # noqa: E402
 from fuzzydsl.printer import to_fz  # noqa: E402
 
 

@@ -27,7 +27,7 @@ def text_seeds() -> dict[str, list[tuple[str, bytes]]]:
     """Per format, (name, bytes) of every seed file."""
     from fuzzydsl.errors import FuzzyError
     from fuzzydsl.interop.formats import FORMATS
-    from fuzzydsl.parser import load
+    from fuzzydsl.loading import load
 
     seeds: dict[str, list[tuple[str, bytes]]] = {f: [] for f in TEXT_FORMATS}
     for p in sorted((ROOT / "tests" / "interop" / "fixtures").iterdir()):
@@ -61,7 +61,7 @@ def npz_seeds() -> list[tuple[str, bytes]]:
     """(name, bytes) of lookup tables compiled from the rule files (small grids: fast, and a
     mutation then touches the structure rather than a sea of values)."""
     from fuzzydsl.compile.lut import compile_lut
-    from fuzzydsl.parser import load
+    from fuzzydsl.loading import load
 
     out = []
     for p in _rule_files()[:8]:

@@ -20,7 +20,7 @@ import file_mutate  # noqa: E402
 
 from fuzzydsl.compile.lut import compile_lut, load_lut  # noqa: E402
 from fuzzydsl.errors import FuzzyFileError  # noqa: E402
-from fuzzydsl.parser import loads  # noqa: E402
+from fuzzydsl.loading import loads  # noqa: E402
 
 SYSTEM = loads("""
 system t {

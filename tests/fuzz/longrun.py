@@ -51,7 +51,7 @@ def predicate(seed: int, f: Failure) -> Any:
 
 
 def parser(spec: SystemSpec) -> Any:
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     try:
         return loads(render(spec), validate=False)

@@ -44,7 +44,7 @@ def make_case(seed: int, spec: SystemSpec | None = None) -> Case:
 
 
 def load(case: Case) -> bool:
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     try:
         case.system = loads(case.text, f"g{case.seed}.fz", validate=False)
@@ -140,7 +140,7 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
 
 
 def _float_system(case: Case) -> Any:
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     try:
         return loads(render(check_c.float_spec(case.spec)), validate=False)

@@ -17,7 +17,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from fuzzydsl.parser import loads  # noqa: E402
+from fuzzydsl.loading import loads  # noqa: E402
 from tests.fuzz import check_spec  # noqa: E402
 from tests.fuzz.generate import (HEDGES, MAMDANI, PARTITION_SHAPES, SHAPES, SNORMS, SUGENO,  # noqa: E402
                                  TNORMS, seeded)

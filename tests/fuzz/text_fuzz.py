@@ -261,7 +261,7 @@ def _stages(text: str, deep: bool, full: bool = True) -> Iterator[tuple[str, Cal
     and the language server (the long run does fmt, eval and compile on every other text)."""
     from fuzzydsl.lint import lint as lint_model
     from fuzzydsl.lsp.analysis import analyse
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     state: dict[str, object] = {}
 

@@ -62,12 +62,12 @@ def test_the_oracle_rejects_a_misplaced_caret(monkeypatch: pytest.MonkeyPatch) -
 
 
 def test_a_crash_is_a_failure_with_its_stage(monkeypatch: pytest.MonkeyPatch) -> None:
-    import fuzzydsl.parser
+    import fuzzydsl.loading
 
     def crash(*args, **kwargs):
         raise IndexError("list index out of range")
 
-    monkeypatch.setattr(fuzzydsl.parser, "loads", crash)
+    monkeypatch.setattr(fuzzydsl.loading, "loads", crash)
     out = tf.run_text("system s { }")
     assert (out.stage, out.error) == ("load", "IndexError")
 
@@ -76,18 +76,18 @@ def test_shrinking_keeps_the_failure() -> None:
     text = ("system s { }\ninput x [0, 1] { lo = triangle(0, 0, 1) }\n"
             "output y [0, 1] { a = triangle(0, 0, 1) }\nrules { if x is lo then y is a }\n")
     failure = tf.Outcome("load", "IndexError")
-    import fuzzydsl.parser as parser
+    import fuzzydsl.loading as loading
 
-    real = parser.loads
+    real = loading.loads
 
     def picky(text: str, *args, **kwargs):
         if "lo" in text and "then" in text:
             raise IndexError("boom")
         return real(text, *args, **kwargs)
 
-    parser.loads = picky
+    loading.loads = picky
     try:
         small = tf.shrink(text, failure)
     finally:
-        parser.loads = real
+        loading.loads = real
     assert "lo" in small and "then" in small and len(small) < len(text) // 3

@@ -15,7 +15,7 @@ from interop_semantics import meaning  # noqa: E402
 from fuzzydsl.engine import Engine  # noqa: E402
 from fuzzydsl.errors import FuzzyError, FuzzySyntaxError, FuzzyValueError  # noqa: E402
 from fuzzydsl.interop import fcl, fis, fll_import  # noqa: E402
-from fuzzydsl.interop.formats import LOST, NOTE, UnsupportedError  # noqa: E402
+from fuzzydsl.interop.common import LOST, NOTE, UnsupportedError  # noqa: E402
 from fuzzydsl.membership import evaluate  # noqa: E402
 from fuzzydsl.model import And, Is, Or  # noqa: E402
 
@@ -185,7 +185,7 @@ def test_fcl_errors_are_located(text: str, line: int, col: int, words: str) -> N
 def test_fll_reads_back_the_exporters_conventions() -> None:
     """fll.to_fll writes lock-range with a '# fuzzydsl: out_of_range error' comment, singletons
     as 'Rectangle v v' and an exact centroid as Centroid 1000: all come back."""
-    from fuzzydsl.parser import loads
+    from fuzzydsl.loading import loads
 
     s = loads("system s { out_of_range = error }\ninput x [0, 1] { a = singleton(0.5) b = ramp(0, 1) }\n"
               "output y [0, 1] default 0 { c = triangle(0, 0.5, 1) }\n"

@@ -22,10 +22,10 @@ from interop_semantics import meaning  # noqa: E402
 
 from fuzzydsl.engine import Engine  # noqa: E402
 from fuzzydsl.interop import fcl, fis, fll_import  # noqa: E402
-from fuzzydsl.interop.formats import LOST, UnsupportedError  # noqa: E402
+from fuzzydsl.interop.common import LOST, UnsupportedError  # noqa: E402
 from fuzzydsl.ir import exact_obstacle  # noqa: E402
 from fuzzydsl.model import System  # noqa: E402
-from fuzzydsl.parser import load, loads  # noqa: E402
+from fuzzydsl.loading import load, loads  # noqa: E402
 from fuzzydsl.printer import to_fz  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
