@@ -20,7 +20,7 @@ from ..lint import validate, validated
 from ..model import System
 from ..parser import parse
 from ..printer import to_fz
-from . import fcl, fis, fll_import
+from . import fcl, fis, fll
 from .common import Exported, Imported, require_finite, require_text
 
 
@@ -72,7 +72,7 @@ FORMATS: dict[str, Format] = {
                "MATLAB / Octave Fuzzy Logic Toolbox"),
         Format("fcl", ".fcl", _checked(fcl.loads), fcl.dumps,
                "IEC 61131-7 Fuzzy Control Language"),
-        Format("fll", ".fll", _checked(fll_import.loads), fll_import.dumps,
+        Format("fll", ".fll", _checked(fll.loads), fll.dumps,
                "fuzzylite FuzzyLite Language"),
     )
 }

@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 from fuzzydsl.engine import Engine  # noqa: E402
 from fuzzydsl.errors import FuzzyError  # noqa: E402
-from fuzzydsl.interop.fll_import import loads  # noqa: E402
+from fuzzydsl.interop.fll import loads  # noqa: E402
 
 
 

@@ -14,7 +14,7 @@ from interop_semantics import meaning  # noqa: E402
 
 from fuzzydsl.engine import Engine  # noqa: E402
 from fuzzydsl.errors import FuzzyError, FuzzySyntaxError, FuzzyValueError  # noqa: E402
-from fuzzydsl.interop import fcl, fis, fll_import  # noqa: E402
+from fuzzydsl.interop import fcl, fis, fll  # noqa: E402
 from fuzzydsl.interop.common import LOST, NOTE, UnsupportedError  # noqa: E402
 from fuzzydsl.membership import evaluate  # noqa: E402
 from fuzzydsl.model import And, Is, Or  # noqa: E402
@@ -24,7 +24,7 @@ FIXTURES = Path(__file__).with_name("fixtures")
 
 def read(name: str):
     path = FIXTURES / name
-    mod = {".fis": fis, ".fcl": fcl, ".fll": fll_import}[path.suffix]
+    mod = {".fis": fis, ".fcl": fcl, ".fll": fll}[path.suffix]
     return mod.loads(path.read_text(), str(path))
 
 
@@ -190,7 +190,7 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
     s = loads("system s { out_of_range = error }\ninput x [0, 1] { a = singleton(0.5) b = ramp(0, 1) }\n"
               "output y [0, 1] default 0 { c = triangle(0, 0.5, 1) }\n"
               "rules { if x is a then y is c\n if x is b then y is c }\n")
-    back = fll_import.loads(fll_import.dumps(s).text).system
+    back = fll.loads(fll.dumps(s).text).system
     assert back.input("x").out_of_range == "error"
     assert back.input("x").term("a").shape == "singleton"
     assert back.output("y").resolution is None and back.settings.resolution is None
@@ -211,7 +211,7 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
 ])
 def test_fll_errors_are_located(body: str, line: int, col: int, words: str) -> None:
     with pytest.raises(FuzzyError) as info:
-        fll_import.loads("Engine: e\n" + body, "bad.fll")
+        fll.loads("Engine: e\n" + body, "bad.fll")
     err = info.value
     assert (err.line, err.column) == (line + 1, col), err.render()
     assert words in err.message

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from interop_semantics import meaning  # noqa: E402
 
 from fuzzydsl.engine import Engine  # noqa: E402
-from fuzzydsl.interop import fcl, fis, fll_import  # noqa: E402
+from fuzzydsl.interop import fcl, fis, fll  # noqa: E402
 from fuzzydsl.interop.common import LOST, UnsupportedError  # noqa: E402
 from fuzzydsl.ir import exact_obstacle  # noqa: E402
 from fuzzydsl.model import System  # noqa: E402
@@ -30,7 +30,7 @@ from fuzzydsl.printer import to_fz  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = sorted((ROOT / "rules").glob("*.fz")) + sorted((ROOT / "tests" / "systems").glob("*.fz"))
-MODULES = {"fis": fis, "fcl": fcl, "fll": fll_import}
+MODULES = {"fis": fis, "fcl": fcl, "fll": fll}
 
 # What each format refuses among the shipped systems, and why (by a word of the message).
 REFUSED = {

@@ -1,84 +1,21 @@
-"""fuzzylite's FuzzyLite Language (``.fll``): the importer, and the exporter's loss report.
-
-The exporter is ``fuzzydsl.interop.fll.to_fll`` (a colleague's module); ``dumps`` here wraps it to
-turn its refusals into located ``UnsupportedError`` and to list what FLL says only approximately.
-
-Import maps fuzzylite's vocabulary onto the model (the name tables are ``fll``'s, read backwards):
-
-- ``Engine``/``InputVariable``/``OutputVariable``/``RuleBlock`` sections of ``key: value`` lines;
-  ``#`` comments (the exporter's ``# fuzzydsl: out_of_range error`` is read back);
-- every term class we share (Triangle … Discrete, Constant, Linear); ``Rectangle v v`` is a
-  singleton; a trailing height parameter other than 1 is refused (the model has no heights);
-  Concave, Arc, Binary, SemiEllipse, Function are refused by name;
-- rules ``if … then … [with w]`` with ``and``/``or`` (``and`` binds tighter), parentheses,
-  hedges ``not very somewhat extremely seldom any`` (``not`` first only: ``very not T`` has no
-  model form); several rule blocks merge when the operators they use agree;
-- integral defuzzifiers: at fuzzylite's default resolution (1000, midpoint rule) an output whose
-  centroid the engine computes exactly becomes exact (fuzzylite's midpoint sum approximates the
-  same integral to ~1e-6 of the range: a NOTE); any other resolution R becomes ``resolution R``,
-  which samples R points including both ends (MATLAB's rule) where fuzzylite takes R midpoints:
-  a LOST entry (``Engine(system, grid="midpoint")`` reproduces fuzzylite's numbers exactly);
-- ``default: nan`` becomes no default (fuzzylite returns nan where no rule fires, fuzzydsl the
-  middle of the range: LOST); ``lock-previous: true`` is LOST; ``lock-range: false`` on an input
-  is a NOTE when clamping changes a degree (fuzzylite evaluates the raw value);
-- Takagi-Sugeno outputs (``WeightedAverage``/``WeightedSum`` over Constant/Linear terms): each
-  rule counts once in ours; fuzzylite 8 first merges rules that share a term with the output's
-  aggregation (``none`` = sum, as ours) — LOST only when that merging can change a number.
-  Tsukamoto outputs are refused.
-"""
+"""FuzzyLite Language (FLL) text -> model (``loads``); errors carry the line and column in the
+``.fll`` file."""
 
 from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError, Span
-from ..model import And, Consequent, Expression, Is, Or, Rule, Settings, System, Term, Variable
-from .fll import (DEFUZZIFIER_NAMES, FUZZYLITE_DEFAULT_RESOLUTION, SHAPE_NAMES, SNORM_NAMES,
-                  TNORM_NAMES, FllExportError, to_fll)
-from .common import (LOST, NOTE, Exported, Imported, Loss, Namer, UnsupportedError,
-                      clamp_is_invisible, finite, line_span, num, source_lines,
-                      unclamped_note)
-
-TNORMS_BACK = {v: k for k, v in TNORM_NAMES.items()}
-SNORMS_BACK = {v: k for k, v in SNORM_NAMES.items()}
-DEFUZZ_BACK = {v: k for k, v in DEFUZZIFIER_NAMES.items()}
-SHAPES_BACK = {v: k for k, v in SHAPE_NAMES.items() if k != "singleton"}
-PARAM_COUNT = {"triangle": 3, "trapezoid": 4, "rectangle": 2, "ramp": 2, "gaussian": 2,
-               "gaussian2": 4, "bell": 3, "sigmoid": 2, "sigmoid_difference": 4,
-               "sigmoid_product": 4, "s_shape": 2, "z_shape": 2, "pi_shape": 4, "cosine": 2,
-               "spike": 2, "constant": 1}
-UNSUPPORTED_TERMS = ("Concave", "Arc", "Binary", "SemiEllipse", "Function")
-HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
-INTEGRAL = ("centroid", "bisector", "mom", "som", "lom")
-
-
-@dataclass
-class _Line:
-    key: str
-    value: str
-    line: int
-    key_span: Span
-    value_span: Span
-    comment: str = ""
-    offset: int = 0  # character offset of the value's first character within its line
-    line_start: int = 0
-
-
-@dataclass
-class _Block:
-    kind: str  # Engine, InputVariable, OutputVariable, RuleBlock
-    head: _Line
-    lines: list[_Line] = field(default_factory=list)
-
-    def get(self, key: str) -> _Line | None:
-        found = [l for l in self.lines if l.key == key]
-        return found[-1] if found else None
-
-    def all(self, key: str) -> list[_Line]:
-        return [l for l in self.lines if l.key == key]
+from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError, Span
+from ...ir import exact_obstacle
+from ...model import Rule, Settings, System, Term, Variable
+from ..common import (LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
+                      line_span, num, source_lines, unclamped_note)
+from .lines import Block, Line, number
+from .names import (DEFUZZ_BACK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
+                    SNORM_NAMES, SNORMS_BACK, TNORMS_BACK, UNSUPPORTED_TERMS)
+from .rules import RuleParser
 
 
 def loads(text: str, path: str | None = None) -> Imported:
@@ -95,8 +32,8 @@ class _Reader:
         self.losses: list[Loss] = []
         self.namer = Namer(self.losses)
 
-    def _blocks(self) -> list[_Block]:
-        blocks: list[_Block] = []
+    def _blocks(self) -> list[Block]:
+        blocks: list[Block] = []
         for no, line, start in source_lines(self.text):
             comment = ""
             if "#" in line:
@@ -111,11 +48,11 @@ class _Reader:
             rest = line[colon + 1:]
             vstart = colon + 1 + (len(rest) - len(rest.lstrip()))
             value = rest.strip()
-            entry = _Line(key, value, no, line_span(no, lead, colon, start),
+            entry = Line(key, value, no, line_span(no, lead, colon, start),
                           line_span(no, vstart, vstart + len(value), start), comment, vstart,
                           start)
             if key in ("Engine", "InputVariable", "OutputVariable", "RuleBlock"):
-                blocks.append(_Block(key, entry))
+                blocks.append(Block(key, entry))
             elif not blocks:
                 raise FuzzySyntaxError(f"'{key}' outside any section; an .fll file starts with "
                                        "'Engine: name'", entry.key_span)
@@ -156,25 +93,17 @@ class _Reader:
         self._sugeno_losses(system)
         return Imported(system, self.losses)
 
-    def _unknown(self, block: _Block, known: tuple[str, ...]) -> None:
+    def _unknown(self, block: Block, known: tuple[str, ...]) -> None:
         for l in block.lines:
             if l.key not in known:
                 raise FuzzySyntaxError(f"unknown key '{l.key}' in {block.kind}", l.key_span)
 
-    @staticmethod
-    def _number(text: str, span: Span) -> float:
-        """A number; ``nan`` too (fuzzylite's 'no value', e.g. ``default: nan``): whoever
-        takes it decides, and ``formats.require_finite`` refuses any left in the model."""
-        if text.lower() in ("nan", "-nan", "+nan"):
-            return math.nan
-        return finite(text, span)
-
-    def _words(self, l: _Line) -> list[tuple[str, Span]]:
+    def _words(self, l: Line) -> list[tuple[str, Span]]:
         return [(m.group(), line_span(l.line, l.offset + m.start(), l.offset + m.end(),
                                       l.line_start))
                 for m in re.finditer(r"\S+", l.value)]
 
-    def _bool(self, l: _Line | None, default: bool) -> bool:
+    def _bool(self, l: Line | None, default: bool) -> bool:
         if l is None:
             return default
         if l.value.lower() not in ("true", "false"):
@@ -183,7 +112,7 @@ class _Reader:
 
     # -- variables --
 
-    def _variable(self, b: _Block, kind: str, taken: list[str], n_inputs: int) -> Variable:
+    def _variable(self, b: Block, kind: str, taken: list[str], n_inputs: int) -> Variable:
         known = ("enabled", "range", "lock-range", "term", "description")
         if kind == "output":
             known += ("aggregation", "defuzzifier", "default", "lock-previous", "lock-valid",
@@ -209,7 +138,7 @@ class _Reader:
         words = self._words(rng)
         if len(words) != 2:
             raise FuzzySyntaxError("range takes two numbers: 'range: low high'", rng.value_span)
-        lo, hi = (self._number(w, s) for w, s in words)
+        lo, hi = (number(w, s) for w, s in words)
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise UnsupportedError("an infinite range cannot be sampled or clamped",
                                    rng.value_span)
@@ -248,12 +177,12 @@ class _Reader:
                         span=b.head.key_span, name_span=b.head.value_span, range_span=rng.value_span,
                         **attrs)
 
-    def _output_attrs(self, b: _Block, attrs: dict[str, Any], raw: str, lo: float, hi: float,
+    def _output_attrs(self, b: Block, attrs: dict[str, Any], raw: str, lo: float, hi: float,
                       terms: list[Term]) -> None:
         sugeno = bool(terms) and terms[0].is_sugeno
         dl = b.get("default")
         if dl is not None:
-            v = self._number(dl.value, dl.value_span)
+            v = number(dl.value, dl.value_span)
             if math.isnan(v):
                 self.losses.append(Loss(
                     f"output '{raw}': default nan — fuzzylite returns nan where no rule fires, "
@@ -324,7 +253,7 @@ class _Reader:
         self._aggs[raw] = (None if value == "none" else SNORMS_BACK[value],
                            agg.value_span if agg else b.head.value_span, sugeno)
 
-    def _term(self, l: _Line, kind: str, n_inputs: int, taken: list[str], var: str) -> Term:
+    def _term(self, l: Line, kind: str, n_inputs: int, taken: list[str], var: str) -> Term:
         words = self._words(l)
         if len(words) < 2:
             raise FuzzySyntaxError("expected 'term: name Class parameters...'", l.value_span)
@@ -336,7 +265,7 @@ class _Reader:
         if cls not in SHAPES_BACK:
             raise UnsupportedError(f"unknown term class '{cls}'; fuzzydsl reads "
                                    f"{', '.join(SHAPES_BACK)}", cspan)
-        params = [self._number(w, s) for w, s in args]
+        params = [number(w, s) for w, s in args]
         shape = SHAPES_BACK[cls]
         if shape == "points":
             if len(params) % 2:
@@ -373,7 +302,7 @@ class _Reader:
 
     # -- rules --
 
-    def _rule_blocks(self, blocks: list[_Block], inputs: list[Variable],
+    def _rule_blocks(self, blocks: list[Block], inputs: list[Variable],
                      outputs: list[Variable]) -> tuple[list[Rule], dict[str, Any]]:
         rules: list[Rule] = []
         used: dict[str, dict[str, Span]] = {"conjunction": {}, "disjunction": {}, "implication": {}}
@@ -422,11 +351,11 @@ class _Reader:
             result[key] = next(iter(found), None) or declared.get(key)
         return rules, result
 
-    def _rule(self, l: _Line) -> tuple[Rule, dict[str, Span]]:
+    def _rule(self, l: Line) -> tuple[Rule, dict[str, Span]]:
         toks = [(m.group(), line_span(l.line, l.offset + m.start(), l.offset + m.end(),
                                       l.line_start))
                 for m in re.finditer(r"\(|\)|[^\s()]+", l.value)]
-        p = _RuleParser(toks, self, l.value_span)
+        p = RuleParser(toks, self, l.value_span)
         return p.rule()
 
     # -- settings, resolutions --
@@ -461,8 +390,6 @@ class _Reader:
         return settings, new_outputs
 
     def _resolutions(self, system: System) -> System:
-        from ..ir import exact_obstacle
-
         defuzz = getattr(self, "_defuzz", {})
         raw_of = {v: k for k, v in self.var_names.items()}
         chosen: dict[str, int | None] = {}
@@ -513,167 +440,3 @@ class _Reader:
                     f"output '{o.name}': fuzzylite merges the rules that conclude "
                     f"{', '.join(shared[:3])} with {SNORM_NAMES[agg]} before weighting; fuzzydsl "
                     "weighs each rule (as with aggregation: none)", span, LOST))
-
-
-class _RuleParser:
-    """``if A then C [with w]``: A := or; or := and ('or' and)*; and := atom ('and' atom)*;
-    atom := '(' or ')' | var 'is' [not] hedge* (term | 'any')."""
-
-    def __init__(self, toks: list[tuple[str, Span]], reader: _Reader, span: Span) -> None:
-        self.toks, self.r, self.i, self.span = toks, reader, 0, span
-        self.needs: dict[str, Span] = {}
-
-    def peek(self) -> str | None:
-        return self.toks[self.i][0] if self.i < len(self.toks) else None
-
-    def here(self) -> Span:
-        if self.i < len(self.toks):
-            return self.toks[self.i][1]
-        if not self.toks:  # an empty rule: its (empty) value, just after 'rule:'
-            return self.span
-        last = self.toks[-1][1]
-        return Span(last.end_line, last.end_column, last.end_line, last.end_column + 1)
-
-    def take(self, expected: str | None = None) -> tuple[str, Span]:
-        """The next token; ``expected`` is a keyword it must be, or a description (with spaces)."""
-        if self.i >= len(self.toks):
-            what = f"'{expected}'" if expected and " " not in expected else (expected or "more")
-            raise FuzzySyntaxError(f"unexpected end of rule; expected {what}", self.here())
-        tok = self.toks[self.i]
-        if expected is not None and " " not in expected and tok[0] != expected:
-            raise FuzzySyntaxError(f"expected '{expected}', found '{tok[0]}'", tok[1])
-        self.i += 1
-        return tok
-
-    def rule(self) -> tuple[Rule, dict[str, Span]]:
-        self.take("if")
-        ante = self.or_()
-        self.take("then")
-        cons = [self.consequent()]
-        weight, wspan = 1.0, self.span
-        while self.peek() == "and":
-            self.take()
-            cons.append(self.consequent())
-        if self.peek() == "with":
-            self.take()
-            w, wspan = self.take("a weight")
-            weight = self.r._number(w, wspan)
-            if not 0.0 <= weight <= 1.0:
-                raise FuzzyValueError(f"rule weight must lie in [0, 1]; got {w}", wspan)
-        if self.peek() is not None:
-            raise FuzzySyntaxError(f"unexpected '{self.peek()}' after the rule", self.here())
-        if any(not self.r.outputs[c.variable].is_sugeno for c in cons):
-            self.needs.setdefault("implication", self.span)
-        return Rule(antecedent=ante, consequents=tuple(cons), weight=weight, span=self.span,
-                    weight_span=wspan), self.needs
-
-    def or_(self) -> Expression:
-        parts = [self.and_()]
-        while self.peek() == "or":
-            self.needs.setdefault("disjunction", self.here())
-            self.take()
-            parts.append(self.and_())
-        return parts[0] if len(parts) == 1 else Or(operands=tuple(parts), span=self.span)
-
-    def and_(self) -> Expression:
-        parts = [self.atom()]
-        while self.peek() == "and":
-            self.needs.setdefault("conjunction", self.here())
-            self.take()
-            parts.append(self.atom())
-        return parts[0] if len(parts) == 1 else And(operands=tuple(parts), span=self.span)
-
-    def atom(self) -> Expression:
-        if self.peek() == "(":
-            self.take()
-            e = self.or_()
-            self.take(")")
-            return e
-        raw, vspan = self.take("an input variable")
-        name = self.r.var_names.get(raw)
-        if name is None or name not in self.r.inputs:
-            what = ("an output: rules that test an output (a chained engine) are not supported"
-                    if name in self.r.outputs else "not an input variable")
-            raise FuzzyValueError(f"'{raw}' is {what}", vspan)
-        self.take("is")
-        negated = False
-        hedges: list[str] = []
-        start = self.here()
-        while self.peek() in ("not",) + HEDGES:
-            word, span = self.take()
-            if word == "not":
-                if hedges or negated:
-                    raise UnsupportedError("'not' after a hedge (or twice) has no fuzzydsl form; "
-                                           "write 'not' first", span)
-                negated = True
-                continue
-            hedges.append(word)
-            if word == "any":
-                var = self.r.inputs[name]
-                return Is(variable=name, term=var.terms[0].name, hedges=tuple(hedges),
-                          negated=negated, span=start, variable_span=vspan, term_span=span)
-        raw_term, tspan = self.take("a term")
-        term = self.r.term_names[name].get(raw_term)
-        if term is None:
-            raise FuzzyValueError(f"'{raw}' has no term '{raw_term}'", tspan)
-        return Is(variable=name, term=term, hedges=tuple(hedges), negated=negated, span=tspan,
-                  variable_span=vspan, term_span=tspan)
-
-    def consequent(self) -> Consequent:
-        raw, vspan = self.take("an output variable")
-        name = self.r.var_names.get(raw)
-        if name is None or name not in self.r.outputs:
-            raise FuzzyValueError(f"'{raw}' is not an output variable", vspan)
-        self.take("is")
-        if self.peek() in ("not",) + HEDGES:
-            word, span = self.take()
-            raise UnsupportedError(f"a hedge on a consequent ('{word}') has no fuzzydsl form", span)
-        raw_term, tspan = self.take("a term")
-        term = self.r.term_names[name].get(raw_term)
-        if term is None:
-            raise FuzzyValueError(f"'{raw}' has no term '{raw_term}'", tspan)
-        return Consequent(variable=name, term=term, span=tspan, variable_span=vspan,
-                          term_span=tspan)
-
-
-# --- export: the colleague's to_fll plus what FLL says only approximately ----------------------
-
-
-def dumps(system: System) -> Exported:
-    from ..ir import exact_obstacle
-
-    try:
-        text = to_fll(system)
-    except FllExportError as exc:
-        raise UnsupportedError(str(exc), system.span) from None
-    losses: list[Loss] = []
-    for v in system.inputs + system.outputs:
-        if v.unit:
-            # a unit changes no number: a note, never a reason to refuse
-            losses.append(Loss(f"the unit of '{v.name}' ({v.unit}) is dropped: FLL has no units",
-                               v.span, NOTE))
-    for v in system.inputs:
-        if (v.out_of_range or system.settings.out_of_range) == "error":
-            losses.append(Loss(f"input '{v.name}': out_of_range = error has no FLL form; fuzzylite "
-                               "evaluates an out-of-range value as it is", v.span, NOTE))
-    for o in system.outputs:
-        if o.default is None:
-            losses.append(Loss(f"output '{o.name}' has no default: fuzzylite returns nan where no "
-                               "rule fires, fuzzydsl the middle of the range", o.span, LOST))
-        if o.is_sugeno:
-            continue
-        res = system.resolution_of(o)
-        d = system.defuzzifier_of(o)
-        if not isinstance(res, int) and exact_obstacle(system, o) is None:
-            losses.append(Loss(f"output '{o.name}': the exact centroid becomes fuzzylite's "
-                               f"midpoint rule on {FUZZYLITE_DEFAULT_RESOLUTION} cells (agrees to "
-                               "~1e-6 of the range)", o.span, NOTE))
-        else:
-            n = res if isinstance(res, int) else 101
-            written = res if isinstance(res, int) else FUZZYLITE_DEFAULT_RESOLUTION
-            losses.append(Loss(f"output '{o.name}': {d} on {n} points including both ends becomes "
-                               f"fuzzylite's {written} midpoints", o.span, LOST))
-    return Exported(text, losses)
-
-
-__all__ = ["loads", "dumps"]

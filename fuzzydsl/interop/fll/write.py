@@ -1,4 +1,4 @@
-"""fuzzylite's FuzzyLite Language (FLL): export a model as FLL text.
+"""Model -> FuzzyLite Language (FLL) text: ``to_fll`` and ``dumps`` (the same with its losses).
 
 ``to_fll(system)`` writes an engine that pyfuzzylite (and fuzzylite C++) evaluates with the same
 meaning as our engine, as far as FLL can say it:
@@ -18,63 +18,21 @@ meaning as our engine, as far as FLL can say it:
 What FLL cannot express raises ``FllExportError`` naming the construct: a ``not`` over a compound
 expression when ``and``/``or`` are not De Morgan duals, names that FLL would read as hedges or
 keywords. A ``singleton(v)`` input term becomes ``Rectangle v v`` (1 exactly at v, as ours).
-
-The importer (FLL → model) will live here too; the name tables below serve both directions.
 """
 
 from __future__ import annotations
 
 from typing import Iterable
 
-from ..model import And, Expression, Is, Not, Rule, System, Variable
-from .common import num  # shortest text that reads back as the same double
-
-__all__ = ["to_fll", "FllExportError", "TNORM_NAMES", "SNORM_NAMES", "DEFUZZIFIER_NAMES",
-           "SHAPE_NAMES", "FUZZYLITE_DEFAULT_RESOLUTION"]
-
-FUZZYLITE_DEFAULT_RESOLUTION = 1000  # IntegralDefuzzifier.default_resolution in fuzzylite 8
+from ...ir import exact_obstacle
+from ...model import And, Expression, Is, Not, Rule, System, Variable
+from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
+from .names import (DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
+                    SNORM_NAMES, TNORM_NAMES)
 
 
 class FllExportError(ValueError):
     """The system uses something that FLL cannot say with the same meaning."""
-
-
-TNORM_NAMES: dict[str, str] = {
-    "min": "Minimum", "prod": "AlgebraicProduct", "bounded_difference": "BoundedDifference",
-    "drastic_product": "DrasticProduct", "einstein_product": "EinsteinProduct",
-    "hamacher_product": "HamacherProduct", "nilpotent_minimum": "NilpotentMinimum",
-}
-SNORM_NAMES: dict[str, str] = {
-    "max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum",
-    "drastic_sum": "DrasticSum", "einstein_sum": "EinsteinSum", "hamacher_sum": "HamacherSum",
-    "nilpotent_maximum": "NilpotentMaximum", "sum": "UnboundedSum",
-}
-DEFUZZIFIER_NAMES: dict[str, str] = {
-    "centroid": "Centroid", "bisector": "Bisector", "mom": "MeanOfMaximum",
-    "som": "SmallestOfMaximum", "lom": "LargestOfMaximum",
-    "weighted_average": "WeightedAverage", "weighted_sum": "WeightedSum",
-}
-# Our shape name → fuzzylite term class; parameters map 1:1 in the same order (membership.py
-# follows fuzzylite's formulas for exactly this reason).
-SHAPE_NAMES: dict[str, str] = {
-    "triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Rectangle", "ramp": "Ramp",
-    "gaussian": "Gaussian", "gaussian2": "GaussianProduct", "bell": "Bell", "sigmoid": "Sigmoid",
-    "sigmoid_difference": "SigmoidDifference", "sigmoid_product": "SigmoidProduct",
-    "s_shape": "SShape", "z_shape": "ZShape", "pi_shape": "PiShape", "cosine": "Cosine",
-    "spike": "Spike", "points": "Discrete", "constant": "Constant", "linear": "Linear",
-    "singleton": "Rectangle",  # Rectangle v v: 1 on [v, v], 0 elsewhere
-}
-HEDGE_NAMES = ("very", "somewhat", "extremely", "seldom", "any", "not")
-# De Morgan pairs under the standard negation 1 − x: not(a T b) = (not a) S (not b) exactly.
-DUALS: dict[str, str] = {
-    "min": "max", "prod": "probor", "bounded_difference": "bounded_sum",
-    "drastic_product": "drastic_sum", "einstein_product": "einstein_sum",
-    "hamacher_product": "hamacher_sum", "nilpotent_minimum": "nilpotent_maximum",
-}
-# Words FLL's rule parser gives a meaning; a variable or term with one of these names would be
-# read as that meaning instead.
-RESERVED = frozenset(HEDGE_NAMES + ("if", "is", "and", "or", "then", "with"))
-INTEGRAL = ("centroid", "bisector", "mom", "som", "lom")
 
 
 def _check_name(name: str, what: str) -> str:
@@ -208,3 +166,40 @@ def _expr(system: System, e: Expression, negate: bool, top: bool = False) -> str
     for p in parts[1:]:
         text = f"({text} {op} {p})"
     return text[1:-1] if top and text.startswith("(") and len(parts) > 1 else text
+
+
+def dumps(system: System) -> Exported:
+    """``to_fll`` plus what FLL says only approximately, as losses; what it cannot say at all is
+    an UnsupportedError at the system."""
+    try:
+        text = to_fll(system)
+    except FllExportError as exc:
+        raise UnsupportedError(str(exc), system.span) from None
+    losses: list[Loss] = []
+    for v in system.inputs + system.outputs:
+        if v.unit:
+            # a unit changes no number: a note, never a reason to refuse
+            losses.append(Loss(f"the unit of '{v.name}' ({v.unit}) is dropped: FLL has no units",
+                               v.span, NOTE))
+    for v in system.inputs:
+        if (v.out_of_range or system.settings.out_of_range) == "error":
+            losses.append(Loss(f"input '{v.name}': out_of_range = error has no FLL form; fuzzylite "
+                               "evaluates an out-of-range value as it is", v.span, NOTE))
+    for o in system.outputs:
+        if o.default is None:
+            losses.append(Loss(f"output '{o.name}' has no default: fuzzylite returns nan where no "
+                               "rule fires, fuzzydsl the middle of the range", o.span, LOST))
+        if o.is_sugeno:
+            continue
+        res = system.resolution_of(o)
+        d = system.defuzzifier_of(o)
+        if not isinstance(res, int) and exact_obstacle(system, o) is None:
+            losses.append(Loss(f"output '{o.name}': the exact centroid becomes fuzzylite's "
+                               f"midpoint rule on {FUZZYLITE_DEFAULT_RESOLUTION} cells (agrees to "
+                               "~1e-6 of the range)", o.span, NOTE))
+        else:
+            n = res if isinstance(res, int) else 101
+            written = res if isinstance(res, int) else FUZZYLITE_DEFAULT_RESOLUTION
+            losses.append(Loss(f"output '{o.name}': {d} on {n} points including both ends becomes "
+                               f"fuzzylite's {written} midpoints", o.span, LOST))
+    return Exported(text, losses)
