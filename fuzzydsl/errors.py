@@ -15,7 +15,7 @@ from typing import Iterable
 #: What ends a line, everywhere (parser, caret, formatter, language server): exactly what LSP
 #: counts. Python's ``str.splitlines`` also splits at \v, \f, \x1c-\x1e, U+0085, U+2028 and
 #: U+2029, which editors do not agree on; the parser refuses the last three (see
-#: ``parser.UNSAFE_CHARACTERS``) and reads \v and \f as spaces, so never use ``splitlines`` on
+#: ``text.lexer.UNSAFE_CHARACTERS``) and reads \v and \f as spaces, so never use ``splitlines`` on
 #: source text.
 LINE_END = re.compile(r"\r\n|\r|\n")
 

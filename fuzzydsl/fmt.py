@@ -36,7 +36,8 @@ from . import printer
 from .atomic import write_text
 from .errors import FuzzyError, Span, split_lines
 from .model import System
-from .parser import GRAMMAR, TablePostLexer, lexable, read_text
+from .parser import read_text
+from .text.lexer import GRAMMAR, TablePostLexer, lexable
 from .parser import parse as _parse_model
 
 __all__ = ["format_text", "format_file", "FormatError", "comments_of"]

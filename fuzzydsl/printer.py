@@ -138,7 +138,7 @@ def variable_header(v: Variable) -> str:
 
 
 def _partition_matches(terms: Sequence[Term], lo: float, hi: float) -> bool:
-    from .parser import partition_term
+    from .text.partition import partition_term
 
     tag = terms[0].partition or ""
     shape, _, rest = tag.partition(",")

@@ -56,7 +56,7 @@ _SEEN: list[str] = []
 def _comment_lexer():
     from lark import Lark
 
-    from fuzzydsl.parser import GRAMMAR, TablePostLexer
+    from fuzzydsl.text.lexer import GRAMMAR, TablePostLexer
 
     return Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual",
                 postlex=TablePostLexer(),

@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import LINE_END, FuzzySyntaxError, FuzzyValueError, Span
 from ..membership import SHAPES, evaluate
 from ..model import System, Variable, span_of
-from ..parser import UNSAFE_CHARACTERS
+from ..text.lexer import UNSAFE_CHARACTERS
 
 LOST = "lost"
 NOTE = "note"
@@ -97,7 +97,7 @@ def require_finite(system: System) -> None:
 
 def require_text(system: System) -> None:
     """UnsupportedError when the description or a unit holds a character that no .fz string can
-    carry (NUL, U+0085, U+2028, U+2029, a lone surrogate: ``parser.UNSAFE_CHARACTERS``; NUL
+    carry (NUL, U+0085, U+2028, U+2029, a lone surrogate: ``text.lexer.UNSAFE_CHARACTERS``; NUL
     neither can a C string)."""
 
     for what, text, span in [("the description", system.doc, system.span)] + [

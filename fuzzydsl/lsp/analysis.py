@@ -20,7 +20,8 @@ from ..errors import LINE_END, FuzzyError, Span
 from ..lint import fixes as quickfix
 from ..lint.fixes import Edit, Fix  # noqa: F401  (the server's and rename's edit types)
 from ..model import System, propositions
-from ..parser import KEYWORDS, parse
+from ..parser import parse
+from ..text.lexer import KEYWORDS
 
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 

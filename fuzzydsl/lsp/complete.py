@@ -21,7 +21,9 @@ from dataclasses import dataclass
 
 from ..membership import SHAPES
 from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS, System)
-from ..parser import PARTITION_SHAPES, SETTING_KEYS, lexable
+from ..text.lexer import lexable
+from ..text.partition import PARTITION_SHAPES
+from ..text.transform import SETTING_KEYS
 
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"?|->|[A-Za-z_][A-Za-z0-9_]*|[+-]?\d[\d.eE+-]*|\n|\S')
 

@@ -1,0 +1,367 @@
+"""Lark's tree -> model objects: one ``ToModel`` method per grammar rule, each value checked for its
+kind, and every error a located ``FuzzyError``."""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from typing import Any
+
+from lark import Token, Transformer, v_args
+
+from ..errors import FuzzyNameError, FuzzySyntaxError, FuzzyValueError, did_you_mean
+from ..membership import MATLAB_ALIASES
+from ..model import (HEDGES, MAX_MAGNITUDE, And, Cell, Consequent, Is, Name, Not, Or, Rule,
+                     Settings, Span, check_resolution, Table, TableRow, Term, Variable, canonical)
+from .lexer import KEYWORDS, UNSAFE_CHARACTERS
+from .lexer import token_span as _span  # short: it is on nearly every line
+from .partition import PARTITION_SHAPES, PendingTerm
+
+SETTING_KEYS = ("and", "or", "implication", "aggregation", "defuzzifier", "resolution",
+                "out_of_range")
+INPUT_OPTIONS = ("out_of_range",)
+OUTPUT_OPTIONS = ("defuzzifier", "resolution")
+
+
+def _number(tok: Token) -> float:
+    value = float(tok)
+    if not math.isfinite(value):
+        raise FuzzyValueError(f"number '{tok}' is not finite", _span(tok))
+    if abs(value) > MAX_MAGNITUDE:
+        raise FuzzyValueError(f"number '{tok}' is too large: numbers must lie within "
+                              f"±{MAX_MAGNITUDE:g}", _span(tok),
+                              hint="a range this wide cannot be sampled in double precision")
+    return value
+
+
+def _join(first: Any, last: Any) -> Span:
+    a, b = _span(first), _span(last)
+    return Span(a.line, a.column, b.end_line, b.end_column, a.start, b.end)
+
+
+class _Call:
+    """A parsed ``name(args)`` before it becomes terms."""
+
+    def __init__(self, name: Token, args: list[tuple[str, Any, Any]], span: Span) -> None:
+        self.name, self.args, self.span = name, args, span
+
+
+class ToModel(Transformer):
+    """One method per grammar rule; tokens keep their positions for the model's spans."""
+
+    # -- small pieces --
+
+    def range(self, children: list[Token]) -> tuple[float, float, Span]:
+        lo, hi = children
+        return _number(lo), _number(hi), _join(lo, hi)
+
+    def number(self, children: list[Token]) -> tuple[str, Any, Any]:
+        return ("number", _number(children[0]), children[0])
+
+    def word(self, children: list[Token]) -> tuple[str, Any, Any]:
+        return ("word", str(children[0]), children[0])
+
+    def keyword(self, children: list[Token]) -> tuple[str, Any, Any]:
+        key, val = children
+        return ("keyword", (str(key), val), key)
+
+    def pair(self, children: list[Token]) -> tuple[str, Any, Any]:
+        x, y = children
+        return ("pair", (_number(x), _number(y)), x)
+
+    @v_args(meta=True)
+    def call(self, meta: Any, children: list[Any]) -> _Call:
+        name, *args = children
+        return _Call(name, [a for a in args if a is not None], _span(meta))
+
+    @v_args(meta=True)
+    def term_def(self, meta: Any, children: list[Any]) -> list[Term]:
+        *names, call = children
+        for n in names:
+            _not_keyword(n)
+        if str(call.name) == "partition":
+            return _partition(names, call)
+        if str(call.name).lower() == "partition":  # keywords ignore case; function names do not
+            raise FuzzyNameError(f"'{call.name}' is written 'partition': keywords are "
+                                 "case-insensitive, but shape and function names are not",
+                                 call.span, hint="write partition(triangle)")
+        if len(names) > 1:
+            raise FuzzyValueError(
+                f"{len(names)} names share one '{call.name}(...)'; only partition(...) makes "
+                "several terms", _join(names[0], names[-1]))
+        return [_term(names[0], call)]
+
+    # -- variables and the system block --
+
+    def unit(self, children: list[Token]) -> tuple[str, Any, Token]:
+        tok = children[1]
+        text = str(tok)
+        if tok.type == "STRING":
+            text = _unquote(tok)
+        return ("unit", text, tok)
+
+    def default(self, children: list[Token]) -> tuple[str, Any, Token]:
+        return ("default", _number(children[1]), children[1])
+
+    def option(self, children: list[Token]) -> tuple[str, Any, Token]:
+        return ("option", (children[0], children[1]), children[0])
+
+    @v_args(meta=True)
+    def variable(self, meta: Any, children: list[Any]) -> Variable:
+        kind_tok, name, doc, (lo, hi, rspan), *rest = children
+        _not_keyword(name)
+        kind = str(kind_tok).lower()
+        attrs: dict[str, Any] = {}
+        terms: list[Term] = []
+        seen_attr: dict[str, Token] = {}
+        for item in rest:
+            if isinstance(item, list):
+                terms.extend(t.make(lo, hi) if isinstance(t, PendingTerm) else t for t in item)
+                continue
+            what, value, tok = item
+            if what == "option":
+                key_tok, val_tok = value
+                key = str(key_tok)
+                allowed = INPUT_OPTIONS if kind == "input" else OUTPUT_OPTIONS
+                if key == "default" or key == "unit":
+                    pass
+                elif key not in allowed:
+                    raise FuzzyNameError(f"unknown {kind} option '{key}'", _span(key_tok),
+                                         hint=did_you_mean(key, allowed + ("unit", "default"))
+                                         or f"{kind}s take {', '.join(allowed + ('unit', 'default'))}")
+                what, value = key, _option_value(key, val_tok)
+            if what == "default" and kind == "input":
+                raise FuzzyNameError("only outputs take a 'default'", _span(tok))
+            if what in seen_attr:
+                raise FuzzyNameError(f"'{what}' is given twice", _span(tok))
+            seen_attr[what] = tok
+            attrs[what] = value
+            if what == "default":
+                attrs["default_span"] = _span(tok)
+        if doc is not None:
+            attrs["doc"] = _unquote(doc)
+        return _build(Variable, kind=kind, name=str(name), low=lo, high=hi, terms=tuple(terms),
+                      span=_span(meta), name_span=_span(name), range_span=rspan, **attrs)
+
+    def setting_key(self, children: list[Token]) -> Token:
+        return children[0]
+
+    def setting(self, children: list[Token]) -> tuple[Token, Token]:
+        return children[0], children[1]
+
+    @v_args(meta=True)
+    def system(self, meta: Any, children: list[Any]) -> dict[str, Any]:
+        _, name, doc, *settings = children
+        values: dict[str, Any] = {}
+        spans: dict[str, Span] = {}
+        for key_tok, val in settings:
+            key = str(key_tok).lower()
+            if key not in SETTING_KEYS:
+                raise FuzzyNameError(f"unknown system setting '{key_tok}'", _span(key_tok),
+                                     hint=did_you_mean(key, SETTING_KEYS)
+                                     or f"settings are {', '.join(SETTING_KEYS)}")
+            if key in spans:
+                raise FuzzyNameError(f"setting '{key}' is given twice", _span(key_tok))
+            spans[key] = _span(val)
+            field = {"and": "and_", "or": "or_"}.get(key, key)
+            values[field] = _option_value(key, val)
+        settings_model = _build(Settings, spans=spans, **values)
+        return {"name": str(name), "doc": _unquote(doc) if doc is not None else None,
+                "settings": settings_model, "span": _span(meta), "name_span": _span(name)}
+
+    # -- rules --
+
+    @v_args(meta=True)
+    def proposition(self, meta: Any, children: list[Token]) -> Is:
+        var, _is, negation, *words = children
+        *hedges, term = words
+        for h in hedges:
+            if str(h).lower() not in HEDGES:
+                raise FuzzyNameError(f"unknown hedge '{h}' (or a term name with a space in it)",
+                                     _span(h), hint=did_you_mean(str(h), HEDGES)
+                                     or f"hedges are {', '.join(HEDGES)}")
+        return Is(variable=str(var), term=str(term), hedges=tuple(str(h).lower() for h in hedges),
+                  negated=negation is not None, span=_span(meta), variable_span=_span(var),
+                  term_span=_span(term))
+
+    @v_args(meta=True)
+    def negation(self, meta: Any, children: list[Any]) -> Not:
+        return Not(operand=children[1], span=_span(meta))
+
+    @v_args(meta=True)
+    def and_expr(self, meta: Any, children: list[Any]) -> And:
+        return And(operands=tuple(c for c in children if not isinstance(c, Token)), span=_span(meta))
+
+    @v_args(meta=True)
+    def or_expr(self, meta: Any, children: list[Any]) -> Or:
+        return Or(operands=tuple(c for c in children if not isinstance(c, Token)), span=_span(meta))
+
+    @v_args(meta=True)
+    def consequent(self, meta: Any, children: list[Token]) -> Consequent:
+        var, _is, term = children
+        return Consequent(variable=str(var), term=str(term), span=_span(meta),
+                          variable_span=_span(var), term_span=_span(term))
+
+    def consequents(self, children: list[Any]) -> tuple[Consequent, ...]:
+        return tuple(c for c in children if isinstance(c, Consequent))
+
+    @v_args(meta=True)
+    def rule(self, meta: Any, children: list[Any]) -> Rule:
+        _if, antecedent, _then, consequents, weight_kw, weight = children
+        kwargs: dict[str, Any] = {}
+        if weight is not None:
+            kwargs = {"weight": _number(weight), "weight_span": _span(weight)}
+        return _build(Rule, antecedent=antecedent, consequents=consequents, span=_span(meta),
+                      **kwargs)
+
+    @v_args(meta=True)
+    def cell(self, meta: Any, children: list[Token]) -> Cell:
+        values = tuple(None if t.type == "DASH" else str(t) for t in children)
+        return Cell(values=values, span=_span(meta), value_spans=tuple(_span(t) for t in children))
+
+    @v_args(meta=True)
+    def row(self, meta: Any, children: list[Any]) -> TableRow:
+        label, *cells = children
+        return TableRow(term=Name(value=str(label), span=_span(label)), cells=tuple(cells),
+                        span=_span(meta))
+
+    def header(self, children: list[Token]) -> tuple[Name, ...]:
+        return tuple(Name(value=str(t), span=_span(t)) for t in children)
+
+    @v_args(meta=True)
+    def table(self, meta: Any, children: list[Any]) -> Table:
+        names = [c for c in children if isinstance(c, Token) and c.type == "NAME"]
+        header = next(c for c in children if isinstance(c, tuple))
+        rows = tuple(c for c in children if isinstance(c, TableRow))
+        has_when = any(isinstance(c, Token) and c.type == "WHEN" for c in children)
+        row_var, col_var, *rest = names
+        when_var = when_term = None
+        if has_when:
+            when_var, when_term, *rest = rest
+        name = lambda t: Name(value=str(t), span=_span(t))  # noqa: E731
+        return Table(row_variable=name(row_var), column_variable=name(col_var),
+                     when_variable=name(when_var) if when_var is not None else None,
+                     when_term=name(when_term) if when_term is not None else None,
+                     outputs=tuple(name(t) for t in rest), header=header, rows=rows,
+                     span=_span(meta))
+
+    def rules(self, children: list[Any]) -> list[Rule | Table]:
+        return [c for c in children if isinstance(c, (Rule, Table))]
+
+
+def _not_keyword(tok: Token) -> None:
+    if str(tok).lower() in KEYWORDS:
+        raise FuzzyNameError(f"'{tok}' is a keyword and cannot name a variable or term", _span(tok))
+
+
+def _unquote(tok: Token) -> str:
+    """A string literal's value: Python's escapes (\\n, \\t, \\", \\\\, \\xNN, \\uNNNN,
+    \\UNNNNNNNN), refused when malformed or when they make something that is not a Unicode scalar
+    value (a lone surrogate \\uD800 cannot be written as UTF-8, so no backend could emit it)."""
+    body = str(tok)[1:-1]
+    if "\\" in body:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # '\\q' stays '\\q'
+                body = body.encode("latin-1", "backslashreplace").decode("unicode_escape")
+        except UnicodeDecodeError as exc:
+            raise FuzzySyntaxError(f"bad escape in string: {exc.reason}", _span(tok),
+                                   hint="escapes are \\n, \\t, \\\", \\\\, \\xNN, \\uNNNN and "
+                                   "\\UNNNNNNNN; write \\\\ for a backslash") from None
+    bad = UNSAFE_CHARACTERS.search(body)  # what the file may not hold, its strings may not make
+    if bad is not None:
+        ch = bad.group()
+        what = ("a lone surrogate, not a Unicode scalar value" if 0xD800 <= ord(ch) <= 0xDFFF
+                else "which no .fz file may contain (docs/language.md, 'Lines, whitespace and "
+                "strings')")
+        raise FuzzyValueError(f"string contains U+{ord(ch):04X}, {what}", _span(tok))
+    return body
+
+
+def _option_value(key: str, tok: Token) -> Any:
+    """A setting's or option's value, checked for its kind (number, name, 'exact')."""
+    if key == "resolution":
+        if tok.type == "NUMBER":
+            value = float(tok)
+            if value != int(value) if math.isfinite(value) else True:
+                raise FuzzyValueError(f"resolution must be a whole number; got {tok}", _span(tok))
+            whole = int(str(tok)) if re.fullmatch(r"[+-]?\d+", str(tok)) else int(value)
+            check_resolution(whole, _span(tok))
+            return whole
+        if str(tok).lower() == "exact":
+            return "exact"
+        raise FuzzyValueError(f"resolution must be a whole number or 'exact'; got '{tok}'",
+                              _span(tok))
+    if tok.type != "NAME":
+        raise FuzzyValueError(f"'{key}' takes a name, got {tok}", _span(tok))
+    value = canonical(str(tok))
+    if key == "out_of_range" and value not in ("clamp", "error"):
+        raise FuzzyValueError(f"out_of_range must be 'clamp' or 'error'; got '{tok}'", _span(tok),
+                              hint=did_you_mean(value, ("clamp", "error")))
+    if key == "defuzzifier":
+        from ..model import DEFUZZIFIERS
+        if value not in DEFUZZIFIERS:
+            raise FuzzyValueError(f"unknown defuzzifier '{tok}'", _span(tok),
+                                  hint=did_you_mean(value, DEFUZZIFIERS)
+                                  or f"defuzzifiers are {', '.join(DEFUZZIFIERS)}")
+    return value
+
+
+def _build(cls: type, **kwargs: Any) -> Any:
+    """Construct a model; pydantic's own type errors become FuzzyValueError at the model's span."""
+    from pydantic import ValidationError
+
+    try:
+        return cls(**kwargs)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first.get("loc", ()))
+        span = kwargs.get("span") or kwargs.get("name_span")
+        raise FuzzyValueError(f"{where}: {first.get('msg')}", span) from None
+
+
+def _term(name: Token, call: _Call) -> Term:
+    params: list[float] = []
+    for kind, value, tok in call.args:
+        if kind == "number":
+            params.append(value)
+        elif kind == "pair":
+            params.extend(value)
+        else:
+            raise FuzzyValueError(f"{call.name}(...) takes numbers; got '{tok}'", _span(tok))
+    shape, values = str(call.name), tuple(params)
+    alias = MATLAB_ALIASES.get(shape)
+    if alias is not None:  # MATLAB's name and parameter order (docs/language.md)
+        if len(values) != len(alias.order):
+            raise FuzzyValueError(f"{shape}({', '.join(alias.matlab_params)}) takes "
+                                  f"{len(alias.order)} parameters (MATLAB's order); got "
+                                  f"{len(values)}", call.span)
+        shape, values = alias.shape, alias.to_shape(values)
+    return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name))
+
+
+def _partition(names: list[Token], call: _Call) -> list["PendingTerm"]:
+    """N evenly spaced terms over the variable's range (filled in when the variable is built)."""
+    if len(names) < 2:
+        raise FuzzyValueError("partition(...) needs at least two term names", _span(names[0]))
+    shape = "triangle"
+    shoulders = True
+    for kind, value, tok in call.args:
+        if kind == "word":
+            if value not in PARTITION_SHAPES:
+                raise FuzzyValueError(f"partition cannot make '{value}' terms", _span(tok),
+                                      hint=did_you_mean(value, PARTITION_SHAPES)
+                                      or f"it makes {', '.join(PARTITION_SHAPES)}")
+            shape = value
+        elif kind == "keyword" and value[0] == "shoulders":
+            flag = str(value[1]).lower()
+            if flag not in ("true", "false"):
+                raise FuzzyValueError("shoulders must be true or false", _span(value[1]))
+            shoulders = flag == "true"
+        else:
+            raise FuzzyValueError("partition takes a shape name and shoulders=true|false",
+                                  _span(tok))
+    # Placeholder terms: the real parameters need the range, known only in `variable`.
+    return [PendingTerm(str(n), shape, shoulders, call.span, _span(n), i, len(names))
+            for i, n in enumerate(names)]
