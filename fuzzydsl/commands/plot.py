@@ -28,7 +28,8 @@ import sys
 from typing import Sequence
 
 from ..loading import load
-from ..plot import GRID, KINDS, PlotError, format_of, plot_system
+from ..plot import KINDS, PlotError, format_of, plot_system
+from ..plot.data import GRID
 from ..progress import Progress
 from ._common import UsageError, name_values
 
