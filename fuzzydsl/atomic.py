@@ -82,7 +82,7 @@ def remove_stale(target: Path) -> list[Path]:
     folder (their process no longer exists); returns what was removed."""
     pattern = re.compile(rf"\.{re.escape(target.name)}\.{_HOST}-(\d+)\.[a-z0-9_]+(\.[A-Za-z0-9]+)?\Z")
     folder = target.parent if str(target.parent) else Path(".")
-    removed = []
+    removed: list[Path] = []
     try:
         names = os.listdir(folder)
     except OSError:

@@ -65,11 +65,18 @@ class Item:
 
     @property
     def start_line(self) -> int:
-        return self.tokens[0].line
+        return _at(self.tokens[0].line)
 
     @property
     def end_line(self) -> int:
-        return self.tokens[-1].end_line
+        return _at(self.tokens[-1].end_line)
+
+
+def _at(position: int | None) -> int:
+    """A token's line or offset: Lark sets them all when it lexes (they are optional only for
+    tokens made by hand, which this module never sees)."""
+    assert position is not None
+    return position
 
 
 # --- parsing with comments --------------------------------------------------------------------
@@ -96,7 +103,7 @@ def _lark() -> Lark:
                 keep_all_tokens=True, lexer_callbacks={"COMMENT": _COLLECTOR})
 
 
-def _parse(text: str) -> tuple[Tree, list[Token]]:
+def _parse(text: str) -> tuple[Tree[Token], list[Token]]:
     _COLLECTOR.tokens = []
     tree = _lark().parse(lexable(text))  # \r\n and \r read as \n, offsets unchanged
     comments, _COLLECTOR.tokens = _COLLECTOR.tokens, []
@@ -153,19 +160,22 @@ class _Layout:
             sort_key: int | None = None) -> None:
         self.items.append(Item(text, depth, tokens, kind, sort_key))
 
-    def split_block(self, node: Tree) -> tuple[list[Any], list[Any], Token]:
+    def split_block(self, node: Tree[Token]) -> tuple[list[Any], list[Any], Token]:
         """(children before '{', children inside, the '}' token)."""
         kids = node.children
         lb = next(i for i, c in enumerate(kids) if isinstance(c, Token) and c.type == "LBRACE")
         rb = max(i for i, c in enumerate(kids) if isinstance(c, Token) and c.type == "RBRACE")
-        return kids[: lb + 1], kids[lb + 1: rb], kids[rb]
+        close = kids[rb]
+        assert isinstance(close, Token)
+        return kids[: lb + 1], kids[lb + 1: rb], close
 
-    def walk(self, tree: Tree) -> list[Item]:
-        for node in tree.children:
+    def walk(self, tree: Tree[Token]) -> list[Item]:
+        for node in tree.children:  # the top-level blocks: system, input/output, rules
+            assert isinstance(node, Tree)
             getattr(self, node.data)(node)
         return self.items
 
-    def system(self, node: Tree) -> None:
+    def system(self, node: Tree[Token]) -> None:
         head, body, close = self.split_block(node)
         self.add(printer.system_header(self.model), 0, _tokens_of(head), "open")
         settings = self.model.settings
@@ -175,7 +185,7 @@ class _Layout:
                      sort_key=SETTING_RANK[key])
         self.add("}", 0, [close], "close")
 
-    def variable(self, node: Tree) -> None:
+    def variable(self, node: Tree[Token]) -> None:
         head, body, close = self.split_block(node)
         var = self.model.variables[str(node.children[1])]
         self.add(printer.variable_header(var), 0, _tokens_of(head), "open")
@@ -188,7 +198,7 @@ class _Layout:
             self.add(INDENT + line, 1, _tokens(td))
         self.add("}", 0, [close], "close")
 
-    def rules(self, node: Tree) -> None:
+    def rules(self, node: Tree[Token]) -> None:
         head, body, close = self.split_block(node)
         name = next((c for c in head if isinstance(c, Token) and c.type == "NAME"), None)
         self.add("rules" + (f" {name}" if name is not None else "") + " {", 0, _tokens_of(head),
@@ -200,7 +210,7 @@ class _Layout:
                 self.table(entry)
         self.add("}", 0, [close], "close")
 
-    def table(self, node: Tree) -> None:
+    def table(self, node: Tree[Token]) -> None:
         head, body, close = self.split_block(node)
         table = next(self.tables)
         self.add(INDENT + printer.table_header(table), 1, _tokens_of(head), "open")
@@ -226,17 +236,17 @@ def _attach(items: list[Item], comments: list[Token]) -> list[tuple[Token, bool]
     owners: list[tuple[int, int, int]] = []  # (start_pos, end_pos, item index), in source order
     for i, item in enumerate(items):
         for tok in item.tokens:
-            owners.append((tok.start_pos, tok.end_pos, i))
+            owners.append((_at(tok.start_pos), _at(tok.end_pos), i))
     owners.sort()
     starts = [o[0] for o in owners]
     trailer: list[tuple[Token, bool]] = []
     for c in comments:
-        k = bisect.bisect_left(starts, c.start_pos)
+        k = bisect.bisect_left(starts, _at(c.start_pos))
         before = owners[k - 1] if k > 0 else None
         before_tok = None
         if before is not None:
             before_tok = next(t for t in items[before[2]].tokens if t.start_pos == before[0])
-        if before_tok is not None and before_tok.end_line == c.line:
+        if before is not None and before_tok is not None and before_tok.end_line == c.line:
             items[before[2]].comments.append((c, True))
         elif k < len(owners):
             items[owners[k][2]].comments.append((c, False))
@@ -272,7 +282,7 @@ def _emit(items: list[Item], trailer: list[tuple[Token, bool]], text: str) -> st
         leading = [c for c, _ in item.comments]
         trailing = leading.pop() if item.comments and item.comments[-1][1] else None
         for c in leading:
-            push(indent + str(c).rstrip(), c.line, c.line, True)
+            push(indent + str(c).rstrip(), _at(c.line), _at(c.line), True)
         if item.kind == "close":
             state["sorted"] = False
         line = INDENT * item.depth + item.text.lstrip() if item.kind == "close" else item.text
@@ -283,7 +293,7 @@ def _emit(items: list[Item], trailer: list[tuple[Token, bool]], text: str) -> st
             state["opened"] = True
             state["sorted"] = item.text.startswith("system ")
     for c, _ in trailer:
-        push(str(c).rstrip(), c.line, c.line, True)
+        push(str(c).rstrip(), _at(c.line), _at(c.line), True)
     return "\n".join(out) + "\n"
 
 
@@ -300,7 +310,7 @@ def _sort_settings(items: list[Item]) -> list[Item]:
             run.append(item)
             continue
         if not any(i.comments for i in run):
-            run.sort(key=lambda i: i.sort_key)
+            run.sort(key=lambda i: _at(i.sort_key))
         out.extend(run)
         run = []
         if item.kind != "end":

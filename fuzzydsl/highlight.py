@@ -15,13 +15,19 @@ from __future__ import annotations
 try:
     from pygments.lexer import RegexLexer, bygroups, include, words
     from pygments.token import (Comment, Keyword, Name, Number, Operator, Punctuation, String,
-                                Whitespace)
+                                Whitespace, _TokenType)
 except ImportError as exc:  # say which extra brings it, instead of a bare ModuleNotFoundError
     from .extras import missing_message
 
     raise ImportError(missing_message("pygments", "fuzzydsl.highlight")) from exc
 
 __all__ = ["FzLexer"]
+
+
+def _groups(*types: _TokenType) -> object:
+    """Pygments' ``bygroups`` (one token type per regex group), typed: types-Pygments leaves it
+    unannotated, so the one call is excused here instead of at every rule."""
+    return bygroups(*types)  # type: ignore[no-untyped-call]
 
 _SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
            "sigmoid", "sigmoid_difference", "sigmoid_product", "s_shape", "z_shape", "pi_shape",
@@ -54,23 +60,23 @@ class FzLexer(RegexLexer):
         ],
         "root": [
             include("common"),
-            (r"(?i)(system)(\s+)(" + _NAME + ")", bygroups(Keyword.Declaration, Whitespace,
+            (r"(?i)(system)(\s+)(" + _NAME + ")", _groups(Keyword.Declaration, Whitespace,
                                                           Name.Class)),
-            (r"(?i)(input|output)(\s+)(" + _NAME + ")", bygroups(Keyword.Declaration, Whitespace,
+            (r"(?i)(input|output)(\s+)(" + _NAME + ")", _groups(Keyword.Declaration, Whitespace,
                                                                 Name.Variable)),
-            (r'(?i)(unit)(\s+)("(?:[^"\\\n]|\\.)*")', bygroups(Keyword, Whitespace, String.Double)),
-            (r"(?i)(unit)(\s+)([A-Za-z%°µ][A-Za-z0-9%°µ/^*.·-]*)", bygroups(Keyword, Whitespace,
+            (r'(?i)(unit)(\s+)("(?:[^"\\\n]|\\.)*")', _groups(Keyword, Whitespace, String.Double)),
+            (r"(?i)(unit)(\s+)([A-Za-z%°µ][A-Za-z0-9%°µ/^*.·-]*)", _groups(Keyword, Whitespace,
                                                                              Name.Constant)),
             (r"(?i)(rules|table)\b", Keyword.Declaration),
             (r"(?i)(if|then|when|default|weight|with)\b", Keyword),
             (r"(?i)(is)(\s+)((?:(?:not|very|somewhat|extremely|seldom|any)\s+)*)",
-             bygroups(Operator.Word, Whitespace, Keyword.Pseudo)),
+             _groups(Operator.Word, Whitespace, Keyword.Pseudo)),
             (r"(?i)(and|or|not)\b", Operator.Word),
             (words(_SHAPES, suffix=r"(?=\s*\()"), Name.Builtin),
             (words(_OPERATORS, suffix=r"\b"), Name.Constant),
             # the term names being defined (several before partition), or a setting's key
             (r"((?:" + _NAME + r"[ \t]+)*" + _NAME + r")([ \t]*)(=)",
-             bygroups(Name.Attribute, Whitespace, Operator)),
+             _groups(Name.Attribute, Whitespace, Operator)),
             (_NAME, Name),
             (_NUMBER, Number),
             (r"->|\\|/|=", Operator),

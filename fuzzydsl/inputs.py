@@ -215,9 +215,11 @@ def _outside_caller() -> int:
     """The ``stacklevel`` that points a warning at the first frame outside fuzzydsl."""
     import os
     import sys
+    from types import FrameType
 
     package = os.path.dirname(os.path.abspath(__file__))
-    frame, level = sys._getframe(2), 2  # 1: warn_clamped, the caller of this function
+    frame: FrameType | None = sys._getframe(2)  # 1: warn_clamped, the caller of this function
+    level = 2
     while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package + os.sep):
         frame, level = frame.f_back, level + 1
     return level
@@ -252,7 +254,7 @@ def read_arrays(inputs: Mapping[str, Any], specs: Sequence[InputSpec], error: Er
     arrays = [as_numbers(inputs[spec.name], spec.name, error, i) for i, spec in enumerate(specs)]
     scalar = all(a.ndim == 0 for a in arrays)
     try:
-        arrays = np.broadcast_arrays(*arrays)
+        arrays = list(np.broadcast_arrays(*arrays))
     except ValueError:
         shapes = ", ".join(f"{s.name} {a.shape}" for s, a in zip(specs, arrays))
         raise error(f"input arrays have incompatible shapes: {shapes}", None, None) from None

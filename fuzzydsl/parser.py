@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from lark import Tree
+from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
@@ -57,7 +57,7 @@ def _loads(text: str, path: str | None) -> System:
 _EXPRESSION_NODES = frozenset({"negation", "and_expr", "or_expr", "proposition"})
 
 
-def _check_nesting(tree: Tree) -> None:
+def _check_nesting(tree: Tree[Token]) -> None:
     """Refuse antecedents nested deeper than MAX_NESTING before anything recurses into them
     (Lark's transformer, pydantic, the engine and the printer all do); walked with a stack."""
     stack: list[tuple[Any, int]] = [(tree, 0)]

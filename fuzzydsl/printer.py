@@ -333,7 +333,9 @@ def _table_shape(rule: Rule) -> tuple[tuple[Is, ...], tuple[str, ...]] | None:
 
 def regroup(system: System) -> list[Rule | Table]:
     """The system's rules with the table-shaped ones gathered into tables (see module doc)."""
-    groups: dict[tuple, list[tuple[int, Rule, tuple[Is, ...]]]] = {}
+    # (row variable, column variable, the 'when' proposition if any, the outputs) -> its rules
+    groups: dict[tuple[str, str, tuple[str, str] | None, tuple[str, ...]],
+                 list[tuple[int, Rule, tuple[Is, ...]]]] = {}
     for i, rule in enumerate(system.rules):
         shape = _table_shape(rule)
         if shape is None:
@@ -361,11 +363,11 @@ def regroup(system: System) -> list[Rule | Table]:
             for r in rows:
                 row_cells = []
                 for c in cols:
-                    rule = cells.get((r, c))
-                    if rule is None:
+                    found = cells.get((r, c))
+                    if found is None:
                         values: tuple[str | None, ...] = (None,)
                     else:
-                        values = tuple(con.term for con in rule.consequents)
+                        values = tuple(con.term for con in found.consequents)
                     row_cells.append(Cell(values=values))
                 table_rows.append(TableRow(term=Name(value=r), cells=tuple(row_cells)))
             made[members[0][0]] = Table(

@@ -25,8 +25,9 @@ import sys
 
 from ..atomic import write_text
 from ..errors import FuzzyError, FuzzyFileError
-from ..interop.common import LOST
-from ..interop.formats import FORMATS, format_of
+from ..interop.common import LOST, Loss
+from ..interop.formats import FORMATS, Format, format_of
+from ..model import System
 from ..parser import read_text
 
 NAME = "convert"
@@ -99,16 +100,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 
-def _json(args: argparse.Namespace, src: object, dst: object, system: object, losses: list,
-          lost: list, out_text: str) -> int:
+def _json(args: argparse.Namespace, src: Format, dst: Format, system: System, losses: list[Loss],
+          lost: list[Loss], out_text: str) -> int:
     """--json: one object; the file is written under the same rule as without --json."""
     from ._common import EXIT_FINDINGS, print_json
 
     written = not lost or args.allow_lossy
     if written:
         write_text(args.output, out_text)
-    print_json({"input": args.input, "output": args.output, "from": src.name,  # type: ignore
-                "to": dst.name, "written": written, "system": system.name,  # type: ignore
+    print_json({"input": args.input, "output": args.output, "from": src.name,
+                "to": dst.name, "written": written, "system": system.name,
                 "differences": [{"severity": l.severity, "message": l.render(args.input)}
                                 for l in losses]})
     return 0 if written else EXIT_FINDINGS

@@ -185,7 +185,7 @@ def _simulate(steps: _Steps, luts: dict[str, Path], out: Path) -> list[dict[str,
     from .simulate import write_csv
 
     goal = {"tuner": str(luts["fuzzy_pi"]), "angular": str(luts["angular_pi"]), "backend": "lut"}
-    plans = [("two_fuzzy_pi", goal, TARGETS),
+    plans: list[tuple[str, dict[str, Any], tuple[str, ...]]] = [("two_fuzzy_pi", goal, TARGETS),
              ("avoidance", {"rules": str(luts["avoidance"]), "backend": "lut",
                             "goal": "two_fuzzy_pi", "goal_params": goal}, OBSTACLES)]
     (out / "runs").mkdir()

@@ -27,6 +27,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..atomic import write_text
+from ..engine import Evaluation
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
 from ..model import And, Expression, Is, Not, Rule, System
 from ..loading import load
@@ -79,7 +80,9 @@ def run(args: argparse.Namespace) -> int:
     if args.output or args.keep_inputs:
         raise ArgumentError("-o/--keep-inputs go with --csv")
     _check_complete(system, fixed)
-    res = system.evaluate(fixed, firing=True)
+    # System.evaluate is annotated dict until h-engine's #12 fix (it returns an Evaluation);
+    # unused-ignore keeps this line clean once it is fixed, when the ignore can go
+    res: Evaluation = system.evaluate(fixed, firing=True)  # type: ignore[assignment, unused-ignore]
     if args.json:
         doc: dict[str, Any] = {"outputs": dict(res.outputs)}
         doc["fallback"] = {k: bool(v) for k, v in res.fallback.items()}

@@ -77,7 +77,8 @@ def _error(message: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..lint import ConfigError, config_for, lint_files
+    from ..lint import ConfigError, lint_files
+    from ..lint.config import config_for
     from ..lint.registry import CHECKS
 
     if args.explain:

@@ -21,16 +21,17 @@ import math
 import re
 from dataclasses import dataclass, field
 from typing import Iterable, Literal
-
 import numpy as np
 
-from ..errors import LINE_END, FuzzySyntaxError, FuzzyValueError, Span
+from ..errors import LINE_END, FuzzySyntaxError, FuzzyValueError
 from ..membership import SHAPES, evaluate
-from ..model import System, Variable, span_of
+from ..model import Span, System, Variable, span_of
 from ..text.lexer import UNSAFE_CHARACTERS
 
-LOST = "lost"
-NOTE = "note"
+Severity = Literal["lost", "note"]
+Kind = Literal["input", "output"]  # a variable's kind, as ``model.Variable.kind``
+LOST: Literal["lost"] = "lost"
+NOTE: Literal["note"] = "note"
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class Loss:
 
     message: str
     span: Span | None = None
-    severity: Literal["lost", "note"] = LOST
+    severity: Severity = LOST
 
     def render(self, path: str | None = None) -> str:
         where = f"{path}:{self.span.line}:{self.span.column}: " if path and self.span else (

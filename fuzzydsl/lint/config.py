@@ -186,7 +186,8 @@ def read_pyproject(pyproject: Path) -> LintConfig:
             if name == "extend-select":
                 cfg = replace(cfg, select=cfg.select + checked)
             else:
-                cfg = replace(cfg, **{name: checked})
+                cfg = (replace(cfg, select=checked) if name == "select"
+                       else replace(cfg, ignore=checked))
         elif name == "exclude":
             globs = [value] if isinstance(value, str) else value
             if not isinstance(globs, list) or not all(isinstance(g, str) for g in globs):

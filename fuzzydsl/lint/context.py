@@ -14,12 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import product
-from typing import Iterator, Mapping, Protocol
+from typing import Iterator, Mapping, Protocol, cast
 
 import numpy as np
 
 from ..errors import Span
-from ..model import And, Expression, Is, Not, Rule, System, Table, Variable
+from ..model import And, Cell, Expression, Is, Not, Rule, System, Table, Variable
 from . import evaluate as ev
 from .diagnostic import Diagnostic, Related, Severity
 
@@ -234,7 +234,7 @@ class Context:
         n = len(next(iter(pts.values()))) if pts else 0
         # evaluate.firing is the engine's firing (tests/lint/test_evaluate.py) without the
         # defuzzification the engine would do as well, and with propositions shared across rules
-        cache: dict = {}
+        cache: ev.Cache = {}
         out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for r, rule in enumerate(self.system.rules):
             fire = np.broadcast_to(ev.firing(self.system, rule, pts, cache), (n,))
@@ -249,7 +249,7 @@ class Context:
         return out
 
 
-def _dash_span(table: Table, cell, outs: list[str]) -> Span:
+def _dash_span(table: Table, cell: Cell, outs: list[str]) -> Span:
     """The '-' slot of the first missing output, or the whole cell when every slot is empty."""
     if cell.empty or len(cell.values) != len(table.outputs) or not cell.value_spans:
         return cell.span
@@ -261,7 +261,11 @@ def _dash_span(table: Table, cell, outs: list[str]) -> Span:
     return cell.span
 
 
-def antecedent_key(expr: Expression) -> tuple:
+#: ``antecedent_key``'s canonical form: nested tuples of names, hedges and flags
+AntecedentKey = tuple[object, ...]
+
+
+def antecedent_key(expr: Expression) -> AntecedentKey:
     """A canonical, hashable form of an antecedent: ``and``/``or`` are flattened and their operands
     sorted, so ``a and b`` and ``b and a`` (or a table cell and the same free-form rule) match."""
     if isinstance(expr, Is):
@@ -269,11 +273,11 @@ def antecedent_key(expr: Expression) -> tuple:
     if isinstance(expr, Not):
         return ("not", antecedent_key(expr.operand))
     kind = "and" if isinstance(expr, And) else "or"
-    parts: list[tuple] = []
+    parts: list[AntecedentKey] = []
     for op in expr.operands:
         k = antecedent_key(op)
-        if k[0] == kind:
-            parts.extend(k[1])
+        if k[0] == kind:  # an and/or key is (kind, the tuple of its operands' keys)
+            parts.extend(cast("tuple[AntecedentKey, ...]", k[1]))
         else:
             parts.append(k)
     if len(parts) == 1:

@@ -66,8 +66,12 @@ def proposition(system: System, p: Is, values: Mapping[str, Array]) -> Array:
     return 1.0 - m if p.negated else m
 
 
+#: a proposition (variable, term, hedges, negated) -> its degrees at one set of points
+Cache = dict[tuple[str, str, tuple[str, ...], bool], Array]
+
+
 def activation(system: System, expr: Expression, values: Mapping[str, Array],
-               cache: dict | None = None) -> Array:
+               cache: Cache | None = None) -> Array:
     """The antecedent's degree at the points ``values`` (one array per input it mentions).
     ``cache`` (a dict kept by the caller for one set of points) reuses each proposition's degrees
     across rules."""
@@ -83,11 +87,11 @@ def activation(system: System, expr: Expression, values: Mapping[str, Array],
     norm = (TNORMS[system.settings.and_] if isinstance(expr, And)
             else SNORMS[system.settings.or_])
     parts = [activation(system, op, values, cache) for op in expr.operands]
-    return norms.fold(norm, parts)
+    return np.asarray(norms.fold(norm, parts))
 
 
 def firing(system: System, rule: Rule, values: Mapping[str, Array],
-           cache: dict | None = None) -> Array:
+           cache: Cache | None = None) -> Array:
     """The rule's firing strength: weight × activation of its antecedent."""
     return rule.weight * np.asarray(activation(system, rule.antecedent, values, cache),
                                     dtype=float)

@@ -22,7 +22,8 @@ from pygls.uris import to_fs_path
 from .. import __version__
 from ..errors import FuzzyError
 from ..model import System
-from .analysis import Analysis, Fix, Occurrence, analyse, declarations
+from ..lint.fixes import Fix
+from .analysis import Analysis, Occurrence, analyse, declarations
 from .complete import complete
 
 log = logging.getLogger(__name__)

@@ -253,7 +253,7 @@ def fine_grid(var: Variable, n: int) -> Array:
     xs = [np.linspace(var.low, var.high, n)]
     for t in var.terms:
         shape = SHAPES[t.shape]
-        if shape.piecewise_linear:
+        if shape.piecewise_linear and shape.polyline is not None:
             xs.append(shape.polyline(t.params, var.low, var.high)[0])
     x = np.unique(np.concatenate(xs))
     return x[(x >= var.low) & (x <= var.high)]

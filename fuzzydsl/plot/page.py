@@ -8,6 +8,8 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+
 from ..atomic import replacing
 from ..errors import did_you_mean
 from ..model import System
@@ -96,7 +98,10 @@ def figure(system: System, *, surface_over: str | Sequence[str] | None = None,
     fig = Figure(figsize=figsize, layout="constrained")
     title = system.name + (f" — {system.doc}" if system.doc else "")
     fig.suptitle(title, fontsize=11, fontweight="bold")
-    subs = fig.subfigures(len(sections), 1, height_ratios=heights) if len(sections) > 1 else [fig]
+    subs: list[Any] = [fig]
+    if len(sections) > 1:
+        made = fig.subfigures(len(sections), 1, height_ratios=heights)  # an array of them
+        subs = list(made.flat) if isinstance(made, np.ndarray) else [made]
     for sub, (what, head, count, _), nrows, nc in zip(subs, sections, rows, cols):
         sub.suptitle(head, fontsize=9.5, x=0.01, ha="left")
         if count < nc:  # a short section spreads its panels, equally wide, over the page

@@ -171,6 +171,7 @@ def draw_surface(ax: Any, system: System, output: str, surf: Surface | None = No
         return draw_curve(ax, system, output, surf, fontsize=fontsize)
     xv, yv = system.input(surf.x_name), system.input(surf.y_name)
     Z = surf.values[output]
+    assert surf.y is not None  # a y_name comes with its values
     X, Y = np.meshgrid(surf.x, surf.y)
     lo, hi = float(Z.min()), float(Z.max())
     if hi - lo < 1e-12 * max(1.0, abs(hi)):

@@ -44,9 +44,8 @@ def _join_words(words: list[str]) -> str:
 
 def syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
     parser = lark_parser()
-    if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
-        exc = UnexpectedEOF(exc.expected)  # type: ignore[assignment]
-    if isinstance(exc, UnexpectedEOF):
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken)
+                                          and exc.token.type == "$END"):
         expected = _expected(parser, set(exc.expected))
         lines = split_lines(text) or [""]  # at the end of the last line, not after its line end
         line, col = len(lines), len(lines[-1]) + 1
@@ -54,7 +53,8 @@ def syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
         return FuzzySyntaxError(f"unexpected end of file; expected {_join_words(expected)}",
                                 Span(line, col, line, col + 1), hint=hint)
     if isinstance(exc, UnexpectedCharacters):
-        ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
+        pos = exc.pos_in_stream if exc.pos_in_stream is not None else len(text)  # always set
+        ch = text[pos] if pos < len(text) else ""
         shown = repr(ch) if not ch.isprintable() or ch in "'\"" else f"'{ch}'"
         allowed = _expected(parser, set(exc.allowed or ()) - {"_NEWLINE"})
         msg = f"unexpected character {shown}"
@@ -62,7 +62,7 @@ def syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
             msg += f"; expected {_join_words(allowed)}"
         hint = "a string is never closed on its line" if ch == '"' else None
         return FuzzySyntaxError(msg, Span(exc.line, exc.column, exc.line, exc.column + 1,
-                                          exc.pos_in_stream, exc.pos_in_stream + 1), hint=hint)
+                                          pos, pos + 1), hint=hint)
     assert isinstance(exc, UnexpectedToken)
     tok = exc.token
     expected_set = set(exc.expected) - {"_NEWLINE"} if tok.type != "_NEWLINE" else set(exc.expected)

@@ -6,9 +6,10 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from typing import Any
+from typing import Any, TypeVar
 
 from lark import Token, Transformer, v_args
+from pydantic import BaseModel, ValidationError
 
 from ..errors import FuzzyNameError, FuzzySyntaxError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES
@@ -17,6 +18,8 @@ from ..model import (HEDGES, MAX_MAGNITUDE, And, Cell, Consequent, Is, Name, Not
 from .lexer import KEYWORDS, UNSAFE_CHARACTERS
 from .lexer import token_span as _span  # short: it is on nearly every line
 from .partition import PARTITION_SHAPES, PendingTerm
+
+M = TypeVar("M", bound=BaseModel)
 
 SETTING_KEYS = ("and", "or", "implication", "aggregation", "defuzzifier", "resolution",
                 "out_of_range")
@@ -47,7 +50,7 @@ class _Call:
         self.name, self.args, self.span = name, args, span
 
 
-class ToModel(Transformer):
+class ToModel(Transformer[Token, Any]):
     """One method per grammar rule; tokens keep their positions for the model's spans."""
 
     # -- small pieces --
@@ -76,7 +79,7 @@ class ToModel(Transformer):
         return _Call(name, [a for a in args if a is not None], _span(meta))
 
     @v_args(meta=True)
-    def term_def(self, meta: Any, children: list[Any]) -> list[Term]:
+    def term_def(self, meta: Any, children: list[Any]) -> list[Term] | list[PendingTerm]:
         *names, call = children
         for n in names:
             _not_keyword(n)
@@ -239,7 +242,9 @@ class ToModel(Transformer):
         when_var = when_term = None
         if has_when:
             when_var, when_term, *rest = rest
-        name = lambda t: Name(value=str(t), span=_span(t))  # noqa: E731
+        def name(t: Token) -> Name:
+            return Name(value=str(t), span=_span(t))
+
         return Table(row_variable=name(row_var), column_variable=name(col_var),
                      when_variable=name(when_var) if when_var is not None else None,
                      when_term=name(when_term) if when_term is not None else None,
@@ -279,14 +284,14 @@ def _unquote(tok: Token) -> str:
     return body
 
 
-def _option_value(key: str, tok: Token) -> Any:
+def _option_value(key: str, tok: Token) -> int | str:
     """A setting's or option's value, checked for its kind (number, name, 'exact')."""
     if key == "resolution":
         if tok.type == "NUMBER":
-            value = float(tok)
-            if value != int(value) if math.isfinite(value) else True:
+            number = float(tok)
+            if number != int(number) if math.isfinite(number) else True:
                 raise FuzzyValueError(f"resolution must be a whole number; got {tok}", _span(tok))
-            whole = int(str(tok)) if re.fullmatch(r"[+-]?\d+", str(tok)) else int(value)
+            whole = int(str(tok)) if re.fullmatch(r"[+-]?\d+", str(tok)) else int(number)
             check_resolution(whole, _span(tok))
             return whole
         if str(tok).lower() == "exact":
@@ -308,10 +313,8 @@ def _option_value(key: str, tok: Token) -> Any:
     return value
 
 
-def _build(cls: type, **kwargs: Any) -> Any:
+def _build(cls: type[M], **kwargs: Any) -> M:
     """Construct a model; pydantic's own type errors become FuzzyValueError at the model's span."""
-    from pydantic import ValidationError
-
     try:
         return cls(**kwargs)
     except ValidationError as exc:
@@ -341,7 +344,7 @@ def _term(name: Token, call: _Call) -> Term:
     return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name))
 
 
-def _partition(names: list[Token], call: _Call) -> list["PendingTerm"]:
+def _partition(names: list[Token], call: _Call) -> list[PendingTerm]:
     """N evenly spaced terms over the variable's range (filled in when the variable is built)."""
     if len(names) < 2:
         raise FuzzyValueError("partition(...) needs at least two term names", _span(names[0]))

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ...errors import FuzzyValueError, Span
-from ...model import Rule, Settings, System, Term, Variable
+from ...errors import FuzzyValueError
 from ...ir import exact_obstacle
-from ..common import (LOST, NOTE, Imported, Loss, UnsupportedError, clamp_is_invisible, num,
+from ...model import Rule, Settings, Span, System, Term, Variable
+from ..common import (Kind, LOST, NOTE, Imported, Loss, UnsupportedError, clamp_is_invisible, num,
                       unclamped_note)
 from .names import METHOD_OUT
 
@@ -17,7 +17,7 @@ from .names import METHOD_OUT
 class Declared:
     """A variable as the reader collects it, block by block, before it is a model ``Variable``."""
 
-    kind: str
+    kind: Kind
     raw: str
     name: str
     span: Span
@@ -39,7 +39,8 @@ def build(name: str, span: Span, rules: list[Rule], variables: dict[str, Declare
     """The model of a read function block: variables completed (a range from the terms, an
     assumed METHOD), one system-wide ACCU and defuzzifier, and what the model computes
     differently from an FCL engine added to ``losses``."""
-    inputs, outputs = [], []
+    inputs: list[tuple[Variable, Declared]] = []
+    outputs: list[tuple[Variable, Declared]] = []
     for v in variables.values():
         if v.terms is None:
             raise FuzzyValueError(f"'{v.raw}' is declared but never "
@@ -65,7 +66,7 @@ def build(name: str, span: Span, rules: list[Rule], variables: dict[str, Declare
     if not outputs:
         raise FuzzyValueError("the function block has no output", span)
     accu = settings.get("ACCU")
-    accus = {v.accu[0] for _, v in outputs if v.accu is not None and not v.terms[0].is_sugeno}
+    accus = {v.accu[0] for o, v in outputs if v.accu is not None and not o.terms[0].is_sugeno}
     if accu is not None:
         accus.add(accu[0])
     if len(accus) > 1:
@@ -104,9 +105,9 @@ def build(name: str, span: Span, rules: list[Rule], variables: dict[str, Declare
                 f"output '{o.name}': FCL's {system.defuzzifier_of(o)} is an integral; "
                 f"fuzzydsl samples it at 101 points here ({exact_obstacle(system, o)})",
                 o.span, LOST))
-    for v in system.inputs:
-        if not clamp_is_invisible(v):
-            losses.append(unclamped_note(v, "an FCL engine", v.span))
+    for var in system.inputs:
+        if not clamp_is_invisible(var):
+            losses.append(unclamped_note(var, "an FCL engine", var.span))
     return Imported(system, losses)
 
 def _infer_range(v: Declared, losses: list[Loss]) -> tuple[float, float]:

@@ -6,9 +6,9 @@ from __future__ import annotations
 import math
 import re
 
-from ...errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
-from ...model import And, Consequent, Expression, Is, Not, Or, Rule, Term, span_of
-from ..common import LOST, Imported, Loss, Namer, UnsupportedError, num
+from ...errors import FuzzyError, FuzzySyntaxError, FuzzyValueError
+from ...model import And, Consequent, Expression, Is, Not, Or, Rule, Span, Term, span_of
+from ..common import LOST, Imported, Kind, Loss, Namer, UnsupportedError, num
 from .names import ACCUS, FL_SHAPES, HEDGES, JFL_SHAPES, METHODS, SNORMS, TNORMS
 from .build import Declared, build
 from .tokens import Cursor
@@ -60,7 +60,7 @@ class _Parser(Cursor):
                      self.doc, self.losses)
 
     def _declarations(self) -> None:
-        kind = "input" if self.next().upper == "VAR_INPUT" else "output"
+        kind: Kind = "input" if self.next().upper == "VAR_INPUT" else "output"
         while not self.at("END_VAR"):
             t = self.expect_name("a variable name or END_VAR")
             self.expect_sym(":")

@@ -6,7 +6,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ...errors import FuzzySyntaxError, Span
+from ...errors import FuzzySyntaxError
+from ...model import Span
 from ..common import Positions
 
 _TOKEN = re.compile(r"""

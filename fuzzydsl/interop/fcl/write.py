@@ -3,9 +3,8 @@ say."""
 
 from __future__ import annotations
 
-from ...errors import Span
-from ...model import And, Expression, Is, Not, Or, System, Term, Variable
 from ...ir import exact_obstacle
+from ...model import And, Expression, Is, Not, Or, Span, System, Term, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num
 from .names import FL_SHAPES, HEDGES, METHOD_OUT, SNORM_OUT, TNORM_OUT
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ...errors import FuzzyError, FuzzySyntaxError, FuzzyValueError, Span
-from ...model import And, Consequent, Expression, Is, Or, Rule, Settings, System, Term, Variable
-from ..common import (LOST, NOTE, NUMBER, Imported, Loss, Namer, UnsupportedError,
+from ...errors import FuzzyError, FuzzySyntaxError, FuzzyValueError
+from ...model import (And, Consequent, Expression, Is, Or, Rule, Settings, Span, System, Term,
+                      Variable)
+from ..common import (Kind, LOST, NOTE, NUMBER, Imported, Loss, Namer, UnsupportedError,
                       clamp_is_invisible, finite, line_span, source_lines, unclamped_note)
-from .names import (AGG_METHODS, AND_METHODS, IMP_METHODS, INDEX, MAMDANI_DEFUZZ,
-                    MATLAB_RESOLUTION, MF_IMPORT, OR_METHODS, SUGENO_DEFUZZ, WHOLE)
+from .names import (AGG_METHODS, AND_METHODS, IMP_METHODS, INDEX, MAMDANI_DEFUZZ, MATLAB_RESOLUTION,
+                    MF_IMPORT, OR_METHODS, SUGENO_DEFUZZ, WHOLE)
 
 
 def _whole(text: str, what: str, span: Span) -> int:
@@ -233,7 +234,7 @@ class _Reader:
                         defuzzifier=defuzz,
                         resolution=None if sugeno else MATLAB_RESOLUTION)
 
-    def _variable(self, sec: _Section, kind: str, taken: list[str], sugeno: bool,
+    def _variable(self, sec: _Section, kind: Kind, taken: list[str], sugeno: bool,
                   n_inputs: int = 0) -> Variable:
         name_e = self._need(sec, "Name")
         raw = self._string(name_e)

@@ -3,12 +3,11 @@ and lists what it can say only approximately."""
 
 from __future__ import annotations
 
-from ...errors import Span
-from ...model import And, Expression, Is, Not, Rule, System, Term, Variable
+from ...model import And, Expression, Is, Not, Rule, Span, System, Term, Variable
 from ..common import (LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num,
                       resampled_difference)
-from .names import (AGG_METHODS, AND_METHODS, DUALS, IMP_METHODS, MAMDANI_DEFUZZ,
-                    MATLAB_RESOLUTION, OR_METHODS, SUGENO_DEFUZZ)
+from .names import (AGG_METHODS, AND_METHODS, DUALS, IMP_METHODS, MAMDANI_DEFUZZ, MATLAB_RESOLUTION,
+                    OR_METHODS, SUGENO_DEFUZZ)
 
 
 def dumps(system: System) -> Exported:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ...errors import Span
+from ...model import Span
 from ..common import finite
 
 
@@ -31,6 +31,13 @@ class Block:
     def get(self, key: str) -> Line | None:
         found = [l for l in self.lines if l.key == key]
         return found[-1] if found else None
+
+    def need(self, key: str) -> Line:
+        """The last line for ``key`` where the caller knows there is one (a check of its value
+        just passed)."""
+        found = self.get(key)
+        assert found is not None, key
+        return found
 
     def all(self, key: str) -> list[Line]:
         return [l for l in self.lines if l.key == key]

@@ -7,10 +7,10 @@ import math
 import re
 from typing import Any
 
-from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError, Span
+from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError
 from ...ir import exact_obstacle
-from ...model import Rule, Settings, System, Term, Variable
-from ..common import (LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
+from ...model import Rule, Settings, Span, System, Term, Variable
+from ..common import (Kind, LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
                       line_span, num, source_lines, unclamped_note)
 from .lines import Block, Line, number
 from .names import (DEFUZZ_BACK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
@@ -112,8 +112,8 @@ class _Reader:
 
     # -- variables --
 
-    def _variable(self, b: Block, kind: str, taken: list[str], n_inputs: int) -> Variable:
-        known = ("enabled", "range", "lock-range", "term", "description")
+    def _variable(self, b: Block, kind: Kind, taken: list[str], n_inputs: int) -> Variable:
+        known: tuple[str, ...] = ("enabled", "range", "lock-range", "term", "description")
         if kind == "output":
             known += ("aggregation", "defuzzifier", "default", "lock-previous", "lock-valid",
                       "accumulation")
@@ -129,7 +129,7 @@ class _Reader:
         self.var_names[raw] = name
         if not self._bool(b.get("enabled"), True):
             raise UnsupportedError(f"{kind} '{raw}' is disabled (enabled: false); fuzzydsl has no "
-                                   "disabled variables: remove it or enable it", b.get("enabled").value_span)
+                                   "disabled variables: remove it or enable it", b.need("enabled").value_span)
         d = b.get("description")
         doc = d.value.strip() if d is not None and d.value and d.value.strip() else None
         rng = b.get("range")
@@ -202,12 +202,12 @@ class _Reader:
             if self._bool(b.get(key), False):
                 self.losses.append(Loss(
                     f"output '{raw}': {key}: true (keep the previous value when no rule fires) "
-                    "has no fuzzydsl equivalent; the default is used instead", b.get(key).value_span,
+                    "has no fuzzydsl equivalent; the default is used instead", b.need(key).value_span,
                     LOST))
         if sugeno and self._bool(b.get("lock-range"), False):
             self.losses.append(Loss(f"output '{raw}': lock-range: true clips a Takagi-Sugeno "
                                     "value to the range; fuzzydsl does not",
-                                    b.get("lock-range").value_span, LOST))
+                                    b.need("lock-range").value_span, LOST))
         df = b.get("defuzzifier")
         if df is None or df.value.lower() == "none":
             raise UnsupportedError(f"output '{raw}' has no defuzzifier",
@@ -246,7 +246,7 @@ class _Reader:
             self._defuzz[raw] = (defuzz, None, df.value_span)
         agg = b.get("aggregation") or b.get("accumulation")
         value = agg.value if agg else "none"
-        if value != "none" and value not in SNORMS_BACK:
+        if agg is not None and value != "none" and value not in SNORMS_BACK:
             raise UnsupportedError(f"aggregation '{value}' is not supported; fuzzydsl reads "
                                    f"{', '.join(SNORMS_BACK)} and none", agg.value_span)
         self._aggs = getattr(self, "_aggs", {})
@@ -315,7 +315,7 @@ class _Reader:
             if not self._bool(b.get("enabled"), True):
                 n = len(b.all("rule"))
                 self.losses.append(Loss(f"rule block '{b.head.value}' is disabled: its {n} rules "
-                                        "are dropped", b.get("enabled").value_span, LOST))
+                                        "are dropped", b.need("enabled").value_span, LOST))
                 continue
             act = b.get("activation")
             if act is not None and act.value not in ("General", "none", ""):
@@ -329,6 +329,7 @@ class _Reader:
                 if v in ("none", ""):
                     ops[key] = None
                     continue
+                assert l is not None  # v is "none" without a line
                 if v not in table or (key == "disjunction" and v == "UnboundedSum"):
                     raise UnsupportedError(f"{key} '{v}' is not supported", l.value_span)
                 ops[key] = table[v]

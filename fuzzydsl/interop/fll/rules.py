@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from ...errors import FuzzySyntaxError, FuzzyValueError, Span
-from ...model import And, Consequent, Expression, Is, Or, Rule, Variable
+from ...errors import FuzzySyntaxError, FuzzyValueError
+from ...model import And, Consequent, Expression, Is, Or, Rule, Span, Variable
 from ..common import UnsupportedError
 from .lines import number
 from .names import HEDGES

@@ -5,13 +5,13 @@ from __future__ import annotations
 from typing import Iterator
 
 from ...model import Rule
-from ..context import Context, antecedent_key
+from ..context import AntecedentKey, Context, antecedent_key
 
 
 def same_antecedent(ctx: Context) -> Iterator[tuple[Rule, Rule]]:
     """(earlier, later) for every later rule whose antecedent equals an earlier one's (once per
     later rule: the first earlier match)."""
-    seen: dict[tuple, Rule] = {}
+    seen: dict[AntecedentKey, Rule] = {}
     for r in ctx.system.rules:
         key = antecedent_key(r.antecedent)
         if key in seen:

@@ -27,32 +27,38 @@ from itertools import combinations, product
 from typing import Iterator
 
 from ...model import Expression, Is, Not, Or
-from ..context import Context, antecedent_key
+from ..context import AntecedentKey, Context, antecedent_key
 from ..diagnostic import Diagnostic, Related
 from ..registry import check
 from ._same import where
 
+#: an `and` of literals, each an ``antecedent_key``
+Clause = frozenset[AntecedentKey]
+
 MAX_CLAUSES = 64
 
 
-def clauses(expr: Expression, or_is_max: bool) -> list[frozenset] | None:
+def clauses(expr: Expression, or_is_max: bool) -> list[Clause] | None:
     """The antecedent as an `or` of `and`-clauses of literals, or None when it is not one (or too
     large). A `not` of a compound is an opaque literal."""
     if isinstance(expr, (Is, Not)):
         return [frozenset([antecedent_key(expr)])]
-    parts = [clauses(op, or_is_max) for op in expr.operands]
-    if any(p is None for p in parts):
-        return None
+    parts: list[list[Clause]] = []
+    for op in expr.operands:
+        part = clauses(op, or_is_max)
+        if part is None:
+            return None
+        parts.append(part)
     if isinstance(expr, Or):
         if not or_is_max:
             return None
-        out = [c for p in parts for c in p]  # type: ignore[union-attr]
+        out = [c for p in parts for c in p]
     else:
-        out = [frozenset().union(*combo) for combo in product(*parts)]  # type: ignore[arg-type]
+        out = [Clause().union(*combo) for combo in product(*parts)]
     return out if len(out) <= MAX_CLAUSES else None
 
 
-def more_general(a: list[frozenset], b: list[frozenset]) -> bool:
+def more_general(a: list[Clause], b: list[Clause]) -> bool:
     """Every clause of b contains some clause of a (so b ≤ a pointwise)."""
     return all(any(ca <= cb for ca in a) for cb in b)
 
@@ -66,9 +72,10 @@ def subsumed_rule(ctx: Context) -> Iterator[Diagnostic]:
     cons = [frozenset((c.variable, c.term) for c in r.consequents) for r in rules]
     index = _ClauseIndex(forms)
     for j, b in enumerate(rules):
-        if forms[j] is None or b.weight == 0:  # weight 0: FZ404
+        form = forms[j]
+        if form is None or b.weight == 0:  # weight 0: FZ404
             continue
-        for i in index.candidates(forms[j]):  # in rule order: the first match is reported
+        for i in index.candidates(form):  # in rule order: the first match is reported
             a = rules[i]
             if i == j or keys[i] == keys[j] or a.weight < b.weight:
                 continue
@@ -97,14 +104,14 @@ class _ClauseIndex:
     comparing every pair took most of a minute.
     """
 
-    def __init__(self, forms: list[list[frozenset] | None]) -> None:
+    def __init__(self, forms: list[list[Clause] | None]) -> None:
         self.count = len(forms)
-        self.owners: dict[frozenset, list[int]] = {}
+        self.owners: dict[Clause, list[int]] = {}
         for i, form in enumerate(forms):
             for clause in form or ():
                 self.owners.setdefault(clause, []).append(i)
 
-    def candidates(self, form: list[frozenset]) -> list[int]:
+    def candidates(self, form: list[Clause]) -> list[int]:
         if not form:
             return []
         first = min(form, key=len)  # every clause must be covered; the shortest has fewest subsets

@@ -30,13 +30,17 @@ from typing import Iterator
 import numpy as np
 
 from ...model import And, Expression, Is, Not
-from ..context import Context, antecedent_key
+from ..context import AntecedentKey, Context, antecedent_key
 from ..diagnostic import Diagnostic
 from ..evaluate import SNORMS, TNORMS, activation, variables_of
 from ..registry import check
 
 
-def bounds(ctx: Context, expr: Expression, memo: dict | None = None) -> tuple[float, float]:
+#: antecedent_key -> (lower, upper) bound of its activation
+Memo = dict[AntecedentKey, tuple[float, float]]
+
+
+def bounds(ctx: Context, expr: Expression, memo: Memo | None = None) -> tuple[float, float]:
     """(lower bound of the smallest, upper bound of the largest) activation over the input space."""
     memo = {} if memo is None else memo
     names = variables_of(expr)
@@ -78,7 +82,7 @@ def bounds(ctx: Context, expr: Expression, memo: dict | None = None) -> tuple[fl
 
 @check("FZ404", "dead-rule", "warning")
 def dead_rule(ctx: Context) -> Iterator[Diagnostic]:
-    memo: dict = {}
+    memo: Memo = {}
     for r in ctx.system.rules:
         if r.weight == 0:
             yield ctx.diag("FZ404", "this rule can never fire: its weight is 0",

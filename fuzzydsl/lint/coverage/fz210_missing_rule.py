@@ -48,11 +48,11 @@ def missing_rule(ctx: Context) -> Iterator[Diagnostic]:
         yield ctx.diag(
             "FZ210",
             f"no rule covers {ctx.combo_text(g.combo)} (for {seq(g.outputs)})",
-            g.span, witness=ctx.combo_point(g.combo),
+            g.span or ctx.system.name_span, witness=ctx.combo_point(g.combo),
             fix="add a rule for this combination, or widen a rule that is close to it")
     if len(gaps) > MAX_LISTED:
         rest = len(gaps) - MAX_LISTED
         g = gaps[MAX_LISTED]
         yield ctx.diag(
             "FZ210", f"... and {rest} more combination{'s' if rest > 1 else ''} no rule covers "
-            f"(the next: {ctx.combo_text(g.combo)})", g.span, witness=ctx.combo_point(g.combo))
+            f"(the next: {ctx.combo_text(g.combo)})", g.span or ctx.system.name_span, witness=ctx.combo_point(g.combo))

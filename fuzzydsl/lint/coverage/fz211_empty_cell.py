@@ -38,6 +38,7 @@ def empty_cell(ctx: Context) -> Iterator[Diagnostic]:
     for g in ctx.gaps:
         if g.kind != "cell":
             continue
+        assert g.table is not None and g.span is not None  # a cell's gap has both
         t = ctx.system.tables[g.table]
         row = ctx.inputs[ctx.index[t.row_variable.value]]
         col = ctx.inputs[ctx.index[t.column_variable.value]]

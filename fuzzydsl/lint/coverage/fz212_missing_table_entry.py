@@ -36,12 +36,14 @@ from ..registry import check
 
 @check("FZ212", "missing-table-entry", "error")
 def missing_table_entry(ctx: Context) -> Iterator[Diagnostic]:
-    groups: dict[tuple, list[Gap]] = {}
+    groups: dict[tuple[int, str, str, int], list[Gap]] = {}
     for g in ctx.gaps:
         if g.kind not in ("row", "column", "when"):
             continue
+        assert g.table is not None  # a row, column or when gap is a table's
         t = ctx.system.tables[g.table]
         var = {"row": t.row_variable, "column": t.column_variable, "when": t.when_variable}[g.kind]
+        assert var is not None  # a 'when' gap comes from a stack, which has a when variable
         groups.setdefault((g.table, g.kind, var.value, g.combo[ctx.index[var.value]]), []).append(g)
     for (ti, kind, name, k), gaps in groups.items():
         t = ctx.system.tables[ti]
@@ -55,5 +57,5 @@ def missing_table_entry(ctx: Context) -> Iterator[Diagnostic]:
             "FZ212",
             f"{what}: {n} combination{'s' if n > 1 else ''} without a rule for {seq(outs)} "
             f"(first: {ctx.combo_text(gaps[0].combo)})",
-            gaps[0].span, witness=ctx.combo_point(gaps[0].combo),
+            gaps[0].span or t.span, witness=ctx.combo_point(gaps[0].combo),
             fix=f"add the {kind if kind != 'when' else 'table'} for {name} is {term}")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...model import Term, Variable
+from ..context import Context
 from ..evaluate import mu
 
 
@@ -23,7 +24,7 @@ def outside(var: Variable, term: Term) -> tuple[float, float]:
     return float(m[k]), float(x[k])
 
 
-def misplaced(ctx, var_name: str, k: int) -> tuple[float, float] | None:
+def misplaced(ctx: Context, var_name: str, k: int) -> tuple[float, float] | None:
     """(μ, x) beyond the range when term k of the variable lies outside it (FZ301), else None.
     The other partition checks leave such a term to FZ301."""
     var = ctx.var(var_name)
@@ -36,7 +37,7 @@ def misplaced(ctx, var_name: str, k: int) -> tuple[float, float] | None:
     return None
 
 
-def flat(ctx, var_name: str, k: int) -> bool:
+def flat(ctx: Context, var_name: str, k: int) -> bool:
     """The term has one membership over the whole universe (FZ307)."""
     m = ctx.mu(var_name)[k]
     return float(m.max() - m.min()) < 1e-9
