@@ -6,14 +6,15 @@ losses are ``common.py``'s. A foreign file's model is checked as a .fz file is (
 text a .fz string can carry, the linter's model-invalidating findings), so that what ``fuzzyc
 convert`` writes reads back.
 
-To add a format: a reader and a writer module, then one ``Format(...)`` line in ``FORMATS``.
+To add a format: a package with a reader (``loads``) and a writer (``dumps``), then one
+``Format(...)`` line in ``FORMATS``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Protocol
 
 from ..errors import FuzzyError
 from ..lint import validate, validated
@@ -45,15 +46,28 @@ def _fz_dump(system: System) -> Exported:
 Reader = Callable[[str, "str | None"], Imported]
 
 
-def _checked(load: Reader) -> Reader:
-    """A reader whose result is checked as the .fz reader checks a file, so that what ``fuzzyc
+class FormatModule(Protocol):
+    """A format's package (``interop/fis``, ...): its reader and its writer."""
+
+    def loads(self, text: str, path: str | None = None) -> Imported: ...
+
+    def dumps(self, system: System) -> Exported: ...
+
+
+def _writer(module: FormatModule) -> Callable[[System], Exported]:
+    """The module's ``dumps``, looked up when called (so a test may replace it)."""
+    return lambda system: module.dumps(system)
+
+
+def _checked(module: FormatModule) -> Reader:
+    """The module's ``loads`` (looked up when called), its result is checked as the .fz reader checks a file, so that what ``fuzzyc
     convert`` writes reads back: every number finite (a .fz file cannot say inf or nan), text a
     .fz string can carry, and the linter's model-invalidating findings (a term outside its
     range, contradicting rules: ``lint.validate``). A refusal is located in the imported file."""
 
     def run(text: str, path: str | None) -> Imported:
         try:
-            imported = load(text, path)
+            imported = module.loads(text, path)
             require_finite(imported.system)
             require_text(imported.system)
             validate(imported.system)
@@ -68,12 +82,9 @@ FORMATS: dict[str, Format] = {
     f.extension: f
     for f in (
         Format("fz", ".fz", _fz_load, _fz_dump, "fuzzydsl"),
-        Format("fis", ".fis", _checked(fis.loads), fis.dumps,
-               "MATLAB / Octave Fuzzy Logic Toolbox"),
-        Format("fcl", ".fcl", _checked(fcl.loads), fcl.dumps,
-               "IEC 61131-7 Fuzzy Control Language"),
-        Format("fll", ".fll", _checked(fll.loads), fll.dumps,
-               "fuzzylite FuzzyLite Language"),
+        Format("fis", ".fis", _checked(fis), _writer(fis), "MATLAB / Octave Fuzzy Logic Toolbox"),
+        Format("fcl", ".fcl", _checked(fcl), _writer(fcl), "IEC 61131-7 Fuzzy Control Language"),
+        Format("fll", ".fll", _checked(fll), _writer(fll), "fuzzylite FuzzyLite Language"),
     )
 }
 
