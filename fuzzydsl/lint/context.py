@@ -14,15 +14,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import product
-from typing import Iterator, Mapping
+from typing import Iterator, Mapping, Protocol, cast
 
 import numpy as np
 
 from ..errors import Span
-from ..model import And, Expression, Is, Not, Rule, System, Table, Variable
+from ..model import And, Cell, Expression, Is, Not, Rule, System, Table, Variable
 from . import evaluate as ev
-from .diagnostic import Diagnostic, Related
-from .registry import CHECKS
+from .diagnostic import Diagnostic, Related, Severity
 
 TOL = 1e-9
 MAX_COMBOS = 1_000_000  # larger term grids are not enumerated (the completeness checks skip)
@@ -40,9 +39,23 @@ class Gap:
     span: Span | None = None
 
 
+class RuleInfo(Protocol):
+    """What ``diag`` needs of a rule code: the registry's ``Check`` is one. The registry is
+    handed in by ``lint.lint`` rather than imported, so that the registry may name ``Context``
+    (a check is a function of it) without an import circle."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def severity(self) -> Severity: ...
+
+
 class Context:
-    def __init__(self, system: System, epsilon: float = 0.5) -> None:
+    def __init__(self, system: System, epsilon: float = 0.5, *,
+                 checks: Mapping[str, RuleInfo]) -> None:
         self.system = system
+        self.checks = checks
         self.epsilon = float(epsilon)
         self.inputs = system.inputs
         self.index = {v.name: i for i, v in enumerate(self.inputs)}
@@ -54,7 +67,7 @@ class Context:
 
     def diag(self, code: str, message: str, span: Span, *, witness: Mapping[str, float] | None = None,
              fix: str | None = None, related: tuple[Related, ...] = ()) -> Diagnostic:
-        c = CHECKS[code]
+        c = self.checks[code]
         w = {k: float(v) for k, v in witness.items()} if witness is not None else None
         return Diagnostic(code=code, severity=c.severity, message=message, span=span,
                           path=self.system.path, witness=w, fix=fix, name=c.name, related=related)
@@ -221,7 +234,7 @@ class Context:
         n = len(next(iter(pts.values()))) if pts else 0
         # evaluate.firing is the engine's firing (tests/lint/test_evaluate.py) without the
         # defuzzification the engine would do as well, and with propositions shared across rules
-        cache: dict = {}
+        cache: ev.Cache = {}
         out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for r, rule in enumerate(self.system.rules):
             fire = np.broadcast_to(ev.firing(self.system, rule, pts, cache), (n,))
@@ -236,7 +249,7 @@ class Context:
         return out
 
 
-def _dash_span(table: Table, cell, outs: list[str]) -> Span:
+def _dash_span(table: Table, cell: Cell, outs: list[str]) -> Span:
     """The '-' slot of the first missing output, or the whole cell when every slot is empty."""
     if cell.empty or len(cell.values) != len(table.outputs) or not cell.value_spans:
         return cell.span
@@ -248,7 +261,11 @@ def _dash_span(table: Table, cell, outs: list[str]) -> Span:
     return cell.span
 
 
-def antecedent_key(expr: Expression) -> tuple:
+#: ``antecedent_key``'s canonical form: nested tuples of names, hedges and flags
+AntecedentKey = tuple[object, ...]
+
+
+def antecedent_key(expr: Expression) -> AntecedentKey:
     """A canonical, hashable form of an antecedent: ``and``/``or`` are flattened and their operands
     sorted, so ``a and b`` and ``b and a`` (or a table cell and the same free-form rule) match."""
     if isinstance(expr, Is):
@@ -256,11 +273,11 @@ def antecedent_key(expr: Expression) -> tuple:
     if isinstance(expr, Not):
         return ("not", antecedent_key(expr.operand))
     kind = "and" if isinstance(expr, And) else "or"
-    parts: list[tuple] = []
+    parts: list[AntecedentKey] = []
     for op in expr.operands:
         k = antecedent_key(op)
-        if k[0] == kind:
-            parts.extend(k[1])
+        if k[0] == kind:  # an and/or key is (kind, the tuple of its operands' keys)
+            parts.extend(cast("tuple[AntecedentKey, ...]", k[1]))
         else:
             parts.append(k)
     if len(parts) == 1:
