@@ -28,10 +28,6 @@ PACKAGE = ROOT / "fuzzydsl"
 #: that closes its circle; nothing in the front end (parser, loading, lint, interop, lsp,
 #: commands, plot, ...) may appear here.
 OWNED_ELSEWHERE: frozenset[tuple[str, str]] = frozenset({
-    # circle 1, model -> engine -> ir -> model (System.engine) and model -> ir -> model (a
-    # deferred `exact_obstacle` in model): h-engine
-    ("fuzzydsl.model", "fuzzydsl.engine"),
-    ("fuzzydsl.model", "fuzzydsl.ir"),
     # fuzzydsl -> compile -> compile.lut -> fuzzydsl (lut's `from .. import __version__`):
     # h-cspeed (compile/lut.py)
     ("fuzzydsl.compile.lut", "fuzzydsl"),

@@ -65,19 +65,21 @@ def revealed(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
     return notes
 
 
+# mypy names a class by the module that defines it (fuzzydsl.model.system), whatever re-exports it
+SYSTEM = r"fuzzydsl\.model(\.system)?\.System"
+
+
 def test_load_and_loads_return_the_system_class(revealed: list[str]) -> None:
-    assert revealed[0] == "fuzzydsl.model.System"
-    assert revealed[1] == "fuzzydsl.model.System"
+    assert re.fullmatch(SYSTEM, revealed[0]), revealed[0]
+    assert re.fullmatch(SYSTEM, revealed[1]), revealed[1]
 
 
 def test_load_has_a_precise_signature(revealed: list[str]) -> None:
     signature = revealed[3]
     assert "Any" not in signature, signature
     assert re.search(r"path: (builtins\.)?str \| pathlib\.Path", signature), signature
-    assert signature.endswith("-> fuzzydsl.model.System"), signature
+    assert re.search(f"-> {SYSTEM}$", signature), signature
 
 
-@pytest.mark.xfail(strict=True, reason="System.evaluate is annotated dict[str, Any] until h-engine "
-                   "(#12, engine area) makes it return Evaluation; remove this mark then")
 def test_evaluate_returns_an_evaluation(revealed: list[str]) -> None:
-    assert revealed[2] == "fuzzydsl.engine.Evaluation"
+    assert revealed[2] == "fuzzydsl.evaluation.Evaluation", revealed[2]

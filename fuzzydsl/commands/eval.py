@@ -27,7 +27,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..atomic import write_text
-from ..engine import Evaluation
+from ..engine import Evaluation, engine_of
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
 from ..model import And, Expression, Is, Not, Rule, System
 from ..loading import load
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     _check_complete(system, fixed)
     # System.evaluate is annotated dict until h-engine's #12 fix (it returns an Evaluation);
     # unused-ignore keeps this line clean once it is fixed, when the ignore can go
-    res: Evaluation = system.evaluate(fixed, firing=True)  # type: ignore[assignment, unused-ignore]
+    res: Evaluation = system.evaluate(fixed, firing=True)
     if args.json:
         doc: dict[str, Any] = {"outputs": dict(res.outputs)}
         doc["fallback"] = {k: bool(v) for k, v in res.fallback.items()}
@@ -204,7 +204,7 @@ def _read_table(path: str, system: System, fixed: dict[str, float]) -> dict[str,
     columns = {h: data[:, j] for j, h in enumerate(header)}
     # out_of_range = error inputs: report the CSV line, not an index into the batch
     for i, var in enumerate(system.inputs):
-        if var.name in columns and not system.engine.ir.inputs[i].clamp:
+        if var.name in columns and not engine_of(system).ir.inputs[i].clamp:
             col = columns[var.name]
             bad = np.nonzero((col < var.low) | (col > var.high))[0]
             if bad.size:

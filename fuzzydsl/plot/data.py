@@ -14,6 +14,7 @@ from .. import norms
 from ..errors import FuzzyValueError, did_you_mean
 from ..membership import SHAPES
 from ..membership import evaluate as membership
+from ..engine import engine_of
 from ..model import System, Variable
 
 Array = np.ndarray
@@ -181,7 +182,7 @@ def aggregated_set(system: System, output: str, point: Mapping[str, Any] | None 
         raise PlotError(f"'{output}' is a Takagi-Sugeno output; it has no aggregated set "
                         "(see sugeno_rules)")
     pt = point_of(system, point)
-    engine = system.engine
+    engine = engine_of(system)
     ir = engine.ir
     o = ir.output_names.index(output)
     oir = ir.outputs[o]
@@ -219,7 +220,7 @@ def sugeno_rules(system: System, output: str,
     if not out.is_sugeno:
         raise PlotError(f"'{output}' is a Mamdani output; see aggregated_set")
     pt = point_of(system, point)
-    engine = system.engine
+    engine = engine_of(system)
     ir = engine.ir
     o = ir.output_names.index(output)
     coef = ir.outputs[o].coefficients

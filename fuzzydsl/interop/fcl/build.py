@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...errors import FuzzyValueError
-from ...ir import exact_obstacle
+from ...model import exact_obstacle
 from ...model import Rule, Settings, Span, System, Term, Variable
 from ..common import (Kind, LOST, NOTE, Imported, Loss, UnsupportedError, clamp_is_invisible, num,
                       unclamped_note)

@@ -3,7 +3,7 @@ say."""
 
 from __future__ import annotations
 
-from ...ir import exact_obstacle
+from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Or, Span, System, Term, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num
 from .names import FL_SHAPES, HEDGES, METHOD_OUT, SNORM_OUT, TNORM_OUT

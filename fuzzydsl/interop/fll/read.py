@@ -8,7 +8,7 @@ import re
 from typing import Any
 
 from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError
-from ...ir import exact_obstacle
+from ...model import exact_obstacle
 from ...model import Rule, Settings, Span, System, Term, Variable
 from ..common import (Kind, LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
                       line_span, num, source_lines, unclamped_note)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from ...ir import exact_obstacle
+from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Rule, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
 from .names import (DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
