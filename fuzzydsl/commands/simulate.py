@@ -40,6 +40,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plot", metavar="OUT.png", help="write a figure of the run")
     p.add_argument("--csv", metavar="TRAJ.csv", help="write the trajectory as CSV")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--batched", action="store_true",
+                   help="run through the sweep's lockstep loop (slower; bit for bit a sweep's row), as "
+                        "[simulation] loop = \"batched\" does")
 
 
 def _error(msg: str) -> int:
@@ -153,7 +156,8 @@ def _check_out(path: str | None, flag: str) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim import ScenarioError, compute_metrics, load_scenario, make_batch_controller, simulate_runs
+    from ..sim import ScenarioError, compute_metrics, load_scenario, make_batch_controller, make_controller, simulate_runs
+    from ..sim.single import simulate_one
 
     if args.plot:
         from ..extras import require
@@ -170,11 +174,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         sc = load_scenario(scenario_path(args.scenario))
         robot = sc.robot_params()
+        batched = args.batched or sc.simulation.loop == "batched"
         if args.controller or params:
             name = args.controller or sc.controller.name
             merged = params if args.controller else {**sc.controller.params, **params}
             try:
-                ctrl = make_batch_controller(name, merged, robot)
+                ctrl = (make_batch_controller if batched else make_controller)(name, merged, robot)
             except KeyError as e:
                 return _error(str(e.args[0]))
             except ValidationError as e:
@@ -184,14 +189,18 @@ def run(args: argparse.Namespace) -> int:
                 return _error(f"controller {name!r}: {e}")
         else:
             name = sc.controller.name
-            ctrl = sc.make_batch_controller(robot)
+            ctrl = (sc.located(lambda: make_batch_controller(name, sc.controller.params, robot)) if batched
+                    else sc.make_controller(robot))
     except ScenarioError as e:
         print(f"fuzzyc simulate: {e}", file=sys.stderr)
         # the one exit-code rule: unreadable input 2, a bad scenario (a bad file) 1
         unreadable = bool(e.issues) and not e.issues[0].key
         return EXIT_USAGE if unreadable else EXIT_FINDINGS
-    # the batched controller with a batch of one: the same floats as this run inside a sweep
-    (_, traj), = simulate_runs(ctrl, [sc.to_run()], robot, record=True)
+    if batched:  # the lockstep loop with a batch of one: the same floats as inside a sweep
+        (_, traj), = simulate_runs(ctrl, [sc.to_run()], robot, record=True)
+    else:  # the one-run loop: fast
+        ctrl.reset()
+        _, traj = simulate_one(ctrl, sc.to_run(), robot)
     res = results(traj, compute_metrics(traj), sc.name or Path(args.scenario).stem, name)
     try:
         if args.csv:

@@ -49,7 +49,7 @@ def _error(msg: str) -> int:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim.batch_controllers import make_batch_controller
+    from ..sim.registry import make_batch_controller
     from ..sweep.executor import execute
     from ..sweep.families import total_runs
     from ..sweep.report import plot_sweep, write_failures

@@ -4,16 +4,8 @@ A controller author needs :class:`Observation`, :class:`Command`, the
 :class:`Controller` protocol and :func:`register_controller`; see ``controllers.py``.
 """
 
-from .controllers import (
-    CONTROLLERS,
-    Command,
-    Controller,
-    Observation,
-    PIController,
-    PIParams,
-    make_controller,
-    register_controller,
-)
+from .controllers import CONTROLLERS, Command, Controller, Observation, make_controller, register_controller
+from .pi import PIController, PIParams
 from .metrics import Metrics, compute_metrics, travelled_distance
 from .robot import (
     Pose,
@@ -29,15 +21,10 @@ from .robot import (
     world_to_robot,
     wrap_angle,
 )
-from .batch import (
-    BatchController,
-    BatchObservation,
-    Perturbation,
-    Run,
-    ScalarBatch,
-    SensorModel,
-    simulate_runs,
-)
+from .batch_api import BatchController, BatchObservation, ScalarBatch
+from .runs import Perturbation, Run, SensorModel
+from .batch import simulate_runs
+from .registry import make_batch_controller, register_batch_controller
 from .runner import MODE_STOPPED, RunConfig, Trajectory, run_scenario, simulate
 from .scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from .sensors import (
@@ -59,7 +46,7 @@ __all__ = [
     "Pose", "RobotParams", "Velocity", "apply_limits", "forward_kinematics", "inverse_kinematics",
     "odometry_step", "paper_matrix", "robot_to_world", "saturate_wheels", "world_to_robot", "wrap_angle",
     "BatchController", "BatchObservation", "Perturbation", "Run", "ScalarBatch", "SensorModel", "simulate_runs",
-    "make_batch_controller",
+    "make_batch_controller", "register_batch_controller",
     "MODE_STOPPED", "RunConfig", "Trajectory", "run_scenario", "simulate",
     "Scenario", "ScenarioError", "load_scenario", "parse_scenario",
     "FLOOR_VOLTAGE", "IR_HEADINGS", "N_IR", "IRSensorArray", "bumper", "distance_to_voltage",
@@ -67,6 +54,4 @@ __all__ = [
     "Circle", "Polygon", "World",
 ]
 
-# Registers the fuzzy controllers (fuzzy_pi, two_fuzzy_pi, straight, avoidance, best).
-from . import fuzzy_controllers as _fuzzy_controllers  # noqa: E402,F401
-from .batch_controllers import make_batch_controller  # noqa: E402
+from . import builtin as _builtin  # noqa: E402,F401  (registers the built-in controllers)

@@ -27,266 +27,29 @@ the same floats, bit for bit, as on each run alone.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Callable, Literal, Protocol, Sequence
+from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-from .metrics import Metrics
-from .robot import Pose, RobotParams
-from .scene import Scene
+from .batch_api import BatchController, BatchObservation, ScalarBatch
+from .metrics import Metrics, measured
 from .noise import standard_normal
-from .sensors import FLOOR_VOLTAGE, IR_HEADINGS, MAX_RANGE_M, N_IR, WEBOTS_DISTANCE_M, WEBOTS_VOLTAGE_V
-from .world import World
+from .robot import RobotParams
+from .runs import (DEFAULT_APERTURE, DEFAULT_RAYS, Perturbation, Run, RunConfig, SensorModel, StopReason,
+                   wrap)
+from .scene import Scene
+from .sensors import FLOOR_VOLTAGE, IR_HEADINGS, MAX_RANGE_M, N_IR
+from .trajectory import MODE_STOPPED, REASONS, Trajectory
+from .voltage import voltage
+
+__all__ = ["BatchController", "BatchObservation", "DEFAULT_APERTURE", "DEFAULT_RAYS", "MODE_STOPPED",
+           "Perturbation", "Run", "RunConfig", "ScalarBatch", "SensorModel", "StopReason", "Trajectory",
+           "simulate_runs", "wrap"]
 
 FloatArray = npt.NDArray[np.float64]
-StopReason = Literal["settled", "contact", "stalled", "time_limit"]
-_TWO_PI = 2.0 * math.pi
 _STALL_ANGLE = math.radians(0.05)
-
-#: Default beam cone of one Sharp GP2Y0A41SK0F sensor (full aperture, rad). The Sharp datasheet
-#: (sheet OP13008EN, "Distance Measuring Sensor Unit, measuring distance 4 to 30 cm") gives no
-#: beam angle, only the 4–30 cm range measured on a 200 × 200 mm reflector; the emitter is a
-#: lensed IR LED whose spot grows to roughly 2–3 cm at 30 cm, i.e. a few degrees either side.
-#: We take 10° full aperture (±5°) as that order of magnitude — an assumption, not a datasheet
-#: figure: set ``sensors.aperture`` from a measurement of your own robot.
-DEFAULT_APERTURE = math.radians(10.0)
-DEFAULT_RAYS = 5
-
-
-def wrap(a: FloatArray) -> FloatArray:
-    """Elementwise wrap to [−π, π), the same formula as :func:`robot.wrap_angle`."""
-    return (a + math.pi) % _TWO_PI - math.pi
-
-
-# ------------------------------------------------------------------ run description
-@dataclass(frozen=True, slots=True)
-class SensorModel:
-    """IR model of a run: ``rays`` per sensor spread over ``aperture`` (rad, full cone; one ray
-    = the single-ray model), Gaussian noise of relative σ ``noise`` (0.005 = the Webots table's
-    noise column) seeded by the run's seed."""
-
-    rays: int = DEFAULT_RAYS
-    aperture: float = DEFAULT_APERTURE
-    noise: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.rays < 1:
-            raise ValueError(f"sensors.rays must be >= 1, got {self.rays}")
-        if not (self.aperture >= 0.0 and math.isfinite(self.aperture)):
-            raise ValueError(f"sensors.aperture must be finite and >= 0, got {self.aperture}")
-        if not (self.noise >= 0.0 and math.isfinite(self.noise)):
-            raise ValueError(f"sensors.noise must be finite and >= 0, got {self.noise}")
-
-    def offsets(self) -> FloatArray:
-        """Ray directions relative to the sensor axis (rad)."""
-        if self.rays == 1:
-            return np.zeros(1)
-        return np.linspace(-0.5 * self.aperture, 0.5 * self.aperture, self.rays)
-
-
-@dataclass(frozen=True, slots=True)
-class Perturbation:
-    """Per-run departures from the nominal robot.
-
-    ``wheel_radius_error``: relative error of each wheel's true radius (0.01 = 1 % larger); the
-    encoders and odometry still assume the nominal radius, so the odometry drifts from the true
-    pose. ``latency``: control periods between a command and its execution (zero command before).
-    The initial pose error of a sweep is applied to ``Run.start`` itself (the robot starts there
-    and its odometry knows it), so it needs no field here.
-    """
-
-    wheel_radius_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    latency: int = 0
-
-    def __post_init__(self) -> None:
-        if self.latency < 0:
-            raise ValueError(f"latency must be >= 0 periods, got {self.latency}")
-        if any(not (math.isfinite(e) and e > -1.0) for e in self.wheel_radius_error):
-            raise ValueError(f"wheel_radius_error must be finite and > -1, got {self.wheel_radius_error}")
-
-
-@dataclass(frozen=True, slots=True)
-class RunConfig:
-    """Loop and stopping settings (SI).
-
-    dt 0.05 s is the Robotino odometry publish period. A run has settled when the true pose is
-    within 5 mm and 0.5° of the target and the executed speed is under 1 cm/s and 1°/s — the
-    robot is at rest *at* the goal, not passing through a tolerance band. ``stall_time``: at
-    rest (same speed bounds) outside the tolerance, without getting 1 mm or 0.05° closer than
-    at the last such progress, for this long ends the run as "stalled" (None: never; such runs then go to
-    the time limit).
-    """
-
-    dt: float = 0.05
-    max_steps: int = 6000  # 300 s at dt = 0.05
-    pos_tol: float = 0.005  # m
-    ang_tol: float = math.radians(0.5)  # rad
-    settle_speed: float = 0.01  # m/s
-    settle_omega: float = math.radians(1.0)  # rad/s
-    stall_time: float | None = 5.0  # s
-    stop_on_bumper: bool = True
-
-    def __post_init__(self) -> None:
-        for name in ("dt", "pos_tol", "ang_tol", "settle_speed", "settle_omega"):
-            v = getattr(self, name)
-            if not (v > 0 and math.isfinite(v)):
-                raise ValueError(f"{name} must be finite and > 0, got {v}")
-        if self.max_steps < 0:
-            raise ValueError(f"max_steps must be >= 0, got {self.max_steps}")
-        if self.stall_time is not None and not (self.stall_time > 0 and math.isfinite(self.stall_time)):
-            raise ValueError(f"stall_time must be finite and > 0 or None, got {self.stall_time}")
-
-    @property
-    def stall_steps(self) -> int:
-        return 2**62 if self.stall_time is None else max(1, int(math.ceil(self.stall_time / self.dt - 1e-9)))
-
-
-@dataclass(frozen=True, slots=True)
-class Run:
-    """Everything that defines one run except the controller and the robot (shared by a batch)."""
-
-    start: Pose
-    target: Pose
-    world: World = field(default_factory=World)
-    config: RunConfig = field(default_factory=RunConfig)
-    sensors: SensorModel = field(default_factory=SensorModel)
-    perturbation: Perturbation = field(default_factory=Perturbation)
-    seed: int = 0
-
-
-# ------------------------------------------------------------------ controller protocol
-@dataclass(slots=True)
-class BatchObservation:
-    """What the controllers of the live runs see at step k (arrays over the live runs).
-
-    Poses are odometry poses; ``velocity`` (n, 3) is the odometry velocity of the last period;
-    ``ir`` (n, 9) voltages, ``bumper`` (n,) contact flags.
-    """
-
-    k: int
-    t: float
-    dt: float
-    x: FloatArray
-    y: FloatArray
-    phi: FloatArray
-    target_x: FloatArray
-    target_y: FloatArray
-    target_phi: FloatArray
-    ir: FloatArray
-    bumper: npt.NDArray[np.bool_]
-    velocity: FloatArray
-
-    @property
-    def n(self) -> int:
-        return int(self.x.shape[0])
-
-    @property
-    def distance(self) -> FloatArray:
-        return np.hypot(self.target_x - self.x, self.target_y - self.y)
-
-
-class BatchController(Protocol):
-    """A controller for n runs at once: state arrays over the runs."""
-
-    def reset(self, n: int) -> None:
-        """Start n fresh runs."""
-
-    def __call__(self, obs: BatchObservation) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]:
-        """Robot-frame (vx, vy, ω) and a mode flag per live run."""
-
-    def keep(self, mask: npt.NDArray[np.bool_]) -> None:
-        """Drop the runs where ``mask`` is False (they have finished)."""
-
-
-class ScalarBatch:
-    """Any one-run :class:`~fuzzydsl.sim.controllers.Controller`, one instance per run.
-
-    The fallback for controllers without a batched implementation: correct and deterministic
-    (each run's controller only sees its own observations), but one Python call per run and step.
-    """
-
-    def __init__(self, factory: Callable[[], Any]) -> None:
-        self.factory = factory
-        self.ctrls: list[Any] = []
-
-    def reset(self, n: int) -> None:
-        self.ctrls = [self.factory() for _ in range(n)]
-        for c in self.ctrls:
-            c.reset()
-
-    def keep(self, mask: npt.NDArray[np.bool_]) -> None:
-        self.ctrls = [c for c, m in zip(self.ctrls, mask) if m]
-
-    def __call__(self, obs: BatchObservation) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]:
-        from .controllers import Observation
-        from .robot import Velocity
-
-        out = np.zeros((obs.n, 4))
-        for i, c in enumerate(self.ctrls):
-            v = obs.velocity[i]
-            o = Observation(obs.k, obs.t, obs.dt, float(obs.x[i]), float(obs.y[i]), float(obs.phi[i]),
-                            float(obs.target_x[i]), float(obs.target_y[i]), float(obs.target_phi[i]),
-                            obs.ir[i].copy(), bool(obs.bumper[i]), Velocity(float(v[0]), float(v[1]), float(v[2])))
-            cmd = c(o)
-            out[i, :3] = (float(cmd[0]), float(cmd[1]), float(cmd[2]))
-            out[i, 3] = int(cmd[3]) if len(cmd) > 3 else 0
-        return out[:, 0], out[:, 1], out[:, 2], out[:, 3].astype(np.int64)
-
-
-# ------------------------------------------------------------------ results
-@dataclass(slots=True)
-class Trajectory:
-    """Record of one run; one row per step k = 0..n−1 (t = k·dt), true poses.
-
-    Row k holds the pose at t_k, the IR voltages and bumper read there, and the command and
-    velocity issued at t_k and applied over [t_k, t_k+1]. The last row is the final pose; its
-    velocities are 0 and its mode is :data:`MODE_STOPPED`. ``vx, vy, omega`` are the executed
-    (after limits, true radii) robot-frame velocities; ``cmd_*`` what the controller asked;
-    ``wheel_rpm`` (n, 3) the executed motor speeds; ``ir`` (n, 9) voltages.
-    """
-
-    t: FloatArray
-    x: FloatArray
-    y: FloatArray
-    phi: FloatArray
-    vx: FloatArray
-    vy: FloatArray
-    omega: FloatArray
-    cmd_vx: FloatArray
-    cmd_vy: FloatArray
-    cmd_omega: FloatArray
-    wheel_rpm: FloatArray
-    ir: FloatArray
-    bumper: npt.NDArray[np.bool_]
-    mode: npt.NDArray[np.int64]
-    saturated: npt.NDArray[np.bool_]
-    accel_limited: npt.NDArray[np.bool_]
-    reason: StopReason
-    start: Pose
-    target: Pose
-    config: RunConfig
-    params: RobotParams
-    world: World = field(default_factory=World)
-    metrics: Metrics | None = None
-
-    @property
-    def reached(self) -> bool:
-        return self.reason == "settled"
-
-    @property
-    def n(self) -> int:
-        return int(self.t.shape[0])
-
-    @property
-    def final(self) -> Pose:
-        return Pose(float(self.x[-1]), float(self.y[-1]), float(self.phi[-1]))
-
-
-#: ``mode`` value of the last trajectory row, where the robot has stopped.
-MODE_STOPPED = -1
-_REASONS: tuple[StopReason, ...] = ("settled", "contact", "stalled", "time_limit")
 
 
 @dataclass(slots=True)
@@ -302,11 +65,6 @@ class _Rec:
     mode: npt.NDArray[np.int64]
     sat: npt.NDArray[np.bool_]
     acc: npt.NDArray[np.bool_]
-
-
-def _voltage(d: FloatArray) -> FloatArray:
-    d = np.where(np.isfinite(d), d, MAX_RANGE_M)
-    return np.interp(d, WEBOTS_DISTANCE_M, WEBOTS_VOLTAGE_V)
 
 
 def simulate_runs(
@@ -354,10 +112,10 @@ def simulate_runs(
     scene = Scene.of([r.world for r in runs])
     # ray layout per run: sensor axis (origin on the body circle) and ray direction
     sens = [r.sensors for r in runs]
-    n_rays = max(s.rays for s in sens)
+    n_rays = max(sm.rays for sm in sens)
     ray_off = np.zeros((n0, n_rays))
-    for i, s in enumerate(sens):
-        o = s.offsets()
+    for i, sm in enumerate(sens):
+        o = sm.offsets()
         ray_off[i, :len(o)] = o
         ray_off[i, len(o):] = o[-1]  # repeat a ray: the minimum over the cone is unchanged
     reach = body + MAX_RANGE_M
@@ -400,7 +158,7 @@ def simulate_runs(
     ray_dir_base = IR_HEADINGS[None, :, None] + ray_off[:, None, :]  # (n, 9, R)
     axis = IR_HEADINGS[None, :]
     for k in range(steps_cap):
-        n = idx.shape[0]
+        n = int(idx.shape[0])
         x, y, phi = true[:, 0], true[:, 1], true[:, 2]
         # ---- sense (true pose)
         ir = np.full((n, N_IR), FLOOR_VOLTAGE)
@@ -414,7 +172,7 @@ def simulate_runs(
                 oy = np.repeat(ys[:, None] + body * np.sin(a_ax), n_rays, axis=1)
                 a_r = (ray_dir_base[near] + ps[:, None, None]).reshape(ox.shape)
                 d = sub.raycast(ox, oy, np.cos(a_r), np.sin(a_r), MAX_RANGE_M)
-                ir[near] = _voltage(d.reshape(-1, N_IR, n_rays).min(axis=2))
+                ir[near] = voltage(d.reshape(-1, N_IR, n_rays).min(axis=2))
         noisy = noise > 0.0
         if noisy.any():
             z = standard_normal(seeds[noisy], k, N_IR)
@@ -449,12 +207,14 @@ def simulate_runs(
             reason = np.where(settled, 0, np.where(contact, 1, np.where(stalled, 2, 3)))
             for j in np.flatnonzero(newly):
                 i = int(idx[j])
-                m = _metrics(runs[i], _REASONS[int(reason[j])], k, dt, true[j], path[j], min_clear[j],
-                             int(collisions[j]), int(contact_steps[j]), peak_rpm[j], peak_acc[j], peak_wacc[j])
+                mi = measured(runs[i], REASONS[int(reason[j])], k, dt,
+                              (float(true[j, 0]), float(true[j, 1]), float(true[j, 2])), float(path[j]),
+                              float(min_clear[j]), int(collisions[j]), int(contact_steps[j]), float(peak_rpm[j]),
+                              float(peak_acc[j]), float(peak_wacc[j]))
                 ends[i] = k
-                out[i] = (m, None)
+                out[i] = (mi, None)
                 if on_finish is not None:
-                    on_finish(i, m)
+                    on_finish(i, mi)
             finished = finished | newly
             if finished.all():
                 break
@@ -475,7 +235,7 @@ def simulate_runs(
             scene = scene.take(live)
             ir, bump = ir[live], bump[live]
             controller.keep(live)
-            n = idx.shape[0]
+            n = int(idx.shape[0])
 
             finished = finished[live]
 
@@ -486,9 +246,9 @@ def simulate_runs(
         cmd = np.column_stack([cvx, cvy, cw]).astype(float)
         bad = ~np.isfinite(cmd).all(axis=1) & ~finished
         if bad.any():
-            j = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"controller returned a non-finite command {tuple(cmd[j])!r} at step {k} "
-                             f"(t = {k * dt:.3f} s) of run {int(idx[j])}")
+            jb = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"controller returned a non-finite command {tuple(cmd[jb])!r} at step {k} "
+                             f"(t = {k * dt:.3f} s) of run {int(idx[jb])}")
         # ---- actuation: latency queue, kinematics, limits
         if lat_max:
             queue[:, k % q_len] = cmd
@@ -560,9 +320,9 @@ def simulate_runs(
     results: list[tuple[Metrics, Trajectory | None]] = []
     for i, item in enumerate(out):
         assert item is not None
-        m = item[0]
-        traj = _trajectory(rec, i, int(ends[i]), runs[i], params, m, dt) if rec is not None else None
-        results.append((m, traj))
+        mi = item[0]
+        traj = _trajectory(rec, i, int(ends[i]), runs[i], params, mi, dt) if rec is not None else None
+        results.append((mi, traj))
     return results
 
 
@@ -573,38 +333,6 @@ def _mat3(A: FloatArray, m: FloatArray) -> FloatArray:
     return np.column_stack([a * A[0, 0] + b * A[0, 1] + c * A[0, 2],
                             a * A[1, 0] + b * A[1, 1] + c * A[1, 2],
                             a * A[2, 0] + b * A[2, 1] + c * A[2, 2]])
-
-
-def _metrics(run: Run, reason: StopReason, k: int, dt: float, pose: FloatArray, path: float, min_clear: float,
-             collisions: int, contact_steps: int, peak_rpm: float, peak_acc: float, peak_wacc: float) -> Metrics:
-    from .robot import wrap_angle
-
-    s, g = run.start, run.target
-    straight = math.hypot(g.x - s.x, g.y - s.y)
-    fx, fy, fphi = float(pose[0]), float(pose[1]), float(pose[2])
-    path = float(path)
-    return Metrics(
-        reason=reason,
-        reached=reason == "settled",
-        steps=k,
-        time=k * dt,
-        time_to_settle=k * dt if reason == "settled" else math.nan,
-        travelled=path,
-        straight=straight,
-        path_ratio=path / straight if straight > 0 else math.nan,
-        distance_error_pct=100.0 * (path - straight) / straight if straight > 0 else math.nan,
-        final_x=fx,
-        final_y=fy,
-        final_phi_deg=math.degrees(fphi),
-        position_error=math.hypot(fx - g.x, fy - g.y),
-        angle_error_deg=math.degrees(wrap_angle(g.phi - fphi)),
-        min_clearance=float(min_clear),
-        collisions=collisions,
-        contact_steps=contact_steps,
-        peak_wheel_rpm=float(peak_rpm),
-        peak_accel=float(peak_acc),
-        peak_angular_accel=float(peak_wacc),
-    )
 
 
 def _trajectory(rec: _Rec, i: int, end: int, run: Run, params: RobotParams, m: Metrics, dt: float) -> Trajectory:
@@ -621,7 +349,7 @@ def _trajectory(rec: _Rec, i: int, end: int, run: Run, params: RobotParams, m: M
     acc = rec.acc[:n, i].copy()
     sat[n - 1] = acc[n - 1] = False
     return Trajectory(
-        t=np.arange(n) * dt, x=rec.pose[:n, i, 0].copy(), y=rec.pose[:n, i, 1].copy(), phi=rec.pose[:n, i, 2].copy(),
+        t=np.arange(n, dtype=np.float64) * dt, x=rec.pose[:n, i, 0].copy(), y=rec.pose[:n, i, 1].copy(), phi=rec.pose[:n, i, 2].copy(),
         vx=vel[:, 0], vy=vel[:, 1], omega=vel[:, 2], cmd_vx=cmd[:, 0], cmd_vy=cmd[:, 1], cmd_omega=cmd[:, 2],
         wheel_rpm=wheel, ir=rec.ir[:n, i].copy(), bumper=rec.bump[:n, i].copy(), mode=mode, saturated=sat,
         accel_limited=acc, reason=m.reason, start=run.start, target=run.target, config=run.config, params=params,  # type: ignore[arg-type]

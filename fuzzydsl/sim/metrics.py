@@ -12,7 +12,7 @@
 * peak wheel rpm: largest executed |motor speed|; peak accelerations: largest world-frame
   change of the executed planar velocity per period (m/s²) and of the rate (rad/s²).
 
-The lockstep simulator (:mod:`~fuzzydsl.sim.batch`) accumulates these while it runs and stores
+Both loops (:mod:`~fuzzydsl.sim.single`, :mod:`~fuzzydsl.sim.batch`) accumulate these while it runs and stores
 them on the trajectory; :func:`compute_metrics` returns those, or recomputes what the arrays of
 a hand-made trajectory allow.
 """
@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from .robot import wrap_angle
+from .robot import Pose, wrap_angle
 
 if TYPE_CHECKING:
-    from .batch import Trajectory
+    from .trajectory import Trajectory
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,43 +69,65 @@ def travelled_distance(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.hypot(np.diff(x), np.diff(y)).sum())
 
 
+class _Ends(Protocol):
+    @property
+    def start(self) -> Pose: ...
+
+    @property
+    def target(self) -> Pose: ...
+
+
+def measured(run: _Ends, reason: str, steps: int, dt: float, pose: tuple[float, float, float], path: float,
+             min_clear: float, collisions: int, contact_steps: int, peak_rpm: float, peak_acc: float,
+             peak_wacc: float) -> Metrics:
+    """The one place a :class:`Metrics` is built: the run's figures at the pose where it stopped
+    (``steps`` periods of ``dt``), from what the simulator accumulated on the way."""
+    s, g = run.start, run.target
+    straight = math.hypot(g.x - s.x, g.y - s.y)
+    fx, fy, fphi = float(pose[0]), float(pose[1]), float(pose[2])
+    path = float(path)
+    settled = reason == "settled"
+    return Metrics(
+        reason=reason,
+        reached=settled,
+        steps=steps,
+        time=steps * dt,
+        time_to_settle=steps * dt if settled else math.nan,
+        travelled=path,
+        straight=straight,
+        path_ratio=path / straight if straight > 0 else math.nan,
+        distance_error_pct=100.0 * (path - straight) / straight if straight > 0 else math.nan,
+        final_x=fx,
+        final_y=fy,
+        final_phi_deg=math.degrees(fphi),
+        position_error=math.hypot(fx - g.x, fy - g.y),
+        angle_error_deg=math.degrees(wrap_angle(g.phi - fphi)),
+        min_clearance=float(min_clear),
+        collisions=int(collisions),
+        contact_steps=int(contact_steps),
+        peak_wheel_rpm=float(peak_rpm),
+        peak_accel=float(peak_acc),
+        peak_angular_accel=float(peak_wacc),
+    )
+
+
 def compute_metrics(traj: Trajectory) -> Metrics:
     """The metrics of a trajectory: the simulator's own, else recomputed from its arrays
     (clearance then only at the samples)."""
     if traj.metrics is not None:
         return traj.metrics
-    s, g = traj.start, traj.target
-    travelled = travelled_distance(traj.x, traj.y)
-    straight = math.hypot(g.x - s.x, g.y - s.y)
-    fx, fy, fphi = float(traj.x[-1]), float(traj.y[-1]), float(traj.phi[-1])
     if traj.world.empty:
         min_clear = math.inf
     else:
         pts = np.column_stack([traj.x, traj.y])
         min_clear = float(traj.world.body_clearance(pts, traj.params.body_radius).min())
     b = traj.bumper.astype(np.int8)
-    rising = int(b[0]) + int((np.diff(b) == 1).sum())
     dt = traj.config.dt
-    return Metrics(
-        reason=traj.reason,
-        reached=traj.reached,
-        steps=traj.n - 1,
-        time=float(traj.t[-1]),
-        time_to_settle=float(traj.t[-1]) if traj.reached else math.nan,
-        travelled=travelled,
-        straight=straight,
-        path_ratio=travelled / straight if straight > 0 else math.nan,
-        distance_error_pct=100.0 * (travelled - straight) / straight if straight > 0 else math.nan,
-        final_x=fx,
-        final_y=fy,
-        final_phi_deg=math.degrees(fphi),
-        position_error=math.hypot(fx - g.x, fy - g.y),
-        angle_error_deg=math.degrees(wrap_angle(g.phi - fphi)),
-        min_clearance=min_clear,
-        collisions=rising,
-        contact_steps=int(b.sum()),
-        peak_wheel_rpm=float(np.abs(traj.wheel_rpm).max()) if traj.n else 0.0,
-        peak_accel=float(np.hypot(np.diff(traj.vx, prepend=0.0), np.diff(traj.vy, prepend=0.0))[:-1].max() / dt)
-        if traj.n > 1 else 0.0,
-        peak_angular_accel=float(np.abs(np.diff(traj.omega, prepend=0.0))[:-1].max() / dt) if traj.n > 1 else 0.0,
-    )
+    long = traj.n > 1
+    acc = np.hypot(np.diff(traj.vx, prepend=0.0), np.diff(traj.vy, prepend=0.0))[:-1]
+    wacc = np.abs(np.diff(traj.omega, prepend=0.0))[:-1]
+    return measured(
+        traj, traj.reason, traj.n - 1, dt, (float(traj.x[-1]), float(traj.y[-1]), float(traj.phi[-1])),
+        travelled_distance(traj.x, traj.y), min_clear, int(b[0]) + int((np.diff(b) == 1).sum()), int(b.sum()),
+        float(np.abs(traj.wheel_rpm).max()) if traj.n else 0.0,
+        float(acc.max() / dt) if long else 0.0, float(wacc.max() / dt) if long else 0.0)

@@ -22,7 +22,8 @@ def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
     z = z + _GOLDEN
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
-    return z ^ (z >> _S31)
+    out: npt.NDArray[np.uint64] = z ^ (z >> _S31)
+    return out
 
 
 def standard_normal(seeds: npt.NDArray[np.uint64], step: int, channels: int) -> npt.NDArray[np.float64]:
@@ -33,4 +34,5 @@ def standard_normal(seeds: npt.NDArray[np.uint64], step: int, channels: int) -> 
         h = _mix(base[:, None] + j[None, :])
     u = ((h >> _S11).astype(np.float64) + 1.0) * (1.0 / 9007199254740992.0)  # (0, 1]
     u1, u2 = u[:, :channels], u[:, channels:]
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+    out: npt.NDArray[np.float64] = np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+    return out

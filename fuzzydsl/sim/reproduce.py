@@ -205,7 +205,10 @@ def _f(x: float, nd: int = 3) -> str:
 
 def _render(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     w = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(header)]
-    line = lambda cells: "  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(cells))  # noqa: E731
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(cells))
+
     return "\n".join([line(header), line(["-" * x for x in w]), *(line(r) for r in rows)])
 
 
@@ -242,14 +245,16 @@ def format_result(res: SetResult) -> str:
         # Laid out as the paper prints Tables 2 and 3: one column per desired angle.
         header = ["", ""] + [f"{math.degrees(r.trajectory.target.phi):.0f}°" for r in res.runs]
         rows = []
-        for label, paper_of, ours_of, nd in (
-            ("final angle °", lambda p: p.final_deg, lambda m: m.final_phi_deg, 2),
-            ("angle error °", lambda p: p.angle_error_deg, lambda m: m.angle_error_deg, 2),
-            ("travelled m", lambda p: p.travelled, lambda m: m.travelled, 3),
-            ("distance error %", lambda p: p.distance_error_pct, lambda m: m.distance_error_pct, 1),
+        # (label, the paper's field, our Metrics field, decimals)
+        for label, paper_key, ours_key, nd in (
+            ("final angle °", "final_deg", "final_phi_deg", 2),
+            ("angle error °", "angle_error_deg", "angle_error_deg", 2),
+            ("travelled m", "travelled", "travelled", 3),
+            ("distance error %", "distance_error_pct", "distance_error_pct", 1),
         ):
-            rows.append([label, "paper"] + [_f(float(paper_of(r.paper)), nd) if r.paper else "—" for r in res.runs])
-            rows.append(["", "ours"] + [_f(float(ours_of(r.metrics)), nd) for r in res.runs])
+            rows.append([label, "paper"] + [_f(float(getattr(r.paper, paper_key)), nd) if r.paper else "—"
+                                            for r in res.runs])
+            rows.append(["", "ours"] + [_f(float(getattr(r.metrics, ours_key)), nd) for r in res.runs])
         rows.append(["time s", "ours"] + [_f(r.metrics.time, 1) for r in res.runs])
         rows.append(["stop", "ours"] + [r.metrics.reason for r in res.runs])
     elif es.kind == "quadrants":

@@ -130,7 +130,7 @@ class RobotParams:
 
     def forward_matrix(self) -> FloatArray:
         """3×3 F = J⁻¹ with (vx, vy, ω) = F·m (paper eq. (2), A2 ``unproject``)."""
-        return np.linalg.inv(self.inverse_matrix())
+        return np.asarray(np.linalg.inv(self.inverse_matrix()), dtype=np.float64)
 
 
 def inverse_kinematics(v: Velocity | tuple[float, float, float], params: RobotParams) -> tuple[float, float, float]:

@@ -1,33 +1,24 @@
-"""One run: the lockstep simulator (:mod:`~fuzzydsl.sim.batch`) with a batch of one.
+"""One run: :func:`simulate` (a controller object) and :func:`run_scenario` (a scenario file).
 
-There is one simulation loop. :func:`simulate` runs any one-run :class:`Controller` object
-through it (wrapped in :class:`~fuzzydsl.sim.batch.ScalarBatch`); :func:`run_scenario` builds
-the scenario's controller in its batched form when it has one, so a run of ``fuzzyc simulate``
-gives the same floats as the same run inside a ``fuzzyc sweep`` batch.
+Both take the one-run loop (:mod:`~fuzzydsl.sim.single`), which is what ``fuzzyc simulate``
+needs to be fast; ``batched=True`` takes the lockstep loop with a batch of one instead, which
+gives the same floats, bit for bit, as the same run inside a ``fuzzyc sweep`` batch (the
+replay of a sweep's failure file).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-from .batch import (
-    MODE_STOPPED,
-    Perturbation,
-    Run,
-    RunConfig,
-    SensorModel,
-    StopReason,
-    Trajectory,
-    ScalarBatch,
-    simulate_runs,
-)
+from .batch import simulate_runs
+from .batch_api import ScalarBatch
 from .controllers import Controller
+from .registry import make_batch_controller
 from .robot import Pose, RobotParams
+from .runs import Perturbation, Run, RunConfig, SensorModel, StopReason
+from .scenario import Scenario
 from .sensors import IRSensorArray
+from .single import simulate_one
+from .trajectory import MODE_STOPPED, Trajectory
 from .world import World
-
-if TYPE_CHECKING:
-    from .scenario import Scenario
 
 __all__ = ["MODE_STOPPED", "RunConfig", "StopReason", "Trajectory", "simulate", "run_scenario"]
 
@@ -57,19 +48,25 @@ def simulate(
     run = Run(start, target, world if world is not None else World(), config or RunConfig(), model,
               perturbation or Perturbation(), seed)
     controller.reset()
-    (_, traj), = simulate_runs(ScalarBatch(lambda: controller), [run], params or RobotParams(), record=True)
+    _, traj = simulate_one(controller, run, params or RobotParams())
     assert traj is not None
     return traj
 
 
-def run_scenario(scenario: Scenario, controller: Controller | None = None) -> Trajectory:
-    """Run a loaded scenario; ``controller`` (a one-run object) overrides the file's."""
+def run_scenario(scenario: Scenario, controller: Controller | None = None, batched: bool = False) -> Trajectory:
+    """Run a loaded scenario; ``controller`` (a one-run object) overrides the file's.
+    ``batched`` (or ``[simulation] loop = "batched"`` in the file): through the lockstep loop, bit
+    for bit a sweep's row (slower for one run)."""
     params = scenario.robot_params()
     run = scenario.to_run()
-    if controller is not None:
-        batch = ScalarBatch(lambda: controller)
-    else:
-        batch = scenario.make_batch_controller(params)
-    (_, traj), = simulate_runs(batch, [run], params, record=True)
+    if batched or scenario.simulation.loop == "batched":
+        batch = ScalarBatch(lambda: controller) if controller is not None else \
+            scenario.located(lambda: make_batch_controller(scenario.controller.name, scenario.controller.params, params))
+        (_, btraj), = simulate_runs(batch, [run], params, record=True)
+        assert btraj is not None
+        return btraj
+    ctrl = controller if controller is not None else scenario.make_controller(params)
+    ctrl.reset()
+    _, traj = simulate_one(ctrl, run, params)
     assert traj is not None
     return traj

@@ -31,6 +31,7 @@ Schema (every table optional except ``[target]``; unknown keys are errors)::
     stop_on_bumper = true
 
     stall_time = 5.0        # s at rest outside the tolerance ends the run (0: never)
+    loop = "single"         # or "batched": the sweep's lockstep loop, bit for bit a sweep's row
 
     [simulation.tolerance]  # the run ends when the robot has settled at the target:
     position = 5.0          # mm (default 5)
@@ -75,158 +76,31 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
-from dataclasses import dataclass
-from pathlib import Path
-from typing import Annotated, Any, Callable, Literal, TypeVar, Union
+import sys
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the tomli backport, a dependency on 3.10
+    import tomli as tomllib
+from pathlib import Path
+from typing import Any, Callable, TypeVar
+
+from pydantic import BaseModel, Field, PrivateAttr, ValidationError
 
 from .controllers import Controller, make_controller
 from .robot import Pose, RobotParams
-from .batch import BatchController, Perturbation, Run, RunConfig, SensorModel
+from .runs import Perturbation, Run, RunConfig, SensorModel
+from .scenario_errors import ScenarioError, ScenarioIssue, _issues, _line_of, _source_text, remember_text
+from .scenario_schema import (CircleSpec, ControllerSpec, ObstacleSpec, PerturbationSpec, PolygonSpec, RobotSpec,
+                              SensorSpec, SimulationSpec, StartSpec, TargetSpec, ToleranceSpec, _Strict)
 from .sensors import IRSensorArray
 from .world import Circle, Polygon, World
 
+__all__ = ["Scenario", "ScenarioError", "ScenarioIssue", "SensorSpec", "SimulationSpec", "load_scenario",
+           "parse_scenario", "_issues", "_line_of"]
+
 _T = TypeVar("_T")
-
-
 MM = 1e-3
-
-
-# ------------------------------------------------------------------ errors
-@dataclass(frozen=True, slots=True)
-class ScenarioIssue:
-    """One problem: dotted key (e.g. ``obstacles[1].radius``), message, 1-based line or None."""
-
-    key: str
-    message: str
-    line: int | None = None
-    col: int | None = None
-
-
-class ScenarioError(ValueError):
-    """A user error in a scenario file.
-
-    ``str()`` gives one ``file:line:col: key: message`` line per issue, followed by the source
-    line and a caret under the key when the text is known.
-    """
-
-    def __init__(self, source: str, issues: list[ScenarioIssue], text: str | None = None) -> None:
-        self.source = source
-        self.issues = issues
-        src_lines = (text if text is not None else _source_text(source)).splitlines()
-        lines: list[str] = []
-        for i in issues:
-            if i.line and i.line <= len(src_lines):
-                raw = src_lines[i.line - 1]
-                col = i.col or _col_of(raw, i.key)
-                lines.append(f"{source}:{i.line}:{col}: {i.key}: {i.message}")
-                lines.append("    " + raw.rstrip())
-                lines.append("    " + " " * (col - 1) + "^")
-            elif i.line:
-                lines.append(f"{source}:{i.line}:1: {i.key}: {i.message}")
-            else:
-                lines.append(f"{source}: {i.key}: {i.message}" if i.key else f"{source}: {i.message}")
-        head = "cannot read scenario" if issues and not issues[0].key else "invalid scenario"
-        super().__init__(head + "\n  " + "\n  ".join(lines))
-
-
-def _col_of(line: str, key: str) -> int:
-    """1-based column of the key's last name in ``line`` (of its value for a list item), else
-    the first non-blank character."""
-    name = re.sub(r"\[\d+\]$", "", key).rsplit(".", 1)[-1] if key else ""
-    if name and not name.startswith("<"):
-        m = re.search(r"(?<![A-Za-z0-9_])" + re.escape(name) + r"(?![A-Za-z0-9_])", line)
-        if m:
-            return m.start() + 1
-    return len(line) - len(line.lstrip()) + 1
-
-
-# ------------------------------------------------------------------ schema
-class _Strict(BaseModel):
-    # strict: TOML already yields typed values, so "3500" (a string) is a mistake, not a number.
-    # allow_inf_nan=False: an infinite tolerance "settles" at once and a NaN obstacle is never
-    # hit; neither is a scenario anyone means to write.
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
-
-
-class StartSpec(_Strict):
-    x: float = 0.0
-    y: float = 0.0
-    phi: float = 0.0
-
-
-class TargetSpec(_Strict):
-    x: float
-    y: float
-    phi: float
-
-
-class CircleSpec(_Strict):
-    type: Literal["circle"]
-    x: float
-    y: float
-    radius: float = Field(gt=0)
-    name: str | None = None
-
-
-class PolygonSpec(_Strict):
-    type: Literal["polygon"]
-    vertices: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(min_length=3)
-    name: str | None = None
-
-
-ObstacleSpec = Annotated[Union[CircleSpec, PolygonSpec], Field(discriminator="type")]
-
-
-class ToleranceSpec(_Strict):
-    position: float = Field(default=5.0, gt=0)
-    angle: float = Field(default=0.5, gt=0)
-    speed: float = Field(default=10.0, gt=0)
-    rate: float = Field(default=1.0, gt=0)
-
-
-class SimulationSpec(_Strict):
-    dt: float = Field(default=0.05, gt=0)
-    max_time: float = Field(default=300.0, gt=0)
-    max_steps: int | None = Field(default=None, ge=0)
-    stop_on_bumper: bool = True
-    stall_time: float = Field(default=5.0, ge=0)
-    tolerance: ToleranceSpec = ToleranceSpec()
-
-
-class SensorSpec(_Strict):
-    noise: bool = False
-    noise_sigma: float = Field(default=0.005, ge=0, le=1)
-    rays: int = Field(default=5, ge=1, le=64)
-    aperture: float = Field(default=10.0, ge=0, lt=180)
-    seed: int = Field(default=0, ge=0, lt=2**64)
-
-
-class PerturbationSpec(_Strict):
-    wheel_radius_error: Annotated[list[Annotated[float, Field(gt=-0.5, lt=0.5)]], Field(min_length=3, max_length=3)] = \
-        Field(default_factory=lambda: [0.0, 0.0, 0.0])
-    latency: float = Field(default=0.0, ge=0, le=10)
-    start_error: Annotated[list[float], Field(min_length=3, max_length=3)] = Field(default_factory=lambda: [0.0, 0.0, 0.0])
-
-
-class RobotSpec(_Strict):
-    wheel_radius: float = Field(default=40.0, gt=0)
-    base_radius: float = Field(default=132.0, gt=0)
-    gear: float = Field(default=16.0, gt=0)
-    body_radius: float = Field(default=180.0, gt=0)
-    max_motor_rpm: float = Field(default=3000.0, gt=0)
-    max_accel: float = Field(default=400.0, gt=0)
-    max_angular_accel: float = Field(default=180.0, gt=0)
-    limit_wheel_speed: bool = True
-    limit_acceleration: bool = True
-    accel_frame: Literal["body", "world"] = "body"
-
-
-class ControllerSpec(_Strict):
-    name: str = "pi"
-    params: dict[str, Any] = Field(default_factory=dict)
 
 
 class Scenario(_Strict):
@@ -317,20 +191,12 @@ class Scenario(_Strict):
             seed=self.sensors.seed,
         )
 
-    def make_batch_controller(self, params: RobotParams | None = None) -> BatchController:
-        """``[controller]`` in its batched form (a one-run controller wrapped if it has none)."""
-        robot = params or self.robot_params()
-        from .batch_controllers import make_batch_controller
-
-        return self._located(lambda: make_batch_controller(self.controller.name,
-                                                           self.controller.params, robot))
-
     def make_controller(self, params: RobotParams | None = None) -> Controller:
         """Build ``[controller]`` via the registry; bad names/params become ScenarioError."""
-        return self._located(lambda: make_controller(self.controller.name, self.controller.params,
+        return self.located(lambda: make_controller(self.controller.name, self.controller.params,
                                                      params or self.robot_params()))
 
-    def _located(self, build: Callable[[], _T]) -> _T:
+    def located(self, build: Callable[[], _T]) -> _T:
         """``build()``, with a bad ``[controller]`` name or params as a located ScenarioError."""
         text = _source_text(self._source)
         try:
@@ -359,7 +225,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Validate scenario TOML ``text``; ``source`` names it in error messages."""
-    _TEXTS[source] = text
+    remember_text(source, text)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -370,9 +236,9 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     try:
         sc = Scenario.model_validate(data)
     except ValidationError as e:
-        raise ScenarioError(source, _issues(e, data, text)) from None
+        raise ScenarioError(source, _issues(e, data, text, allowed=_ALLOWED, obstacle_models=(CircleSpec, PolygonSpec))) from None
     sc._source = source
-    _TEXTS[source] = text
+    remember_text(source, text)
     _check_poses(sc, text)
     return sc
 
@@ -393,14 +259,6 @@ def _check_poses(sc: Scenario, text: str) -> None:
         raise ScenarioError(sc.source, issues)
 
 
-# Source texts by name, so controller-parameter errors found later can still cite lines.
-_TEXTS: dict[str, str] = {}
-
-
-def _source_text(source: str) -> str:
-    return _TEXTS.get(source, "")
-
-
 _ALLOWED: dict[tuple[str, ...], type[BaseModel]] = {
     (): Scenario,
     ("start",): StartSpec,
@@ -412,99 +270,3 @@ _ALLOWED: dict[tuple[str, ...], type[BaseModel]] = {
     ("perturbation",): PerturbationSpec,
     ("controller",): ControllerSpec,
 }
-
-
-def _issues(err: ValidationError, data: dict[str, Any], text: str, prefix: tuple[Any, ...] = (),
-            tag: str = "type") -> list[ScenarioIssue]:
-    out: list[ScenarioIssue] = []
-    for e in err.errors(include_url=False):
-        loc = _data_loc(data, prefix + tuple(e["loc"]))
-        if e["type"] in ("union_tag_invalid", "union_tag_not_found"):
-            loc += (tag,)  # the discriminator key itself is what is wrong
-        key = _dotted(loc) or "<top level>"
-        msg = e["msg"]
-        if e["type"] == "extra_forbidden":
-            parent = tuple(p for p in loc[:-1] if isinstance(p, str))
-            model = _ALLOWED.get(parent)
-            if model is None and parent == ("obstacles",):
-                model = CircleSpec if _get(data, loc[:-1]).get("type") == "circle" else PolygonSpec
-            msg = "unknown key"
-            if model is not None:
-                msg += f" (allowed: {', '.join(model.model_fields)})"
-        elif e["type"] == "missing":
-            msg = "required key is missing"
-        elif "input" in e and e["type"] not in ("value_error", "union_tag_invalid"):
-            msg += f" (got {e['input']!r})"
-        out.append(ScenarioIssue(key, msg, _line_of(text, loc)))
-    return out
-
-
-def _get(data: Any, loc: tuple[Any, ...]) -> Any:
-    for p in loc:
-        data = data[p]
-    return data
-
-
-def _data_loc(data: Any, loc: tuple[Any, ...]) -> tuple[Any, ...]:
-    """Drop pydantic's union tags ('circle', 'polygon') that are not keys of the data."""
-    out: list[Any] = []
-    node = data
-    for i, p in enumerate(loc):
-        if isinstance(node, dict) and p in node:
-            node = node[p]
-            out.append(p)
-        elif isinstance(node, list) and isinstance(p, int) and 0 <= p < len(node):
-            node = node[p]
-            out.append(p)
-        elif isinstance(node, dict) and isinstance(p, str) and i + 1 < len(loc):
-            continue  # a union tag inserted by pydantic
-        else:
-            out.append(p)  # a missing key: keep it so the message names it
-            node = None
-    return tuple(out)
-
-
-def _dotted(loc: tuple[Any, ...]) -> str:
-    s = ""
-    for p in loc:
-        s += f"[{p}]" if isinstance(p, int) else (f".{p}" if s else str(p))
-    return s
-
-
-_HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?")
-_KEY = re.compile(r"^\s*([A-Za-z0-9_\-.\"' ]+?)\s*=")
-
-
-def _line_of(text: str, loc: tuple[Any, ...]) -> int | None:
-    """1-based line where ``loc`` (or its nearest present ancestor) is written, else None.
-
-    A light scan, not a TOML parser: it tracks ``[table]``/``[[array]]`` headers and
-    ``key =`` lines, which covers the files this project writes.
-    """
-    if not text:
-        return None
-    lines: dict[tuple[Any, ...], int] = {}
-    table: tuple[Any, ...] = ()
-    counts: dict[tuple[str, ...], int] = {}
-    for n, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0]
-        h = _HEADER.match(line)
-        if h:
-            parts = tuple(x.strip().strip("\"'") for x in h.group(2).split("."))
-            if h.group(1) == "[[":
-                i = counts.get(parts, 0)
-                counts[parts] = i + 1
-                table = parts + (i,)
-            else:
-                # [obstacles.x] style sub-tables of the last array element are not used here.
-                table = parts
-            lines.setdefault(table, n)
-            continue
-        k = _KEY.match(line)
-        if k:
-            parts = tuple(x.strip().strip("\"'") for x in k.group(1).split("."))
-            lines.setdefault(table + parts, n)
-    for end in range(len(loc), 0, -1):
-        if loc[:end] in lines:
-            return lines[loc[:end]]
-    return None

@@ -87,7 +87,7 @@ class Scene:
             return np.zeros(x.shape[0], dtype=bool)
         b = self.bounds
         d = np.hypot(b[..., 0] - x[:, None], b[..., 1] - y[:, None]) - b[..., 2]
-        return (np.where(self.bound_ok, d, np.inf) <= reach).any(axis=1)
+        return np.asarray((np.where(self.bound_ok, d, np.inf) <= reach).any(axis=1), dtype=np.bool_)
 
     # ---------------------------------------------------------------- queries
     def inside(self, px: FloatArray, py: FloatArray) -> BoolArray:

@@ -71,7 +71,7 @@ def voltage_to_distance(v: npt.ArrayLike) -> FloatArray:
     Linear interpolation in the API table; below 0.30 V → 0.41 m, above 2.55 V → 0.04 m
     (``rec/utils/linearapproximator.h`` clamps at the ends). E.g. 0.7 V → 0.194 m.
     """
-    return np.interp(np.asarray(v, dtype=float), API_VOLTAGE_V, API_DISTANCE_M)
+    return np.asarray(np.interp(np.asarray(v, dtype=float), API_VOLTAGE_V, API_DISTANCE_M), dtype=np.float64)
 
 
 @dataclass(slots=True)

@@ -149,7 +149,7 @@ class World:
             xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
         cross = straddle & (px < xc)  # (P, M)
         counts = np.add.reduceat(cross.astype(np.intp), self._edge_start, axis=1)  # (P, n_poly)
-        return (counts % 2 == 1).any(axis=1)
+        return np.asarray((counts % 2 == 1).any(axis=1), dtype=np.bool_)
 
     def clearance(self, points: FloatArray) -> FloatArray:
         """Signed distance from each point to the nearest obstacle surface (m; < 0 inside).

@@ -14,7 +14,7 @@ import signal
 from typing import Any, Callable, Iterator
 
 from ..sim.batch import simulate_runs
-from ..sim.batch_controllers import make_batch_controller
+from ..sim.registry import make_batch_controller
 from ..sim.scenario import Scenario
 from .families import build, total_runs
 from .spec import SweepSpec
@@ -90,10 +90,10 @@ def _dask(spec: SweepSpec, todo: list[Chunk], address: str) -> Iterator[list[Row
         from distributed import Client, as_completed as dask_completed
     except ImportError:
         raise RuntimeError("--scheduler needs dask.distributed: pip install 'fuzzydsl[distributed]'") from None
-    with Client(address, timeout="10s") as client:
+    with Client(address, timeout="10s") as client:  # type: ignore[no-untyped-call]
         futs = [client.submit(run_chunk, spec, c, idx, pure=False, retries=3) for c, idx in todo]
         try:
-            for f in dask_completed(futs):
+            for f in dask_completed(futs):  # type: ignore[no-untyped-call]
                 yield f.result()
         finally:
             client.cancel(futs)

@@ -9,10 +9,16 @@ file gives back the same floats: ``fuzzyc simulate`` on it replays the run exact
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the tomli backport, a dependency on 3.10
+    import tomli as tomllib
 
 from .spec import BODY_RADIUS_MM, PAPER_DIR, ScenariosFamily, ScenesFamily, SweepSpec, TargetsFamily
 
@@ -126,8 +132,6 @@ def build(spec: SweepSpec, index: int) -> tuple[dict[str, Any], Drawn]:
     rng = rng_of(spec.seed, index)
     drawn: Drawn = {"run": index, "family": j, "kind": f.kind}
     if isinstance(f, ScenariosFamily):
-        import tomllib
-
         path = scenario_files(f, spec.base)[local % (sizes[j] // f.repeat)]
         d = tomllib.loads(path.read_text(encoding="utf-8"))
         d.pop("controller", None)

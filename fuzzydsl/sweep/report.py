@@ -72,6 +72,8 @@ def failure_scenario(spec: SweepSpec, row: Row) -> str:
     d, _ = build(spec, int(row["run"]))
     entry = next(c for c in spec.controllers if c.title == row["controller"])
     d["controller"] = {"name": entry.name, "params": entry.params}
+    # the sweep's loop, so that the replay gives the row's floats bit for bit
+    d.setdefault("simulation", {})["loop"] = "batched"
     head = (f"fuzzyc sweep {spec.source}: run {row['run']} with {row['controller']} ended "
             f"{row['reason']} ({row['position_error'] * 1e3:.1f} mm, {row['angle_error_deg']:+.2f} deg, "
             f"{row['collisions']} collisions).\nReplay: fuzzyc simulate THIS_FILE")
@@ -98,7 +100,7 @@ def worst_runs(rows: Sequence[Row], k: int = 3) -> list[Row]:
 def _replay(spec: SweepSpec, row: Row) -> Any:
     """The run of a row again, recorded (the same floats: the simulator is batch-independent)."""
     from ..sim.batch import simulate_runs
-    from ..sim.batch_controllers import make_batch_controller
+    from ..sim.registry import make_batch_controller
     from ..sim.scenario import Scenario
 
     d, _ = build(spec, int(row["run"]))

@@ -44,7 +44,12 @@
 from __future__ import annotations
 
 import math
-import tomllib
+import sys
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the tomli backport, a dependency on 3.10
+    import tomli as tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -133,6 +138,9 @@ class TargetsFamily(_Strict):
         return self
 
 
+_SHAPES: tuple[Literal["circle", "square"], ...] = ("circle", "square")
+
+
 class ScenesFamily(_Strict):
     kind: Literal["scenes"]
     runs: int = Field(ge=1, le=10_000_000)
@@ -141,7 +149,7 @@ class ScenesFamily(_Strict):
     heading: Range = Field(default_factory=lambda: [-180.0, 180.0])
     obstacles: IntRange = Field(default_factory=lambda: [1, 4])
     size: Range = Field(default_factory=lambda: [100.0, 300.0])
-    shapes: list[Literal["circle", "square"]] = Field(default_factory=lambda: ["circle", "square"], min_length=1)
+    shapes: list[Literal["circle", "square"]] = Field(default_factory=lambda: list(_SHAPES), min_length=1)
     gap: float = Field(default=460.0, gt=0)
     along: Range = Field(default_factory=lambda: [0.2, 0.8])
     offset: Range = Field(default_factory=lambda: [-400.0, 400.0])

@@ -8,16 +8,10 @@ import pytest
 
 import fuzzydsl
 from fuzzydsl.sim import Observation, Pose, RunConfig, Velocity, compute_metrics, load_scenario, make_controller, run_scenario, simulate
-from fuzzydsl.sim.fuzzy_controllers import (
-    ANGULAR_POINTS,
-    RULES_DIR,
-    Avoidance,
-    AvoidanceParams,
-    FuzzyPI,
-    FuzzyPIParams,
-    TunedPI,
-    load_rule_base,
-)
+from fuzzydsl.sim.avoidance import Avoidance, AvoidanceParams
+from fuzzydsl.sim.fuzzy_pi import FuzzyPI, FuzzyPIParams
+from fuzzydsl.sim.rulebases import ANGULAR_POINTS, RULES_DIR, load_rule_base
+from fuzzydsl.sim.tuned_pi import TunedPI
 from fuzzydsl.sim.reproduce import run_set
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"

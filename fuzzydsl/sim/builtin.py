@@ -1,0 +1,10 @@
+"""The built-in controllers: one module each, imported here so that they register their names.
+
+A new controller is a new module in this folder that registers its factories
+(``register_controller`` and, for a batched form, ``register_batch_controller``) plus one
+import line below.
+"""
+
+from . import avoidance, fuzzy_pi, pi, straight, two_fuzzy_pi  # noqa: F401
+
+__all__ = ["avoidance", "fuzzy_pi", "pi", "straight", "two_fuzzy_pi"]
