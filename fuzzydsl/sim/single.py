@@ -101,9 +101,9 @@ def simulate_one(controller: Controller, run: Run, params: RobotParams, record: 
         min_clear = min(min_clear, seg_clear - body)
 
         # ---- stop checks
-        pos_err = float(np.hypot(x - tx, y - ty))
+        pos_err = math.hypot(x - tx, y - ty)
         ang_err = abs(wrap_angle(phi - tphi))
-        at_rest = float(np.hypot(v_true[0], v_true[1])) <= cfg.settle_speed and abs(v_true[2]) <= cfg.settle_omega
+        at_rest = math.hypot(v_true[0], v_true[1]) <= cfg.settle_speed and abs(v_true[2]) <= cfg.settle_omega
         inside = pos_err <= cfg.pos_tol and ang_err <= cfg.ang_tol
         better = pos_err < best_pos - 1e-3 or ang_err < best_ang - _STALL_ANGLE
         if better:
@@ -155,7 +155,7 @@ def simulate_one(controller: Controller, run: Run, params: RobotParams, record: 
             dv = _mat(F, *dm)
             sc = 1.0
             if a_lin is not None:
-                nl = float(np.hypot(dv[0], dv[1]))
+                nl = math.hypot(dv[0], dv[1])
                 if nl > a_lin * dt:
                     sc = a_lin * dt / (nl if nl > 0 else 1.0)
             if a_ang is not None:
@@ -178,10 +178,10 @@ def simulate_one(controller: Controller, run: Run, params: RobotParams, record: 
         phi_t = wrap_angle(phi + v_true[2] * dt)
         ct, st = math.cos(phi_t), math.sin(phi_t)
         wvx, wvy = ct * v_true[0] - st * v_true[1], st * v_true[0] + ct * v_true[1]
-        peak_acc = max(peak_acc, float(np.hypot(wvx - wpx, wvy - wpy)) / dt)
+        peak_acc = max(peak_acc, math.hypot(wvx - wpx, wvy - wpy) / dt)
         wpx, wpy = wvx, wvy
         nx, ny = x + wvx * dt, y + wvy * dt
-        path += float(np.hypot(nx - x, ny - y))
+        path += math.hypot(nx - x, ny - y)
         seg_clear = _seg(scene, x, y, nx, ny) if obstacles else math.inf
         if record:
             rows.append((x, y, phi, *v_true, *cmd, *m, float(bump), float(mode), float(saturated), float(accel_limited)))

@@ -43,8 +43,11 @@ def write_table(rows: Sequence[Row], path: str | Path) -> None:
         cols = columns(rows)
         table = pa.table({c: [r.get(c) for r in rows] for c in cols})
         tmp = path.with_name(f".{path.name}.tmp")
-        pq.write_table(table, tmp)
-        tmp.replace(path)
+        try:
+            pq.write_table(table, tmp)
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)  # a failed write leaves no half-written file
         return
     buf = io.StringIO()
     cols = columns(rows)

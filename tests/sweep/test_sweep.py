@@ -151,3 +151,26 @@ def test_a_rule_file_as_controller(tmp_path, capsys):
     bad.write_text((root / "rules" / "fuzzy_pi.fz").read_text().replace("input ed", "input edd").replace(" ed ", " edd "))
     assert main(["sweep", str(spec), "--controller", str(bad)]) == 2
     assert "inputs (e, edd) match no controller's rule base" in capsys.readouterr().err
+
+
+def test_parquet_output_holds_the_rows_of_the_csv(spec, reference, tmp_path):
+    # The same sweep written both ways by the command; the Parquet file read back with pyarrow has
+    # the CSV's columns and, row for row, its values (the CSV writes floats by repr: exact).
+    pq = pytest.importorskip("pyarrow.parquet")
+    src = tmp_path / "spec.toml"
+    src.write_text(SPEC)
+    assert main(["sweep", str(src), "-o", str(tmp_path / "r.parquet")]) in (0, 1)
+    assert main(["sweep", str(src), "-o", str(tmp_path / "r.csv")]) in (0, 1)
+    got = pq.read_table(tmp_path / "r.parquet").to_pylist()
+    with open(tmp_path / "r.csv", newline="") as f:
+        want = list(csv.DictReader(f))
+    assert len(got) == len(want) == len(reference) and list(got[0]) == list(want[0])
+    for g, w in zip(got, want):
+        for k, v in g.items():
+            if isinstance(v, bool):
+                assert str(v) == w[k], k
+            elif isinstance(v, float):
+                assert (math.isnan(v) and w[k] == "nan") or v == float(w[k]), (k, v, w[k])
+            else:
+                assert str(v) == w[k], (k, v, w[k])
+    assert not list(tmp_path.glob(".*.tmp"))
