@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import data
+from ..compile.lut import LookupTable
 
 FloatArray = npt.NDArray[np.float64]
 #: The built-in rule bases (paper Table 1, the angular tuner, the avoidance base): package data.
@@ -96,5 +97,26 @@ def evaluate_rows(rb: RuleBase, inputs: Mapping[str, FloatArray]) -> dict[str, F
     the generated C compute point by point; the reference engine's sampled paths are made
     row-independent by the engine itself (``tests/sim/test_batch.py`` checks all three on
     batches of different sizes)."""
+    if isinstance(rb, LookupTable):
+        fast = _table_rows(rb, inputs)
+        if fast is not None:
+            return fast
     out = rb.evaluate(dict(inputs))
     return {k: np.asarray(v, dtype=float).reshape(-1) for k, v in out.items()}
+
+
+def _table_rows(table: LookupTable, inputs: Mapping[str, FloatArray]) -> dict[str, FloatArray] | None:
+    """A lookup table on a batch without the general input checks (10–20 % of the table's time
+    on a batch): the same clamp (``np.clip``) and interpolation as ``evaluate``, so the same
+    floats. None (take ``evaluate``, which raises or warns as it should) unless every input is
+    present, finite and clamped silently."""
+    if set(inputs) != set(table.input_names) or not all(table.clamp) or any(table.warns):
+        return None
+    n = len(next(iter(inputs.values())))
+    X = np.empty((len(table.input_names), n))
+    for i, name in enumerate(table.input_names):
+        np.clip(np.asarray(inputs[name], dtype=np.float64).reshape(-1), table.low[i], table.high[i], out=X[i])
+    if not np.isfinite(X).all():
+        return None
+    out = table.evaluate_array(X)
+    return {name: out[k] for k, name in enumerate(table.output_names)}

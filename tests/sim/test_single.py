@@ -91,3 +91,26 @@ def test_engine_rows_do_not_depend_on_the_batch(sizes, seed, which):
     alone = evaluate_rows(rb, {k: v[i:i + 1] for k, v in X.items()})
     for k in whole:
         assert alone[k][0] == whole[k][i] and math.isfinite(alone[k][0])
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 400),
+       which=st.sampled_from([("fuzzy_pi.fz", 41), ("angular_pi.fz", None), ("avoidance.fz", None)]))
+def test_table_fast_path_is_the_tables_evaluate(seed, n, which):
+    # evaluate_rows skips the table's general input checks; it must give evaluate's floats, also
+    # for inputs outside the ranges (clamped), and leave NaN to evaluate's error.
+    from fuzzydsl.compile.lut import LookupTable
+    from fuzzydsl.errors import FuzzyError
+
+    rb = load_rule_base(which[0], "lut", which[1])
+    assert isinstance(rb, LookupTable)
+    rng = np.random.default_rng(seed)
+    X = {k: rng.uniform(-2.0, 3.0, n) for k in rb.input_names}
+    got = evaluate_rows(rb, X)
+    want = rb.evaluate(dict(X))
+    assert got.keys() == want.keys()
+    for k in want:
+        assert np.array_equal(got[k], np.asarray(want[k]).reshape(-1)), k
+    X[rb.input_names[0]][int(rng.integers(0, n))] = np.nan
+    with pytest.raises(FuzzyError):
+        evaluate_rows(rb, X)
