@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
     from ..sweep.report import plot_sweep, write_failures
     from ..sweep.results import format_summary, sort_rows, summary, write_table
     from ..errors import FuzzyError
-    from ..sweep.spec import ControllerEntry, SpecError, controller_from_fz, load_spec, spec_for_folder
+    from ..sweep.loading import load_spec
+    from ..sweep.spec import ControllerEntry, SpecError, controller_from_fz, spec_for_folder
 
     for path, flag in ((args.output, "-o"), (args.plot, "--plot")):
         if path and not Path(path).parent.is_dir():

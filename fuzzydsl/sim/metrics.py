@@ -28,7 +28,11 @@ import numpy as np
 from .robot import Pose, wrap_angle
 
 if TYPE_CHECKING:
-    from .trajectory import Trajectory
+    import numpy.typing as npt
+
+    from .robot import RobotParams
+    from .runs import RunConfig
+    from .world import World
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +115,32 @@ def measured(run: _Ends, reason: str, steps: int, dt: float, pose: tuple[float, 
     )
 
 
-def compute_metrics(traj: Trajectory) -> Metrics:
+class Recorded(Protocol):
+    """What :func:`compute_metrics` reads of a recorded run (a :class:`~.trajectory.Trajectory`)."""
+
+    x: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    phi: npt.NDArray[np.float64]
+    vx: npt.NDArray[np.float64]
+    vy: npt.NDArray[np.float64]
+    omega: npt.NDArray[np.float64]
+    wheel_rpm: npt.NDArray[np.float64]
+    bumper: npt.NDArray[np.bool_]
+    start: Pose
+    target: Pose
+    config: RunConfig
+    params: RobotParams
+    world: World
+    metrics: Metrics | None
+
+    @property
+    def reason(self) -> str: ...
+
+    @property
+    def n(self) -> int: ...
+
+
+def compute_metrics(traj: Recorded) -> Metrics:
     """The metrics of a trajectory: the simulator's own, else recomputed from its arrays
     (clearance then only at the samples)."""
     if traj.metrics is not None:

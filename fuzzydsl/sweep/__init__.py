@@ -6,6 +6,7 @@ process pool or on a dask cluster, :mod:`results` holds the rows and the summary
 :mod:`report` draws the figures and writes the failures. The simulator knows nothing of this.
 """
 
-from .spec import SpecError, SweepSpec, load_spec, spec_for_folder
+from .loading import load_spec
+from .spec import SpecError, SweepSpec, spec_for_folder
 
 __all__ = ["SpecError", "SweepSpec", "load_spec", "spec_for_folder"]

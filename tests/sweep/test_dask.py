@@ -9,7 +9,7 @@ distributed = pytest.importorskip("distributed")
 
 from fuzzydsl.sweep.executor import execute  # noqa: E402
 from fuzzydsl.sweep.results import sort_rows  # noqa: E402
-from fuzzydsl.sweep.spec import parse_spec  # noqa: E402
+from fuzzydsl.sweep.loading import parse_spec  # noqa: E402
 
 from .test_sweep import rows_of, same_rows  # noqa: E402
 

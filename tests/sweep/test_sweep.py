@@ -12,7 +12,8 @@ from fuzzydsl.sim import compute_metrics, load_scenario, run_scenario
 from fuzzydsl.sweep.executor import execute
 from fuzzydsl.sweep.report import failure_scenario
 from fuzzydsl.sweep.results import sort_rows
-from fuzzydsl.sweep.spec import SpecError, parse_spec
+from fuzzydsl.sweep.loading import parse_spec
+from fuzzydsl.sweep.spec import SpecError
 
 SPEC = """
 seed = 5

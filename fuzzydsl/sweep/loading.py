@@ -1,0 +1,76 @@
+"""Reading a sweep spec: TOML → :class:`~fuzzydsl.sweep.spec.SweepSpec`, located errors, and the
+check that every family can be drawn (a passable gap, placeable obstacles, scenario files)."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from ..sim.scenario import ScenarioIssue, _issues, _line_of
+from .families import scenario_files, try_place
+from .spec import BODY_RADIUS_MM, ScenariosFamily, ScenesFamily, SpecError, SweepSpec
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the tomli backport, a dependency on 3.10
+    import tomli as tomllib
+
+__all__ = ["load_spec", "parse_spec"]
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise SpecError(str(p), [ScenarioIssue("", e.strerror or str(e))]) from None
+    return parse_spec(text, str(p), p.parent)
+
+
+def parse_spec(text: str, source: str = "<spec>", base: Path | None = None) -> SweepSpec:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        m, c = re.search(r"line (\d+)", str(e)), re.search(r"column (\d+)", str(e))
+        raise SpecError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None,
+                                               int(c.group(1)) if c else None)], text) from None
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as e:
+        raise SpecError(source, _issues(e, data, text, tag="kind"), text) from None
+    spec._source = source
+    spec._base = base or Path.cwd()
+    _check_feasible(spec, text)
+    return spec
+
+
+def _check_feasible(spec: SweepSpec, text: str) -> None:
+    """Refuse before running what cannot be drawn: a gap the robot cannot pass, obstacles that
+    cannot all be placed with their gaps, scenario folders that hold nothing."""
+    issues: list[ScenarioIssue] = []
+    for i, f in enumerate(spec.families):
+        loc: tuple[Any, ...] = ("families", i)
+        if isinstance(f, ScenesFamily):
+            if f.gap < 2 * BODY_RADIUS_MM:
+                issues.append(ScenarioIssue(f"families[{i}].gap", f"a gap of {f.gap:g} mm is narrower than the robot "
+                                            f"({2 * BODY_RADIUS_MM:g} mm across): no scene would be passable",
+                                            _line_of(text, loc + ("gap",))))
+            elif not try_place(f):
+                issues.append(ScenarioIssue(f"families[{i}].obstacles",
+                                            f"cannot place {f.obstacles[1]} obstacles of size up to {f.size[1]:g} mm "
+                                            f"with a {f.gap:g} mm gap within along {f.along} and offset {f.offset}: "
+                                            "no passable scene; widen the offset range or lower the count",
+                                            _line_of(text, loc + ("obstacles",))))
+        elif isinstance(f, ScenariosFamily):
+            try:
+                if not scenario_files(f, spec.base):
+                    issues.append(ScenarioIssue(f"families[{i}].path", "no scenario .toml file there",
+                                                _line_of(text, loc + ("path",))))
+            except OSError as e:
+                issues.append(ScenarioIssue(f"families[{i}].path", str(e), _line_of(text, loc + ("path",))))
+    if issues:
+        raise SpecError(spec.source, issues, text)
