@@ -22,7 +22,10 @@ _TWO_PI = 2.0 * math.pi
 #: beam angle, only the 4–30 cm range measured on a 200 × 200 mm reflector; the emitter is a
 #: lensed IR LED whose spot grows to roughly 2–3 cm at 30 cm, i.e. a few degrees either side.
 #: We take 10° full aperture (±5°) as that order of magnitude — an assumption, not a datasheet
-#: figure: set ``sensors.aperture`` from a measurement of your own robot.
+#: figure: set ``sensors.aperture`` from a measurement of your own robot. Checked against
+#: ``shared/paper/robotino-facts.md`` §2 (count, headings, range, voltage tables, placement: no
+#: beam angle either) and the Webots model of this sensor (``SharpGP2Y0A41SK0F.proto`` sets only
+#: the lookup table, so Webots keeps its DistanceSensor default of one ray: ``rays = 1`` here).
 DEFAULT_APERTURE = math.radians(10.0)
 DEFAULT_RAYS = 5
 
