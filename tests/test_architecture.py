@@ -31,8 +31,6 @@ OWNED_ELSEWHERE: frozenset[tuple[str, str]] = frozenset({
     # fuzzydsl -> compile -> compile.lut -> fuzzydsl (lut's `from .. import __version__`):
     # h-cspeed (compile/lut.py)
     ("fuzzydsl.compile.lut", "fuzzydsl"),
-    # sweep.spec -> sweep.families -> sweep.spec (a deferred import in spec): h-sim
-    ("fuzzydsl.sweep.spec", "fuzzydsl.sweep.families"),
 })
 
 

@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 NAME = "sweep"
 HELP = "run controllers on many random or listed scenarios (batched; local pool or dask)"
@@ -49,13 +50,14 @@ def _error(msg: str) -> int:
 def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from ..sim.batch_controllers import make_batch_controller
+    from ..sim.registry import make_batch_controller
     from ..sweep.executor import execute
     from ..sweep.families import total_runs
     from ..sweep.report import plot_sweep, write_failures
     from ..sweep.results import format_summary, sort_rows, summary, write_table
     from ..errors import FuzzyError
-    from ..sweep.spec import ControllerEntry, SpecError, controller_from_fz, load_spec, spec_for_folder
+    from ..sweep.loading import load_spec
+    from ..sweep.spec import ControllerEntry, SpecError, controller_from_fz, spec_for_folder
 
     for path, flag in ((args.output, "-o"), (args.plot, "--plot")):
         if path and not Path(path).parent.is_dir():
@@ -100,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
     titles = [c.title for c in spec.controllers]
     n = total_runs(spec) * len(titles)
-    rows: list[dict] = []
+    rows: list[dict[str, Any]] = []
     tty = sys.stderr.isatty()
     interrupted = False
     try:
