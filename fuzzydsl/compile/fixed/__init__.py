@@ -20,7 +20,7 @@ from ...ir import lower
 from ...model import System
 from ..errors import CompileError, located
 from ..lut import LookupTable, compiler_version, source_hash
-from ..names import comment_text, mangle, unique_idents
+from ..names import comment_text, unique_idents
 from . import formats as F
 from .exact import OutputBound, exact_tables
 from .refuse import exact_refusal
@@ -48,8 +48,17 @@ def _env() -> Environment:
     return env
 
 
+def c_names(system: System) -> tuple[str, list[str], list[str]]:
+    """The system's, the inputs' and the outputs' C names: the float C's (``compile.c``), so the
+    fixed pair is a drop-in replacement."""
+    names = unique_idents([system.name] + [v.name for v in system.inputs + system.outputs])
+    n = len(system.inputs)
+    return names[0], names[1:1 + n], names[1 + n:]
+
+
 def _vars(system: System) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    names = unique_idents([v.name for v in system.inputs] + [v.name for v in system.outputs])
+    _, ins, outs = c_names(system)
+    names = ins + outs
     rows = []
     for v, c in zip(list(system.inputs) + list(system.outputs), names):
         unit = f", unit {comment_text(v.unit)}" if v.unit else ""
@@ -63,7 +72,7 @@ def generate_fixed(system: System, *, mode: str = "exact",
                    table: LookupTable | None = None) -> FixedC:
     """The fixed-point pair of ``system`` (``mode`` exact or lut; lut embeds ``table``)."""
     ir = lower(system)
-    sys_c = mangle(system.name)
+    sys_c = c_names(system)[0]
     inputs, outputs = _vars(system)
     ctx: dict[str, Any] = {
         "sys": sys_c, "title": comment_text(system.doc or system.name),

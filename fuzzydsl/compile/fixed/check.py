@@ -66,10 +66,9 @@ int main(void)
 
 
 def _cnames(system: System) -> tuple[list[str], list[str]]:
-    from ..names import unique_idents
+    from . import c_names
 
-    names = unique_idents([v.name for v in system.inputs] + [v.name for v in system.outputs])
-    return names[:len(system.inputs)], names[len(system.inputs):]
+    return c_names(system)[1], c_names(system)[2]
 
 
 @dataclass
@@ -87,8 +86,10 @@ def build(system: System, fixed: FixedC, directory: Path, cc: str = "gcc",
         (directory / name).write_text(text)
     (directory / "harness.c").write_text(harness(sys_c, system, fixed.mode))
     exe = directory / "harness"
-    subprocess.run([cc, *CFLAGS, *cflags, "-o", str(exe), str(directory / "harness.c"),
-                    str(directory / f"{sys_c}.c")], check=True, capture_output=True, text=True)
+    res = subprocess.run([cc, *CFLAGS, *cflags, "-o", str(exe), str(directory / "harness.c"),
+                          str(directory / f"{sys_c}.c")], capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"{cc} failed on {directory / sys_c}.c:\n{res.stderr}")
     return Built(fixed, exe, list(run))
 
 

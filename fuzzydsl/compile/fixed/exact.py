@@ -113,11 +113,11 @@ def _inputs(ir: IR) -> tuple[Context, list[list[float]]]:
                         steep = max(steep, abs(ys[k + 1] - ys[k]) * F.MU_ONE / dx)
                 else:
                     slopes.append(0)
-            errs.append(1.125 + 0.5 + steep)
+            errs.append(1.125 + 0.5 + steep + 1.0)  # + 1: stored in uint16, 1.0 as 65535
         errors.append(errs)
         base.append(base[-1] + var.n_terms)
     first.append(len(px))
-    ctx: Context = {"in_px": px, "in_mu": mu, "in_slope": slopes, "in_first": first,
+    ctx: Context = {"in_px": px, "in_mu": packed(mu), "in_slope": wide(slopes), "in_first": first,
                     "in_base": base, "n_in_terms": base[-1], "n_vertices": len(px)}
     return ctx, errors
 
@@ -160,8 +160,41 @@ def _rule_errors(ir: IR, e_in: list[list[float]]) -> list[float]:
         e = stack[-1]
         if ir.weights[r] != 1.0:
             e += 1.0
-        out.append(e)
+        out.append(e + 1.0)  # h is stored in uint16 too
     return out
+
+
+@dataclass(frozen=True)
+class Packed:
+    """Non-negative integers stored in the narrowest C type after a common left shift
+    (degrees are mostly 0, 1/2 and 1: uint8 with shift 15 instead of int32)."""
+
+    values: list[int]
+    ctype: str
+    shift: int
+
+
+def packed(values: list[int]) -> Packed:
+    for shift in range(16, -1, -1):
+        if all(v % (1 << shift) == 0 for v in values):
+            break
+    top = max(values, default=0) >> shift
+    ctype = "uint8_t" if top < 256 else "uint16_t" if top < 65536 else "uint32_t"
+    return Packed([v >> shift for v in values], ctype, shift)
+
+
+@dataclass(frozen=True)
+class Wide:
+    """Slopes as uint32 when they fit (half the flash of uint64 on most rule bases)."""
+
+    values: list[str]
+    ctype: str
+
+
+def wide(values: list[int]) -> Wide:
+    if max(values, default=0) < (1 << 32):
+        return Wide([f"UINT32_C({v})" for v in values], "uint32_t")
+    return Wide([f"UINT64_C({v})" for v in values], "uint64_t")
 
 
 def _int_type(values: list[int], signed: bool = False) -> str:
@@ -302,7 +335,8 @@ def _outputs(ir: IR, e_rule: list[float]) -> tuple[Context, list[OutputBound]]:
     out_first.append(len(iv_u))
     iv_first.append(len(act_t))
     ctx: Context = {"iv_u": iv_u, "iv_v": iv_v, "iv_first": iv_first, "act_t": act_t,
-                    "act_m": act_m, "act_g": act_g, "act_k": act_k if split else None,
+                    "act_m": packed(act_m), "act_g": wide(act_g),
+                    "act_k": wide(act_k) if split else None,
                     "out_first": out_first, "fallback": fallback, "max_candidates": most,
                     "implication": ir.implication,
                     "h_base": list(np.cumsum([0] + [o.n_terms for o in ir.outputs])),
