@@ -5,6 +5,8 @@
     fuzzyc compile rules/fuzzy_pi.fz --target lut -o t.npz --max-error 0.5% --max-bytes 8MiB
     fuzzyc compile rules/fuzzy_pi.fz --target c -o build/            exact, double
     fuzzyc compile rules/fuzzy_pi.fz --target c -o build/ --float float --mode lut --grid 65
+    fuzzyc compile rules/fuzzy_pi.fz --target c -o build/ --float fixed --report size
+    fuzzyc compile rules/fuzzy_pi.fz --target arduino -o FuzzyPi/
 
 --target lut writes OUT.npz (load it with ``fuzzydsl.load_lut``); --target c writes
 ``DIR/<system>.h`` and ``DIR/<system>.c`` (the directory is created if needed; other files in
@@ -17,6 +19,10 @@ it are left alone). Both print what they wrote and the interpolation error they 
                             are the breakpoints plus fillers where its memberships change
   --max-error E | P% | name=E,...   refine the grid until the recorded bound holds
   --max-bytes SIZE          refuse tables larger than this (default 64MiB)
+--float fixed writes integer-only C (codes 0..65535 per variable, Q16 degrees, the error bound
+in the header: fuzzydsl.compile.fixed); --target arduino writes that pair as an Arduino library
+folder with an example sketch; --report size builds what was written for Cortex-M0 and M4F and
+prints flash, RAM and stack (fuzzydsl.compile.targets.size).
 Every output is written atomically: when the compile fails, earlier output is untouched.
 --json prints what was written and the table's grid and recorded errors as one JSON object. On
 a terminal, progress (sampling, refinements, C generation) goes to stderr.
@@ -45,8 +51,9 @@ HELP = "compile a system to a lookup table (.npz) or to C (.h/.c)"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="the .fz system")
-    p.add_argument("--target", choices=("lut", "c"), required=True,
-                   help="lut: numpy lookup table (.npz); c: a .h/.c pair")
+    p.add_argument("--target", choices=("lut", "c", "arduino"), required=True,
+                   help="lut: numpy lookup table (.npz); c: a .h/.c pair; arduino: a library "
+                   "folder (fixed point)")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="the .npz file (lut) or the directory for the .h/.c pair (c)")
     p.add_argument("--grid", action="append", metavar="N|name=N,...",
@@ -56,8 +63,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-bytes", metavar="SIZE", default=None,
                    help="largest lookup table allowed (default 64MiB)")
     p.add_argument("--seed", type=int, default=0, help="seed of the error-measurement points")
-    p.add_argument("--float", dest="float_type", choices=("float", "double"), default="double",
-                   help="C: the floating-point type of the interface and the arithmetic")
+    p.add_argument("--float", dest="float_type", choices=("float", "double", "fixed"),
+                   default=None, help="C: the number type of the interface and the arithmetic "
+                   "(default double; fixed: integers only, the default of --target arduino)")
+    p.add_argument("--report", choices=("size",), default=None,
+                   help="C: print flash, RAM and stack for Cortex-M0 and M4F")
     p.add_argument("--mode", choices=("exact", "lut"), default="exact",
                    help="C: exact engine semantics, or an embedded lookup table")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
@@ -89,12 +99,21 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{', '.join(given)} only apply to --target lut and --mode lut",
                              command=NAME)
     out = Path(args.output)
+    float_type = args.float_type or ("fixed" if args.target == "arduino" else "double")
+    if args.target == "arduino" and float_type != "fixed":
+        raise UsageError("--target arduino writes fixed-point C; --float must be fixed",
+                         command=NAME)
+    if args.target == "lut" and (args.float_type or args.report):
+        given = "--float" if args.float_type else "--report"
+        raise UsageError(f"{given} applies to --target c and arduino", command=NAME)
     if args.target == "lut" and out.is_dir():
         raise UsageError(f"-o {out} is a directory; --target lut writes one .npz file",
                          command=NAME)
     system = load(args.file)
     progress = Progress()
     table = None
+    notes: list[str] = []
+    files = {}
     if uses_grid:
         try:
             grid = parse_grid(grid_spec, system)
@@ -111,11 +130,13 @@ def run(args: argparse.Namespace) -> int:
         with progress.stage(f"writing {out}"):
             table.save(out)
         written = [out]
+    elif float_type == "fixed":
+        written, files, notes = _fixed(system, args, table, out, progress)
     else:
         from ..compile.c import generate_c, write_c
 
-        with progress.stage(f"generating C ({args.mode}, {args.float_type})"):
-            files = generate_c(system, float_type=args.float_type, mode=args.mode, table=table)
+        with progress.stage(f"generating C ({args.mode}, {float_type})"):
+            files = generate_c(system, float_type=float_type, mode=args.mode, table=table)
             written = write_c(files, out)
     if args.json:
         doc: dict[str, object] = {"system": system.name, "target": args.target,
@@ -131,11 +152,38 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {w}")
         if table is not None:
             print(table.summary())
+        for note in notes:
+            print(note)
+    if args.report == "size" and args.target != "lut":
+        from ..compile.targets.report import size_lines
+
+        with progress.stage("building for Cortex-M0 and M4F"):
+            lines = size_lines(system, files, float_type == "fixed")
+        for line in lines:
+            print(line)
     sys.stdout.flush()
     if table is not None:
         for warning in table_warnings(system, table):
             print(warning.render(), file=sys.stderr)
     return 0
+
+
+def _fixed(system: Any, args: argparse.Namespace, table: Any, out: Path,
+           progress: Progress) -> tuple[list[Path], dict[str, str], list[str]]:
+    """--float fixed (a .h/.c pair) or --target arduino (a library folder)."""
+    from ..compile.c import write_c
+    from ..compile.fixed import generate_fixed
+
+    with progress.stage(f"generating fixed-point C ({args.mode})"):
+        fixed = generate_fixed(system, mode=args.mode, table=table)
+    header = fixed.files[next(n for n in fixed.files if n.endswith(".h"))]
+    notes = [line.strip(" *") for line in header.splitlines()
+             if line.startswith(" *   ")]
+    if args.target == "arduino":
+        from ..compile.targets.arduino import library_files, write_library
+
+        return write_library(library_files(system, fixed), out), fixed.files, notes
+    return write_c(fixed.files, out), fixed.files, notes
 
 
 WARN_FRACTION = 0.01  # of an output's range: a larger table error gets a warning

@@ -23,6 +23,10 @@ slope, the inverse of a slope, a table cell's width) is a reciprocal computed he
 
 from __future__ import annotations
 
+from typing import Any
+
+import numpy as np
+
 CODE_MAX = 65535
 POS_SHIFT = 14
 POS_MAX = CODE_MAX << POS_SHIFT
@@ -40,9 +44,10 @@ def code_of(x: float, low: float, high: float) -> float:
     return (x - low) / (high - low) * CODE_MAX
 
 
-def value_of(code: float, low: float, high: float) -> float:
-    """The real value of a code (what the engine is evaluated at when checking the C)."""
-    return low + code * (high - low) / CODE_MAX
+def value_of(code: Any, low: float, high: float) -> Any:
+    """The real value of a code (what the engine is evaluated at when checking the C), kept
+    inside [low, high] against the rounding of the last code."""
+    return np.clip(low + np.asarray(code, dtype=float) * ((high - low) / CODE_MAX), low, high)
 
 
 def position(x: float, low: float, high: float) -> int:
