@@ -219,11 +219,11 @@ def _rules(ir: IR) -> Context:
                    program_start=[int(v) for v in ir.program_start],
                    start_type=_int_type([int(v) for v in ir.program_start]),
                    stack_depth=_stack_depth(ir))
-    chains = [[MODIFIERS.index(m) for m in ir.chain(c)] for c in range(ir.chain_table.shape[0])]
-    width = max([len(c) for c in chains] + [1])
-    ctx["chain_table"] = [c + [0] * (width - len(c)) for c in chains]
+    rows = [[MODIFIERS.index(m) for m in ir.chain(c)] for c in range(ir.chain_table.shape[0])]
+    width = max([len(c) for c in rows] + [1])
+    ctx["chain_table"] = [c + [0] * (width - len(c)) for c in rows]
     ctx["chain_width"] = width
-    ctx["uses_chains"] = any(any(c) for c in chains)
+    ctx["uses_chains"] = any(any(c) for c in rows)
     ctx["hedge_codes"] = {name: MODIFIERS.index(name) for name in MODIFIERS if name}
     weights = [F.q16(float(w)) for w in ir.weights]
     ctx["weights"] = weights if any(w != F.MU_ONE for w in weights) else None
@@ -265,7 +265,7 @@ def _intervals(out: OutputIR, terms: list[int], split: bool) -> list[tuple[float
     pieces = [(u, v) for u, v in zip(edges, edges[1:]) if v > u]
     if not split:
         return pieces
-    result = []
+    result: list[tuple[float, float]] = []
     for u, v in pieces:
         inner = set()
         vals = [_piece(*out.polyline(t), u, v) for t in terms]

@@ -39,7 +39,7 @@ KINK_SHIFT = 16  # y = u + (level * inverse slope) >> 16
 T_SHIFT = 32  # lookup-table cell fraction: (distance * reciprocal) >> 32 is Q16
 
 
-def code_of(x: float, low: float, high: float) -> float:
+def code_of(x: Any, low: float, high: float) -> Any:
     """The real-valued code of x (the integer code is its rounding)."""
     return (x - low) / (high - low) * CODE_MAX
 

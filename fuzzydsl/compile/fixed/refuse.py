@@ -58,7 +58,7 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
                 return located(system, f"fixed point: hedge '{name}' takes a square root, "
                                "whose slope is unbounded at 0", rule.span, hint=HINT)
     for o, out in enumerate(ir.outputs):
-        var = system.outputs[o]
+        decl = system.outputs[o]
         why = None
         if out.sugeno:
             why = "Takagi-Sugeno outputs are not in the exact fixed-point mode yet"
@@ -72,7 +72,7 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
         elif ir.implication not in ("min", "prod"):
             why = f"implication = {ir.implication} (the fixed-point centroid needs min or prod)"
         if why is not None:
-            return located(system, f"fixed point: output '{var.name}': {why}", var.name_span,
+            return located(system, f"fixed point: output '{decl.name}': {why}", decl.name_span,
                            hint=HINT)
     return None
 
