@@ -61,7 +61,8 @@ def test_no_floating_point_in_the_source(path: Path) -> None:
     for word in ("float", "double", "math.h", "/"):
         if word == "/":
             # the only divisions: the centroid's moment / area (and prod's crossings)
-            assert src.count("/") == 1, "a division beyond the centroid's one"
+            divisions = re.findall(r"[\w)\]]\s*/\s*[\w(]", re.sub(r"#include <[^>]*>", "", src))
+            assert len(divisions) == 1, divisions
         else:
             assert word not in src
     header = _code_only(next(t for n, t in files.items() if n.endswith(".h")))
@@ -78,7 +79,7 @@ def test_bound_is_not_vacuous(tmp_path: Path) -> None:
     name = next(n for n in fixed.files if n.endswith(".c"))
     src = fixed.files[name]
     # move one output vertex of the aggregate's pieces: shift the first interval's end
-    m = re.search(r"(static const int32_t iv_v\[\d+\] = \{ )(\d+)", src)
+    m = re.search(r"(static const int32_t iv_v\[\d+\] FZ_ROM = \{ )(\d+)", src)
     assert m is not None
     fixed.files[name] = src[:m.start(2)] + str(int(m.group(2)) + 4000) + src[m.end(2):]
     reports = check(system, build(system, fixed, tmp_path), random_codes(system, POINTS, 3))
@@ -95,7 +96,8 @@ def test_rules_lut_proven_part(tmp_path: Path) -> None:
         for rep in check(system, build(system, fixed, d), random_codes(system, POINTS, 5)):
             assert rep.violations == 0, rep.line()
         src = _code_only(fixed.files[f"{path.stem}.c"])
-        assert "float" not in src and "double" not in src and "/" not in src
+        assert "float" not in src and "double" not in src
+        assert not re.findall(r"[\w)\]]\s*/\s*[\w(]", re.sub(r"#include <[^>]*>", "", src))
 
 
 def _random_fixed(seed: int, tmp_path: Path) -> list[str]:
