@@ -135,3 +135,37 @@ def test_arduino_library_builds_for_atmega328p(path: Path, tmp_path: Path) -> No
     for key in ("name=", "version=", "author=", "sentence=", "paragraph=", "category=", "url=",
                 "architectures="):
         assert key in props
+
+
+def test_cli_report_size(tmp_path: Path) -> None:
+    _need("cortex-m0")
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "compile", "rules/fuzzy_pi.fz",
+                          "--target", "c", "--float", "fixed", "-o", str(tmp_path),
+                          "--report", "size"], capture_output=True, text=True, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    rows = [line for line in res.stdout.splitlines() if line.startswith("cortex-m")]
+    assert [r.split(":")[0] for r in rows] == ["cortex-m0", "cortex-m4f"]
+    files = {p.name: p.read_text() for p in tmp_path.iterdir()}
+    assert rows[0].startswith(measure(files, "cortex-m0").row())
+
+
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_host_compilers_warning_free(cc: str, tmp_path: Path) -> None:
+    import shutil
+
+    if shutil.which(cc) is None:
+        pytest.skip(f"{cc} not found")
+    for path in RULES:
+        for variant, files in _variants(path).items():
+            if not variant.startswith("fixed"):
+                continue
+            d = tmp_path / f"{path.stem}-{variant}"
+            d.mkdir()
+            for name, text in files.items():
+                (d / name).write_text(text)
+            c = next(n for n in files if n.endswith(".c"))
+            res = subprocess.run([cc, *WARNINGS, "-O2", "-c", c, "-o", "x.o"], cwd=d,
+                                 capture_output=True, text=True)
+            assert res.returncode == 0 and not res.stderr, f"{path.stem} {variant}: {res.stderr}"

@@ -209,3 +209,12 @@ def test_harness_reads_what_it_is_given(tmp_path: Path) -> None:
     rows = run_codes(built, codes)
     ref = engine_codes(system, codes)
     assert np.all(np.abs(rows[:, :3] - ref) < 50)
+
+
+def test_cli_bad_combinations_are_usage_errors(tmp_path: Path) -> None:
+    for args in (["--target", "arduino", "--float", "double"],
+                 ["--target", "lut", "--float", "fixed"]):
+        res = _cli("rules/fuzzy_pi.fz", *args, "-o", str(tmp_path / "x"))
+        assert res.returncode == 2, res.stderr
+        assert "Traceback" not in res.stderr and "fuzzyc compile" in res.stderr
+        assert not (tmp_path / "x").exists()
