@@ -60,9 +60,9 @@ def test_no_floating_point_in_the_source(path: Path) -> None:
     src = _code_only(next(t for n, t in files.items() if n.endswith(".c")))
     for word in ("float", "double", "math.h", "/"):
         if word == "/":
-            # the only divisions: the centroid's moment / area (and prod's crossings)
+            # no division operator: the centroid's quotient is a shift-and-subtract loop
             divisions = re.findall(r"[\w)\]]\s*/\s*[\w(]", re.sub(r"#include <[^>]*>", "", src))
-            assert len(divisions) == 1, divisions
+            assert divisions == [], divisions
         else:
             assert word not in src
     header = _code_only(next(t for n, t in files.items() if n.endswith(".h")))

@@ -16,9 +16,11 @@ Why these formats (all fit the 32-bit registers of a Cortex-M0 and the 16-bit wo
   (``Y_ONE`` = 2^20 per range): the area and moment sums of the exact centroid stay below 2^59
   in ``uint64_t`` (pieces × 2^20 × 3·2^16 × 2^20 over a total width of 2^20).
 
-The only divisions at run time are the centroid's one ``moment / area`` per output and, with
-``implication = prod``, one per crossing of two scaled terms; every other ratio (a segment's
-slope, the inverse of a slope, a table cell's width) is a reciprocal computed here.
+No division operator at run time: the centroid's ``moment / area`` per output and, with
+``implication = prod``, the crossing of two scaled terms have quotients below 2^21 (a Q20
+position) and are 21 steps of shift-and-subtract (``fz_quot``: no libgcc 64-bit division, which
+a Cortex-M0 would need even for 32 bits); every other ratio (a segment's slope, the inverse of
+a slope, a table cell's width) is a reciprocal computed here.
 """
 
 from __future__ import annotations

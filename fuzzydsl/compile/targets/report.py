@@ -37,7 +37,7 @@ def size_lines(system: System, files: Mapping[str, str], fixed: bool) -> list[st
         if why:
             lines.append(f"{target}: not measured: {why}")
             continue
-        lines.append(measure(files, target).row() + " (libgcc helpers' frames not counted)")
+        lines.append(measure(files, target).row() + " (libgcc helpers' frames included)")
     why = missing("armhf")
     if why:
         lines.append(f"armhf instructions per evaluation: not measured: {why}")

@@ -8,8 +8,10 @@ multiplication and division, soft-float and libm for the float C) and nothing of
 Flash = text + rodata (+ data's initial values), RAM = data + bss.
 
 Stack: the deepest call path from ``fz_<sys>_eval`` in GCC's ``-fcallgraph-info=su`` graph,
-summing each function's ``-fstack-usage`` frame (libgcc and libm helpers have no frame in that
-graph and count as 0; that is said next to the figure).
+summing each function's ``-fstack-usage`` frame. The libgcc and libm helpers it calls
+(``__aeabi_lmul``, soft-float, ``expf`` ...) have no frame in that graph: theirs are read from the
+linked image's disassembly (every ``push``/``vpush``/``sub sp`` of the function's body, and the
+functions it calls with ``bl``), an upper estimate since a body's pushes are all counted.
 
 Cycle proxy (``instructions``): instructions executed per evaluation of the armhf build under
 ``qemu-arm -singlestep -d exec,nochain`` (every executed instruction is logged once), as the
@@ -76,7 +78,59 @@ def _flash_ram(sec: Mapping[str, int]) -> tuple[int, int]:
     return flash, ram
 
 
-def _stack(ci_files: list[Path], root: str) -> int:
+_FN = re.compile(r"^[0-9a-f]+ <([^>]+)>:$")
+_REGS = re.compile(r"\{([^}]*)\}")
+_BL = re.compile(r"\bblx?\s+[0-9a-f]+ <([^>+]+)>")
+_SUB_SP = re.compile(r"\bsub(?:\.w)?\s+sp,\s*(?:sp,\s*)?#(\d+)")
+_PRE_SP = re.compile(r"\[sp,\s*#-(\d+)\]!")
+
+
+def _count_regs(text: str, width: int) -> int:
+    n = 0
+    for part in text.split(","):
+        part = part.strip()
+        if "-" in part:
+            a, b = part.split("-")
+            n += int(b[1:]) - int(a[1:]) + 1
+        elif part:
+            n += 1
+    return n * width
+
+
+def helper_frames(objdump: str, elf: Path) -> tuple[dict[str, int], dict[str, set[str]]]:
+    """Frame size and callees of every function of a linked image, from its disassembly."""
+    out = subprocess.run([objdump, "-d", str(elf)], capture_output=True, text=True,
+                         check=True).stdout
+    frames: dict[str, int] = {}
+    calls: dict[str, set[str]] = {}
+    fn = None
+    for line in out.splitlines():
+        m = _FN.match(line)
+        if m:
+            fn = m.group(1)
+            frames[fn], calls[fn] = 0, set()
+            continue
+        if fn is None or "\t" not in line:
+            continue
+        ins = line.split("\t", 2)[-1]
+        op = ins.split()[0] if ins.split() else ""
+        if op.startswith(("push", "stmdb", "vpush")):
+            r = _REGS.search(ins)
+            if r:
+                frames[fn] += _count_regs(r.group(1), 8 if "d" in r.group(1).split(",")[0]
+                                          and op.startswith("vpush") else 4)
+        elif (m2 := _SUB_SP.search(ins)) is not None:
+            frames[fn] += int(m2.group(1))
+        elif (m3 := _PRE_SP.search(ins)) is not None:
+            frames[fn] += int(m3.group(1))
+        b = _BL.search(ins)
+        if b and b.group(1) != fn:
+            calls[fn].add(b.group(1))
+    return frames, calls
+
+
+def _stack(ci_files: list[Path], root: str,
+           helpers: tuple[dict[str, int], dict[str, set[str]]] = ({}, {})) -> int:
     frames: dict[str, int] = {}
     edges: dict[str, set[str]] = {}
     for ci in ci_files:
@@ -85,6 +139,11 @@ def _stack(ci_files: list[Path], root: str) -> int:
             frames[m.group(1)] = int(m.group(2))
         for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
             edges.setdefault(m.group(1), set()).add(m.group(2))
+
+    for name, size in helpers[0].items():  # functions outside the .ci graph: libgcc, libm
+        if name not in frames and not any(k.endswith(":" + name) for k in frames):
+            frames[name] = size
+            edges.setdefault(name, set()).update(helpers[1].get(name, set()))
 
     def depth(f: str, seen: frozenset[str]) -> int:
         if f in seen:
@@ -114,7 +173,9 @@ def measure(files: Mapping[str, str], target: str) -> Size:
             if res.returncode != 0:
                 raise RuntimeError(f"{t.cc} ({target}) failed:\n{res.stderr}")
             images[call] = _flash_ram(_sections(t.size, elf))
-        stack = _stack(sorted(d.glob("*.ci")), f"fz_{sys_c}_eval")
+        objdump = t.size.removesuffix("size") + "objdump"
+        stack = _stack(sorted(d.glob("*.ci")), f"fz_{sys_c}_eval",
+                       helper_frames(objdump, d / "with.elf"))
     (f1, r1), (f0, r0) = images[True], images[False]
     return Size(target, f1 - f0, r1 - r0, stack)
 
