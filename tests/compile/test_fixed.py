@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fuzzydsl.compile.errors import SourceCompileError
 from fuzzydsl.compile.fixed import generate_fixed
@@ -34,6 +36,7 @@ ROOT = Path(__file__).resolve().parents[2]
 RULES = sorted((ROOT / "rules").glob("*.fz"))
 SYSTEMS = sorted((ROOT / "tests" / "systems").glob("*.fz"))
 POINTS = 3000
+_TABLE1 = generate_fixed(load(str(ROOT / "rules" / "fuzzy_pi.fz")))
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not found")
 
@@ -195,10 +198,33 @@ def test_cli_arduino_folder_is_whole_or_absent(tmp_path: Path) -> None:
     assert bad.returncode == 1
     assert {p: p.read_bytes() for p in lib.rglob("*") if p.is_file()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["FuzzyPi"]
+    # a folder fuzzyc did not write is never replaced
+    other = tmp_path / "Mine"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    res = _cli("rules/fuzzy_pi.fz", "--target", "arduino", "-o", str(other))
+    assert res.returncode != 0 and "Traceback" not in res.stderr
+    assert [p.name for p in other.iterdir()] == ["notes.txt"]
+    other.joinpath("notes.txt").unlink()
+    other.rmdir()
     fresh = tmp_path / "New"
     assert _cli(str(ROOT / "tests/systems/s03_product.fz"), "--target", "arduino",
                 "-o", str(fresh)).returncode == 1
     assert not fresh.exists()
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, F.CODE_MAX), st.integers(0, F.CODE_MAX)),
+                min_size=1, max_size=60))
+def test_table1_bound_on_drawn_codes(codes: list[tuple[int, int]]) -> None:
+    """Hypothesis picks the input codes (it shrinks a failure to the fewest points)."""
+    import tempfile
+
+    system = load(str(ROOT / "rules" / "fuzzy_pi.fz"))
+    with tempfile.TemporaryDirectory() as d:
+        built = build(system, _TABLE1, Path(d))
+        for rep in check(system, built, np.array(codes)):
+            assert rep.violations == 0, rep.line()
 
 
 def test_harness_reads_what_it_is_given(tmp_path: Path) -> None:

@@ -7,7 +7,9 @@
 
 Fixed point because the usual boards (ATmega328P) have no floating-point unit. The folder is
 built complete in a temporary sibling and renamed into place, so a failed compile leaves no
-half-written folder and an existing one untouched until the new one is whole.
+half-written folder and an existing one untouched until the new one is whole. An existing
+folder is replaced only when it is empty or a library fuzzyc wrote (its ``library.properties``
+says ``author=fuzzyc``): the folder is replaced as a whole, so other files would be lost.
 """
 
 from __future__ import annotations
@@ -96,6 +98,10 @@ def write_library(files: dict[str, str], directory: str | Path) -> list[Path]:
     if d.exists() and not d.is_dir():
         raise CompileError("exists and is not a directory; --target arduino writes a library "
                            "folder", path=str(d))
+    if d.is_dir() and any(d.iterdir()) and "author=fuzzyc" not in _read(d / "library.properties"):
+        raise CompileError("exists and is not a library fuzzyc wrote; --target arduino replaces "
+                           "the whole folder, so it refuses to overwrite other files",
+                           path=str(d), hint="give a new or empty folder")
     parent = d.absolute().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -124,6 +130,13 @@ def write_library(files: dict[str, str], directory: str | Path) -> list[Path]:
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
     return [d / rel for rel in files]
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return ""
 
 
 def _umask() -> int:
