@@ -144,6 +144,28 @@ def test_general_random_systems_refused_or_within_bound(seed: int, tmp_path: Pat
         assert rep.violations == 0, rep.line()
 
 
+@pytest.mark.parametrize("seed", range(8))
+def test_general_random_systems_lut_refused_or_within_proven_part(seed: int,
+                                                                  tmp_path: Path) -> None:
+    """--mode lut takes any shape and norm: a located refusal only for values the codes cannot
+    hold (outputs beyond their range), else the proven part holds against the float table."""
+    text = random_system(random.Random(100 + seed))
+    p = tmp_path / "r.fz"
+    p.write_text(text)
+    try:
+        system = load(str(p))
+        table = compile_lut(system, parse_grid("5", system), max_bytes=1 << 26)
+    except FuzzyError:
+        return
+    try:
+        fixed = generate_fixed(system, mode="lut", table=table)
+    except SourceCompileError as err:
+        assert re.match(rf"{re.escape(str(p))}:\d+:\d+: fixed point: ", err.render())
+        return
+    for rep in check(system, build(system, fixed, tmp_path), random_codes(system, 300, seed)):
+        assert rep.violations == 0, rep.line()
+
+
 def test_engine_codes_independent_of_the_c() -> None:
     """The comparison's reference is the engine at the codes' values: hand-computed point."""
     system = load(str(ROOT / "rules" / "fuzzy_pi.fz"))

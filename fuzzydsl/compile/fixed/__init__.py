@@ -68,6 +68,31 @@ def _vars(system: System) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     return rows[:len(system.inputs)], rows[len(system.inputs):]
 
 
+def _refuse_outside(system: System, table: LookupTable) -> None:
+    """Codes 0..65535 map onto the range: a table value beyond it cannot be written."""
+    import numpy as np
+
+    for j, var in enumerate(system.outputs):
+        span = float(var.high) - float(var.low)
+        vals = table.values[..., j]
+        lo, hi = float(np.min(vals)), float(np.max(vals))
+        slack = 1e-9 * span
+        if lo < var.low - slack or hi > var.high + slack:
+            worst = lo if var.low - lo > hi - var.high else hi
+            raise located(system, f"fixed point: output '{var.name}' takes values outside its "
+                          f"range [{var.low:g}, {var.high:g}] (down to or up to {worst:g}); "
+                          "its codes 0..65535 cover the range only", var.name_span,
+                          hint="widen the output's range")
+
+
+def _refuse_ranges(system: System) -> None:
+    """A universe whose width overflows a double cannot be cut into 65535 codes."""
+    for v in list(system.inputs) + list(system.outputs):
+        if not math.isfinite(float(v.high) - float(v.low)):
+            raise located(system, f"fixed point: {v.kind} '{v.name}': its range is too wide "
+                          "for 65535 codes", v.name_span)
+
+
 def generate_fixed(system: System, *, mode: str = "exact",
                    table: LookupTable | None = None) -> FixedC:
     """The fixed-point pair of ``system`` (``mode`` exact or lut; lut embeds ``table``)."""
@@ -80,6 +105,7 @@ def generate_fixed(system: System, *, mode: str = "exact",
         "sha": source_hash(system) or "(no file)", "code_max": F.CODE_MAX,
         "pos_shift": F.POS_SHIFT, "inputs": inputs, "outputs": outputs, "mode": mode}
     result = FixedC({}, mode)
+    _refuse_ranges(system)
     lines = []
     if mode == "exact":
         why = exact_refusal(system, ir)
@@ -109,6 +135,7 @@ def generate_fixed(system: System, *, mode: str = "exact",
             table = compile_lut(system)
         from .table import table_context
 
+        _refuse_outside(system, table)
         tctx, proven = table_context(table)
         ctx.update(tctx)
         result.lut_bounds = proven
