@@ -45,15 +45,16 @@ class Size:
 
 
 def _main(sys_c: str, call: bool) -> str:
-    body = (f"fz_{sys_c}_eval(&in, &out);\n    sink = *(volatile const unsigned char *)&out;"
-            if call else "sink = *(volatile const unsigned char *)&in;")
+    # both images keep the caller's in/out structs, so the RAM difference is the library's own
+    keep = ("sink = (unsigned char)(*(volatile const unsigned char *)&in"
+            " + *(volatile const unsigned char *)&out);")
+    body = f"fz_{sys_c}_eval(&in, &out);\n    {keep}" if call else keep
     return f"""#include "{sys_c}.h"
 volatile unsigned char sink;
-static fz_{sys_c}_in in;
-static fz_{sys_c}_out out;
+fz_{sys_c}_in in;
+fz_{sys_c}_out out;
 int main(void)
 {{
-    (void)out;
     {body}
     return 0;
 }}
