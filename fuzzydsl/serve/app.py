@@ -5,7 +5,7 @@ and ``/api/save`` touch the disk, and only through ``files.Workspace``."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Awaitable, Callable
+from typing import Any, Awaitable, Callable, Iterable
 from urllib.parse import quote
 
 from starlette.applications import Starlette
@@ -72,8 +72,11 @@ def _warm(ws: Workspace) -> None:
     views.warm(loaded.text, str(ws.path(names[0])))
 
 
-def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
-    ws = Workspace(target)
+def create_app(target: str | Path, *, warm: bool = True,
+               scenarios: Iterable[str | Path] = ()) -> Starlette:
+    """The app serving ``target`` (a ``.fz`` file or a folder of them) and, for the drive panel,
+    the scenario files in that folder and in ``scenarios`` (files or folders)."""
+    ws = Workspace(target, scenarios)
     if warm:
         _warm(ws)
 
@@ -83,7 +86,7 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         name = body.get("name")
         if name is None:
             return None
-        return str(ws.path(name))
+        return str(ws.path(str(name)))
 
     async def index(request: Request) -> Response:
         return FileResponse(STATIC / "index.html")
@@ -117,6 +120,15 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         return JSONResponse(await run_in_threadpool(views.probe, body.get("text", ""),
                                                     path_of(body), body.get("inputs") or {}))
 
+    async def view(request: Request) -> Response:
+        body = await _body(request)
+        surface_of = body.get("surface")
+        if surface_of is not None and not isinstance(surface_of, dict):
+            raise ServeFileError("'surface' must be an object {x, y, output, n}", 400)
+        return JSONResponse(await run_in_threadpool(views.view, body.get("text", ""),
+                                                    path_of(body), body.get("inputs") or {},
+                                                    surface_of))
+
     async def format_(request: Request) -> Response:
         body = await _body(request)
         text = await run_in_threadpool(views.format_text, body.get("text", ""), path_of(body))
@@ -127,6 +139,8 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         name, text = body.get("name"), body.get("text")
         if not isinstance(text, str):
             raise ServeFileError("'text' is required", 400)
+        if not isinstance(name, str):
+            raise ServeFileError("'name' is required", 400)
         path = str(ws.path(name))
         if not body.get("force"):
             loaded, error = views._load(text, path)
@@ -148,15 +162,17 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
             # headers are latin-1: the summary (with ≤, ±) travels percent-encoded
             "X-Fuzzyc-Recorded-Error": quote(" ".join(recorded.split()))})
 
-    async def scenarios(request: Request) -> Response:
-        return JSONResponse({"scenarios": drive.scenarios()})
+    async def list_scenarios(request: Request) -> Response:
+        return JSONResponse({"scenarios": drive.scenarios(), "files": sorted(ws.scenarios())})
 
     async def drive_(request: Request) -> Response:
         body = await _body(request)
         controller = body.get("controller") or None
+        file = body.get("file")
+        scenario_file = None if file is None else ws.scenario_path(file)
         return JSONResponse(await run_in_threadpool(
             drive.drive, body.get("text", ""), path_of(body), str(body.get("scenario", "")),
-            None if controller is None else str(controller)))
+            None if controller is None else str(controller), scenario_file))
 
     routes = [
         Route("/", index),
@@ -166,10 +182,11 @@ def create_app(target: str | Path, *, warm: bool = True) -> Starlette:
         Route("/api/curves", _guarded(curves), methods=["POST"]),
         Route("/api/surface", _guarded(surface), methods=["POST"]),
         Route("/api/probe", _guarded(probe), methods=["POST"]),
+        Route("/api/view", _guarded(view), methods=["POST"]),
         Route("/api/format", _guarded(format_), methods=["POST"]),
         Route("/api/save", _guarded(save), methods=["POST"]),
         Route("/api/compile", _guarded(compile_), methods=["POST"]),
-        Route("/api/scenarios", _guarded(scenarios)),
+        Route("/api/scenarios", _guarded(list_scenarios)),
         Route("/api/drive", _guarded(drive_), methods=["POST"]),
         Mount("/static", StaticFiles(directory=STATIC), name="static"),
     ]
