@@ -104,8 +104,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--target arduino writes fixed-point C; --float must be fixed",
                          command=NAME)
     if args.target == "lut" and (args.float_type or args.report):
-        given = "--float" if args.float_type else "--report"
-        raise UsageError(f"{given} applies to --target c and arduino", command=NAME)
+        flag = "--float" if args.float_type else "--report"
+        raise UsageError(f"{flag} applies to --target c and arduino", command=NAME)
     if args.target == "lut" and out.is_dir():
         raise UsageError(f"-o {out} is a directory; --target lut writes one .npz file",
                          command=NAME)
@@ -113,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress()
     table = None
     notes: list[str] = []
-    files = {}
+    files: dict[str, str] = {}
     if uses_grid:
         try:
             grid = parse_grid(grid_spec, system)
