@@ -8,6 +8,8 @@
 #include "angular_pi.h"
 #include "avoidance.h"
 #include "fuzzy_pi.h"
+#include "nav_heading.h"
+#include "nav_speed.h"
 
 #define FZ_ARGS(...) __VA_ARGS__
 #define FZ_LEN(a) (int)(sizeof(a) / sizeof((a)[0]))
@@ -76,9 +78,15 @@ static void expect(const char *sys, int line, int k, double got, double want, do
 #define FZ_angular_pi_N_OUTPUTS_ FZ_ANGULAR_PI_N_OUTPUTS
 #define FZ_avoidance_N_INPUTS_ FZ_AVOIDANCE_N_INPUTS
 #define FZ_avoidance_N_OUTPUTS_ FZ_AVOIDANCE_N_OUTPUTS
+#define FZ_nav_heading_N_INPUTS_ FZ_NAV_HEADING_N_INPUTS
+#define FZ_nav_heading_N_OUTPUTS_ FZ_NAV_HEADING_N_OUTPUTS
+#define FZ_nav_speed_N_INPUTS_ FZ_NAV_SPEED_N_INPUTS
+#define FZ_nav_speed_N_OUTPUTS_ FZ_NAV_SPEED_N_OUTPUTS
 FZ_SYSTEM(fuzzy_pi)
 FZ_SYSTEM(angular_pi)
 FZ_SYSTEM(avoidance)
+FZ_SYSTEM(nav_heading)
+FZ_SYSTEM(nav_speed)
 
 int main(void)
 {

@@ -70,3 +70,4 @@ __all__ = [
 # Registers the fuzzy controllers (fuzzy_pi, two_fuzzy_pi, straight, avoidance, best).
 from . import fuzzy_controllers as _fuzzy_controllers  # noqa: E402,F401
 from .batch_controllers import make_batch_controller  # noqa: E402
+from . import rule_nav as _rule_nav  # noqa: E402,F401  (registers rules_best)

@@ -468,4 +468,4 @@ def make_batch_controller(name: str, params: Mapping[str, Any] | None = None,
 def _builtin(name: str) -> bool:
     """Still the project's own factory (a user may not re-register a name, but be safe)."""
     f = CONTROLLERS[name]
-    return f.__module__ in ("fuzzydsl.sim.controllers", "fuzzydsl.sim.fuzzy_controllers")
+    return f.__module__ in ("fuzzydsl.sim.controllers", "fuzzydsl.sim.fuzzy_controllers", "fuzzydsl.sim.rule_nav")
