@@ -83,6 +83,7 @@ def _cases(tmp: Path) -> dict[str, dict[str, list[object] | None]]:
         "lsp": {"bad": None, "missing": None, "flag": ["--nope"]},
         "demo": {"bad": None, "missing": None, "flag": ["--nope"]},
         "sweep": {"bad": [bad_toml], "missing": [tmp / "nope.toml"], "flag": [bad_toml, "--nope"]},
+        "tune": {"bad": [bad_toml], "missing": [tmp / "nope.toml"], "flag": [bad_toml, "--nope"]},
         # serve opens a broken file on purpose (it is an editor): no "bad" case
         "serve": {"bad": None, "missing": [nope, "--no-browser"], "flag": ["--nope"]},
     }

@@ -116,3 +116,27 @@ def test_tuned_file_keeps_comments_and_is_lint_clean(runs: Path) -> None:
     from fuzzydsl.lint import lint
 
     assert not [d for d in lint(fuzzydsl.load(runs / "full.fz")) if d.is_error]
+    from fuzzydsl.fmt import format_text
+
+    assert format_text(START) == START
+    assert format_text(text) == text  # a formatted start gives a formatted result
+
+
+def test_ctrl_c_keeps_the_best_so_far(runs: Path) -> None:
+    import signal
+
+    (runs / "spec.toml").write_text(SPEC.replace("GENS", "100000"))
+    out = runs / "interrupted.fz"
+    p = subprocess.Popen([sys.executable, "-m", "fuzzydsl.cli", "tune", str(runs / "spec.toml"), "-o", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stderr is not None
+    for line in p.stderr:
+        if "generation 3/" in line:
+            break
+    p.send_signal(signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=300)
+    assert p.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    tuned = fuzzydsl.load(out)  # the best so far, written whole
+    assert "cost: start" in stdout
+    assert tuned.outputs[0].term("ZP").params != (0.0, 0.0)
