@@ -169,4 +169,5 @@ def _validate(problem: Any, ev: Any, best: Any) -> str:
         for r in rows:
             r["controller"] = lab
     sb, sa = summary(before, ["cand0"])[0], summary(after, ["cand1"])[0]
-    return f"validation on {spec.validation.sweep} (held out):\n" + report.sweep_table(sb, sa)
+    goals = report.format_goals({"before": report.goal_figures(before), "after": report.goal_figures(after)})
+    return f"validation on {spec.validation.sweep} (held out):\n" + report.sweep_table(sb, sa) + "\n" + goals

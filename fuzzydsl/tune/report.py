@@ -76,3 +76,68 @@ def plot_convergence(h: History, path: Path) -> None:
     with replacing(path) as tmp:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
+
+
+#: Issue 15's goals for the navigator on its validation family.
+GOALS = (("settled without contact", "≥ 99.5 %"), ("position error (settled, max)", "≤ 5 mm"),
+         ("angle error (settled, max)", "≤ 0.5°"), ("free-space path ratio (max)", "≤ 1.02"),
+         ("obstacle runs with clearance ≥ 5 cm", "≥ 99 %"), ("runs with a collision", "0"))
+
+
+def goal_figures(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The measured value of each of :data:`GOALS`, from sweep rows (as written by
+    ``fuzzyc sweep -o``: one row per run)."""
+    n = len(rows)
+    ok = [r for r in rows if _true(r["success"])]
+    settled = [r for r in rows if _true(r["reached"])]
+    free = [r for r in rows if int(float(r["obstacles"])) == 0 and math.isfinite(float(r["path_ratio"]))]
+    scenes = [r for r in rows if int(float(r["obstacles"])) > 0]
+    clear = [r for r in scenes if float(r["min_clearance"]) >= 0.05]
+
+    def mx(rs: Sequence[dict[str, Any]], k: str, scale: float = 1.0, f: Any = float) -> str:
+        return f"{max(abs(f(r[k])) for r in rs) * scale:.4g}" if rs else "—"
+
+    return [f"{len(ok)}/{n} = {100 * len(ok) / max(n, 1):.2f} %",
+            mx(settled, "position_error", 1e3) + " mm", mx(settled, "angle_error_deg") + "°",
+            mx(free, "path_ratio") + f" (p95 {_p95([float(r['path_ratio']) for r in free]):.4g}, {len(free)} runs)",
+            f"{len(clear)}/{len(scenes)} = {100 * len(clear) / max(len(scenes), 1):.2f} %",
+            str(sum(int(float(r["collisions"])) > 0 for r in rows))]
+
+
+def format_goals(columns: dict[str, list[str]]) -> str:
+    """One row per goal, one column per label (e.g. before / after)."""
+    labels = list(columns)
+    lines = [f"  {'goal':38s} {'target':>9s} " + " ".join(f"{lab:>34s}" for lab in labels)]
+    for i, (name, target) in enumerate(GOALS):
+        lines.append(f"  {name:38s} {target:>9s} " + " ".join(f"{columns[lab][i]:>34s}" for lab in labels))
+    return "\n".join(lines)
+
+
+def _true(v: Any) -> bool:
+    return v is True or str(v) == "True"
+
+
+def _p95(v: list[float]) -> float:
+    import numpy as np
+
+    return float(np.percentile(v, 95)) if v else math.nan
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m fuzzydsl.tune.report ROWS.csv...``: the goals table of sweep result files."""
+    import csv
+    import sys
+
+    paths = list(argv if argv is not None else sys.argv[1:])
+    cols: dict[str, list[str]] = {}
+    for p in paths:
+        with open(p, encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        for c in dict.fromkeys(r["controller"] for r in rows):
+            cols[f"{Path(p).stem}:{c}"] = goal_figures([r for r in rows if r["controller"] == c])
+    print(format_goals(cols))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
