@@ -3,7 +3,8 @@
 ``fuzzyc tune SPEC.toml`` reads the spec (``fuzzydsl/tune/spec.py``, ``examples/tune/``),
 checks every path, bound and CSV column before anything runs, then runs the generations: each
 generation's population is one batched sweep on the same executor as ``fuzzyc sweep``
-(in process, ``--workers N`` local processes, ``--scheduler`` a dask cluster), or one
+(in process, ``--workers N`` local processes, ``--scheduler`` a dask cluster whose workers
+share this machine's temporary folder: the candidates' files are written there), or one
 evaluation of the rows for a data objective. Progress goes to stderr per generation. The tuned
 files are the originals with only the moved numbers rewritten (comments kept, lint-clean);
 the report prints the held-out validation before/after, and the parameters that moved most.
