@@ -43,8 +43,8 @@ class RuleNavParams(BaseModel):
     heading: str = "nav_heading.fz"
     backend: str = "grid"
     # the heading schedule as tuned by examples/tune/navigation.toml (its start: 0.05, 0.8)
-    turn_from: float = Field(default=0.0818427, ge=0, le=1)
-    finish: float = Field(default=0.892481, gt=0, le=1)
+    turn_from: float = Field(default=0.0395871, ge=0, le=1)
+    finish: float = Field(default=0.881718, gt=0, le=1)
     v_max: float = Field(default=0.3, gt=0)
     omega_max: float = Field(default=1.0, gt=0)
     ablate: bool = False
@@ -124,10 +124,9 @@ class BatchRuleNav:
         return c * vx + s * vy, -s * vx + c * vy, w, np.zeros(obs.n, dtype=np.int64)
 
 
-#: The avoidance layer's settings: those of ``best`` (blend_from 0.45 V, threshold 0.7 V, release
-#: 3 /s) as tuned by examples/tune/navigation.toml.
-AVOID_DEFAULTS: dict[str, Any] = {"rules": "avoidance.fz", "blend": True, "blend_from": 0.469711,
-                                  "threshold": 0.656149, "release": 1.95844, "travel_frame": True}
+#: The avoidance layer's settings: those of ``best``.
+AVOID_DEFAULTS: dict[str, Any] = {"rules": "avoidance.fz", "blend": True, "blend_from": 0.45, "release": 3.0,
+                                  "travel_frame": True}
 _NAV_KEYS = set(RuleNavParams.model_fields)
 
 
