@@ -9,6 +9,7 @@ holds engine values, the firing bars are the min of the memberships.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -84,9 +85,16 @@ def test_every_rule_file_plots_to_png_and_svg(path: Path, tmp_path: Path,
         assert var.name in joined
         axis = f"{var.name} ({var.unit})" if var.unit else var.name
         assert axis in texts, f"no axis labelled {axis!r}"
+        # linear Sugeno terms are listed as equations ("Creep = 0.98·d"), the others label a curve
+        equations = {line for t in texts for line in t.splitlines() if " = " in line}
         for term in var.terms:
-            assert term.name in texts, f"term {term.name} of {var.name} is not labelled"
-    assert "rules fired" in joined and "centroid = " in joined
+            labelled = (any(e.startswith(f"{term.name} = ") for e in equations)
+                        if term.shape == "linear" else term.name in texts)
+            assert labelled, f"term {term.name} of {var.name} is not labelled"
+    if all(o.is_sugeno for o in system.outputs):  # the rule outputs and their weighted mean
+        assert re.search(r"weighted (average|sum) = ", joined)
+    else:
+        assert "rules fired" in joined and "centroid = " in joined
     assert no_leftovers(tmp_path) == []
 
 

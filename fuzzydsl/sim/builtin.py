@@ -5,6 +5,6 @@ A new controller is a new module in this folder that registers its factories
 import line below.
 """
 
-from . import avoidance, fuzzy_pi, pi, straight, two_fuzzy_pi  # noqa: F401
+from . import avoidance, fuzzy_pi, pi, rule_nav, straight, two_fuzzy_pi  # noqa: F401
 
-__all__ = ["avoidance", "fuzzy_pi", "pi", "straight", "two_fuzzy_pi"]
+__all__ = ["avoidance", "fuzzy_pi", "pi", "rule_nav", "straight", "two_fuzzy_pi"]
