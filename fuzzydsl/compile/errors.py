@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import FuzzyError, FuzzyValueError
+from ..errors import FuzzyError, FuzzyValueError, Span
 
 
 class CompileError(FuzzyValueError):
@@ -25,7 +25,7 @@ class SourceCompileError(CompileError):
     render = FuzzyError.render
 
 
-def located(system: object, message: str, span: object = None,
+def located(system: object, message: str, span: Span | None = None,
             hint: str | None = None) -> SourceCompileError:
     """A refusal about one place of a system's source: ``path:line:col: message``, the line and
     a caret (the text is re-read from the system's file when it has one)."""

@@ -53,4 +53,4 @@ def stamp(files: dict[str, str]) -> dict[str, str]:
 def matches(header: str, source: str) -> bool:
     """True when ``source`` checks for the hash that ``header`` defines."""
     m = re.search(r"^#define ([A-Za-z_][A-Za-z0-9_]*_PAIR) (0x[0-9a-f]+)", header, re.M)
-    return bool(m) and f"{m.group(1)} != {m.group(2)}\n" in source
+    return m is not None and f"{m.group(1)} != {m.group(2)}\n" in source

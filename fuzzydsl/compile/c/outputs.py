@@ -1,0 +1,231 @@
+"""Exact mode, outputs: the aggregation levels and, per output, the block that defuzzifies
+(closed-form bands and envelopes, sampled tables, Takagi-Sugeno averages)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ... import defuzz
+from ..names import comment_text
+from .firing import Firing
+
+# one line of a piece for fz_band: (term, top, bottom, 1/(top - bottom) or None, w·xh, w·sw, w)
+Line = tuple[int, float, float, float | None, float, float, float]
+
+MAX_SAMPLES = 1 << 16  # a sampled output keeps its samples in a local array of this many reals
+
+
+class Outputs(Firing):
+    # -- exact mode: outputs ----------------------------------------------------------------------
+
+    def levels(self, plan: Any, how: str, var: str, sentinel: bool = False) -> list[str]:
+        """Statements setting var[t] to the max (or sum, in rule order) of the firing of the rules
+        concluding each term t; 0 for terms no rule concludes (and for var[T] with sentinel)."""
+        n = self.num
+        lines = [f"{self.real} {var}[{plan.n_terms + int(sentinel)}];"]
+        if sentinel:
+            lines.append(f"{var}[{plan.n_terms}] = {n(0)};")
+        by_term: dict[int, list[int]] = {}
+        for r, t in zip(plan.rules, plan.rule_terms):
+            by_term.setdefault(int(t), []).append(int(r))
+        for t in range(plan.n_terms):
+            rs = by_term.get(t)
+            if not rs:
+                lines.append(f"{var}[{t}] = {n(0)};")
+                continue
+            if how == "sum":
+                lines.append(f"{var}[{t}] = {' + '.join(f'w{r}' for r in rs)};")
+            else:
+                e = f"w{rs[0]}"
+                lines.append(f"{var}[{t}] = {e};")
+                for r in rs[1:]:
+                    lines.append(f"if (w{r} > {var}[{t}]) {var}[{t}] = w{r};")
+        return lines
+
+    def output_block(self, o: int) -> dict[str, Any]:
+        plan = self.engine.outputs[o]
+        out = self.ir.outputs[o]
+        n = self.num
+        var = self.system.outputs[o]
+        self.where = (f"output '{var.name}'", var.name_span)
+        prefix = f"fz_o{o}"
+        blk: dict[str, Any] = {"o": o, "cname": self.out_cnames[o], "fallback": n(out.fallback),
+                               "mid": n(plan.mid), "prefix": prefix, "tables": [],
+                               "name_comment": comment_text(out.name)}
+        tables = blk["tables"]
+        if len(plan.rules) == 0:  # no rule concludes this output: always its no-rule value
+            blk["kind"] = "none"
+            blk["levels"] = []
+            return blk
+        if plan.sugeno:
+            blk["kind"] = "sugeno"
+            blk["levels"] = self.levels(plan, "sum", "W")
+            zs = []
+            for t in plan.present:
+                c = out.coefficients[t]
+                terms = [f"{n(c[i])} * x{i}" for i in range(self.ir.n_inputs) if c[i] != 0.0]
+                e = " + ".join(terms) if terms else None
+                e = f"({e}) + {n(c[-1])}" if e else n(c[-1])
+                zs.append((int(t), e))
+            blk["z"] = zs
+            blk["weighted_sum"] = out.defuzzifier == "weighted_sum"
+            return blk
+        if plan.exact:
+            shapes = [(out.shape(t), out.term_params(t)) for t in range(out.n_terms)]
+            verts = [out.polyline(t)[0] for t in range(out.n_terms)]
+            if plan.agg == "max" and plan.impl == "min":
+                self._maxmin(blk, shapes, verts, out, plan)
+            elif plan.agg == "max":
+                self._maxprod(blk, shapes, verts, out, plan)
+            elif plan.impl == "prod":
+                blk["kind"] = "sumprod"
+                blk["levels"] = self.levels(plan, "sum", "W")
+                pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=False)
+                form = defuzz.ExactSum(pieces, plan.mid, "prod")
+                blk["terms"] = [(int(t), n(form.area_t[t]), n(form.moment_t[t]))
+                                for t in plan.present]
+            else:
+                self._summin(blk, shapes, verts, out, plan)
+            self.needs.add("finish")
+            return blk
+        # sampled
+        R = len(plan.x)
+        if R > MAX_SAMPLES:
+            from ..errors import located
+
+            span = var.span if var.resolution is not None else \
+                self.system.settings.spans.get("resolution", var.name_span)
+            raise located(self.system, f"output '{var.name}' is sampled at {R} points; the C "
+                          f"backend keeps at most {MAX_SAMPLES} samples on the stack", span,
+                          hint=f"use resolution = {MAX_SAMPLES} or fewer for --target c")
+        blk["kind"] = "sampled"
+        blk["R"] = R
+        blk["defuzz"] = out.defuzzifier
+        tables.append((f"static const {self.real} {prefix}_x[{R}]", [n(v) for v in plan.x]))
+        for t in sorted({int(t) for t in plan.rule_terms}):
+            tables.append((f"static const {self.real} {prefix}_s{t}[{R}]",
+                           [n(v) for v in plan.samples[t]]))
+        def imp(a: str, b: str) -> str:
+            return self.norm("t", plan.impl, a, b)
+
+        if plan.agg == "max":
+            blk["levels"] = self.levels(plan, "max", "h")
+            blk["agg_loops"] = [(f"h[{int(t)}]", f"{prefix}_s{int(t)}",
+                                 f"mu[k] = {self.norm('s', 'max', 'mu[k]', imp('v', f'{prefix}_s{int(t)}[k]'))};")
+                                for t in plan.present]
+        else:
+            aggname = plan.agg
+            blk["levels"] = []
+            blk["agg_loops"] = [
+                (f"w{int(r)}", f"{prefix}_s{int(t)}",
+                 f"mu[k] = {self.norm('s', aggname, 'mu[k]', imp('v', f'{prefix}_s{int(t)}[k]'))};")
+                for r, t in zip(plan.rules, plan.rule_terms)]
+        return blk
+
+    def _maxmin(self, blk: dict[str, Any], shapes: Any, verts: Any, out: Any, plan: Any) -> None:
+        """Line entries grouped by term: for the line of term t on piece j, the terms ranked
+        above it there (padded with the sentinel T, whose level is 0), so that its band
+        [max h(above), h_t] needs no running state and only the terms that fired are visited."""
+        pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=True)
+        y0, y1, x0, w = pieces.y0, pieces.y1, pieces.x0, pieces.w
+        active = np.maximum(y0, y1) > 0
+        T = out.n_terms
+        entries: list[tuple[Line, list[int]]] = []
+        depth = 1
+        for j in range(len(w)):
+            if not (w[j] > 0 and active[:, j].any()):
+                continue
+            ts = [t for t in range(T) if active[t, j]]
+            ts.sort(key=lambda t: -(0.5 * (y0[t, j] + y1[t, j])))  # top line first (stable)
+            depth = max(depth, len(ts))
+            for r, t in enumerate(ts):
+                entries.append((self._line(t, y0[t, j], y1[t, j], x0[j], w[j], plan.mid), ts[:r]))
+        entries.sort(key=lambda e: e[0][0])  # by term, pieces left to right within a term
+        rows = [e[0] for e in entries]
+        starts = [sum(1 for r in rows if r[0] < t) for t in range(T + 1)]
+        width = max(1, depth - 1)
+        above: list[str] = []
+        for _, ab in entries:
+            above.extend(str(a) for a in ab + [T] * (width - len(ab)))
+        self._line_tables(blk, rows)
+        pre = blk["prefix"]
+        blk["tables"].append((f"static const int {pre}_start[{T + 1}]", [str(v) for v in starts]))
+        if depth > 1:
+            blk["tables"].append((f"static const int {pre}_above[{max(1, len(above))}]",
+                                  above or ["0"]))
+        blk["kind"] = "maxmin"
+        blk["n_terms"] = T
+        blk["above_width"] = width if depth > 1 else 0
+        blk["levels"] = self.levels(plan, "max", "h", sentinel=True)
+        self.needs.add("band")
+
+    def _summin(self, blk: dict[str, Any], shapes: Any, verts: Any, out: Any, plan: Any) -> None:
+        pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=False)
+        y0, y1, x0, w = pieces.y0, pieces.y1, pieces.x0, pieces.w
+        starts, rows = [0], []
+        for t in range(out.n_terms):
+            for j in range(len(w)):
+                if w[j] > 0 and max(y0[t, j], y1[t, j]) > 0:
+                    rows.append(self._line(t, y0[t, j], y1[t, j], x0[j], w[j], plan.mid))
+            starts.append(len(rows))
+        self._line_tables(blk, rows)
+        blk["tables"].append((f"static const int {blk['prefix']}_start[{len(starts)}]",
+                              [str(s) for s in starts]))
+        blk["kind"] = "summin"
+        blk["levels"] = []
+        blk["rules"] = [(int(r), int(t)) for r, t in zip(plan.rules, plan.rule_terms)]
+        self.needs.add("band")
+
+    def _line(self, t: int, a: float, b: float, x0: float, w: float, mid: float) -> Line:
+        """One line of a piece for ``fz_band``: (term, q = top, p = bottom, 1/(q − p),
+        w·(x of the top end − mid), w·(±w towards the bottom end), w)."""
+        q, p = max(a, b), min(a, b)
+        inv = 1.0 / (q - p) if q > p else None
+        up = b > a
+        xh = (x0 + w if up else x0) - mid
+        sw = -w if up else w
+        return (t, q, p, inv, w * xh, w * sw, w)
+
+    def _line_tables(self, blk: dict[str, Any], rows: list[Line]) -> None:
+        n, real, pre = self.num, self.real, blk["prefix"]
+        m = max(1, len(rows))
+        cols = list(zip(*rows)) if rows else [()] * 7
+        for k, nm in enumerate(("q", "p", "inv", "wxh", "wsw", "w"), start=1):
+            vals = [n.big if v is None else n(v) for v in cols[k]] or [n(0)]
+            blk["tables"].append((f"static const {real} {pre}_{nm}[{m}]", vals))
+
+    def _maxprod(self, blk: dict[str, Any], shapes: Any, verts: Any, out: Any, plan: Any) -> None:
+        n, real, pre = self.num, self.real, blk["prefix"]
+        pieces = defuzz.Pieces(shapes, verts, out.low, out.high, split_crossings=False)
+        y0, y1, x0, w = pieces.y0, pieces.y1, pieces.x0, pieces.w
+        active = np.maximum(y0, y1) > 0
+        starts, rows, px, pw = [0], [], [], []
+        depth = 1
+        for j in range(len(w)):
+            if not (w[j] > 0 and active[:, j].any()):
+                continue
+            ts = [t for t in range(out.n_terms) if active[t, j]]
+            depth = max(depth, len(ts))
+            for t in ts:
+                a, s = y0[t, j], y1[t, j] - y0[t, j]
+                rows.append((t, a, s, (y0[t, j] + y1[t, j]) / 2.0, a / 2.0 + s / 3.0))
+            starts.append(len(rows))
+            px.append(x0[j] - plan.mid)
+            pw.append(w[j])
+        m = max(1, len(rows))
+        cols = list(zip(*rows)) if rows else [()] * 5
+        T = blk["tables"]
+        T.append((f"static const int {pre}_term[{m}]", [str(v) for v in cols[0]] or ["0"]))
+        for k, nm in enumerate(("a", "s", "A", "U"), start=1):
+            T.append((f"static const {real} {pre}_{nm}[{m}]", [n(v) for v in cols[k]] or [n(0)]))
+        T.append((f"static const int {pre}_start[{len(starts)}]", [str(s) for s in starts]))
+        T.append((f"static const {real} {pre}_x0[{max(1, len(px))}]", [n(v) for v in px] or [n(0)]))
+        T.append((f"static const {real} {pre}_pw[{max(1, len(pw))}]", [n(v) for v in pw] or [n(0)]))
+        blk["kind"] = "maxprod"
+        blk["n_pieces"] = len(starts) - 1
+        blk["depth"] = depth
+        blk["n_cand"] = 2 + depth * (depth - 1) // 2
+        blk["levels"] = self.levels(plan, "max", "h")
+
