@@ -7,7 +7,7 @@
  */
 
 #include "angular_pi.h"
-#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x40a98fe6
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x4ab58d0f
 #error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -23,9 +23,34 @@ const char *const fz_angular_pi_output_units[2] = { "", "" };
  * the plateau. */
 static double fz_trap(double up, double down)
 {
-    const double v = down < up ? down : up;
-    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+    double v = down < up ? down : up;
+    v = v < 0.0 ? 0.0 : v;
+    return v > 1.0 ? 1.0 : v;
 }
+
+/* fz_trap with the sides from a row of constants p = {a, b, b - a, c, d, d - c} (a width < 0:
+ * that side is vertical), the same literals and formulas as the terms written out inline. */
+static double fz_trap_t(double x, const double *p)
+{
+    const double up = p[2] < 0.0 ? (x >= p[1] ? 1.0 : 0.0) : (x - p[0]) / p[2];
+    const double down = p[5] < 0.0 ? (x <= p[3] ? 1.0 : 0.0) : (p[4] - x) / p[5];
+    return fz_trap(up, down);
+}
+
+/* the index of the lowest set bit of m != 0 (the next rule that can fire) */
+#if defined(__GNUC__) || defined(__clang__)
+#define fz_ctz(m) __builtin_ctzll(m)
+#else
+static int fz_ctz(unsigned long long m)
+{
+    int b = 0;
+    while (!(m & 1u)) {
+        m >>= 1;
+        b++;
+    }
+    return b;
+}
+#endif
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -40,10 +65,16 @@ static void fz_band(double q, double p, double inv, double a, double b, double w
 {
     const double hgt = b - a;
     double sb = (q - b) * inv, sa = (q - a) * inv, gb = q - a, ga = p - a, A, M;
-    sb = sb < 0.0 ? 0.0 : (sb > 1.0 ? 1.0 : sb);
-    sa = sa < 0.0 ? 0.0 : (sa > 1.0 ? 1.0 : sa);
-    gb = gb < 0.0 ? 0.0 : (gb > hgt ? hgt : gb);
-    ga = ga < 0.0 ? 0.0 : (ga > hgt ? hgt : ga);
+    /* each clamp as two selects in the forms compilers turn into min/max/mask instructions
+     * rather than branches (nothing here is NaN: every argument is finite) */
+    sb = sb > 0.0 ? sb : 0.0;
+    sb = sb > 1.0 ? 1.0 : sb;
+    sa = sa > 0.0 ? sa : 0.0;
+    sa = sa > 1.0 ? 1.0 : sa;
+    gb = gb > 0.0 ? gb : 0.0;
+    gb = gb > hgt ? hgt : gb;
+    ga = ga > 0.0 ? ga : 0.0;
+    ga = ga > hgt ? hgt : ga;
     A = sb * hgt + (sa - sb) * (gb + ga) * 0.5;
     M = hgt * sb * sb * 0.5 + (sa - sb) * (gb * (2.0 * sb + sa) + ga * (sb + 2.0 * sa)) / 6.0;
     *area += w * A;
@@ -58,6 +89,216 @@ static double fz_finish(double area, double mom, double mid, double fallback)
     v = mid + mom / area;
     return isfinite(v) ? v : fallback;
 }
+
+static const int fz_act0_start[7] = {
+    0, 2, 4, 6, 8, 10,
+    12
+};
+
+static const int fz_act0[12] = {
+    0, 1, 1, 2, 2, 3,
+    3, 4, 4, 5, 5, 6
+};
+
+static const double fz_tr0[42] = {
+    -1.0, -1.0, -1.0, -1.0, -0.6666666666666667, 0.33333333333333326,
+    -1.0, -0.6666666666666667, 0.33333333333333326, -0.6666666666666667, -0.33333333333333337, 0.33333333333333337,
+    -0.6666666666666667, -0.33333333333333337, 0.33333333333333337, -0.33333333333333337, 0.0, 0.33333333333333337,
+    -0.33333333333333337, 0.0, 0.33333333333333337, 0.0, 0.33333333333333326, 0.33333333333333326,
+    0.0, 0.33333333333333326, 0.33333333333333326, 0.33333333333333326, 0.6666666666666667, 0.3333333333333335,
+    0.33333333333333326, 0.6666666666666667, 0.3333333333333335, 0.6666666666666667, 1.0, 0.33333333333333326,
+    0.6666666666666667, 1.0, 0.33333333333333326, 1.0, 1.0, -1.0
+};
+
+static const int fz_act1_start[7] = {
+    0, 2, 4, 6, 8, 10,
+    12
+};
+
+static const int fz_act1[12] = {
+    0, 1, 1, 2, 2, 3,
+    3, 4, 4, 5, 5, 6
+};
+
+static const double fz_tr1[42] = {
+    -1.0, -1.0, -1.0, -1.0, -0.6666666666666667, 0.33333333333333326,
+    -1.0, -0.6666666666666667, 0.33333333333333326, -0.6666666666666667, -0.33333333333333337, 0.33333333333333337,
+    -0.6666666666666667, -0.33333333333333337, 0.33333333333333337, -0.33333333333333337, 0.0, 0.33333333333333337,
+    -0.33333333333333337, 0.0, 0.33333333333333337, 0.0, 0.33333333333333326, 0.33333333333333326,
+    0.0, 0.33333333333333326, 0.33333333333333326, 0.33333333333333326, 0.6666666666666667, 0.3333333333333335,
+    0.33333333333333326, 0.6666666666666667, 0.3333333333333335, 0.6666666666666667, 1.0, 0.33333333333333326,
+    0.6666666666666667, 1.0, 0.33333333333333326, 1.0, 1.0, -1.0
+};
+
+static const int fz_act2_start[3] = {
+    0, 2, 4
+};
+
+static const int fz_act2[4] = {
+    0, 1, 1, 2
+};
+
+static const double fz_tr2[18] = {
+    0.0, 0.0, -1.0, 0.0, 0.5, 0.5,
+    0.0, 0.5, 0.5, 0.5, 1.0, 0.5,
+    0.5, 1.0, 0.5, 1.0, 1.0, -1.0
+};
+
+static const unsigned long long fz_mask0[18] = {
+    0x7ffe000000003fffULL, 0xfffc00000000ULL, 0x0ULL, 0xff000000001fff80ULL, 0x7ffe000000003fULL, 0x0ULL,
+    0x800000000fffc000ULL, 0x3fff000000001fffULL, 0x0ULL, 0x7ffe00000ULL, 0xff800000000fffc0ULL, 0x1fULL,
+    0x3fff0000000ULL, 0xc000000007ffe000ULL, 0xfffULL, 0x1fff800000000ULL, 0x3fff00000ULL, 0x7ffe0ULL
+};
+
+static const unsigned long long fz_mask1[18] = {
+    0x83060c183060c183ULL, 0xc183060c183060c1ULL, 0x3060ULL, 0x60c183060c18306ULL, 0x83060c183060c183ULL, 0x60c1ULL,
+    0xc183060c183060cULL, 0x60c183060c18306ULL, 0xc183ULL, 0x183060c183060c18ULL, 0xc183060c183060cULL, 0x18306ULL,
+    0x3060c183060c1830ULL, 0x183060c183060c18ULL, 0x3060cULL, 0x60c183060c183060ULL, 0x3060c183060c1830ULL, 0x60c18ULL
+};
+
+static const unsigned long long fz_mask2[6] = {
+    0xffffffffffffffffULL, 0x3ffffffffULL, 0x0ULL, 0xfffe000000000000ULL, 0xffffffffffffffffULL, 0x7ffffULL
+};
+
+static const int fz_rt0[147] = {
+    0, 0, 0, 0, 0, 0,
+    0, 1, 1, 1, 1, 1,
+    1, 1, 2, 2, 2, 2,
+    2, 2, 2, 3, 3, 3,
+    3, 3, 3, 3, 4, 4,
+    4, 4, 4, 4, 4, 5,
+    5, 5, 5, 5, 5, 5,
+    6, 6, 6, 6, 6, 6,
+    6, 0, 0, 0, 0, 0,
+    0, 0, 1, 1, 1, 1,
+    1, 1, 1, 2, 2, 2,
+    2, 2, 2, 2, 3, 3,
+    3, 3, 3, 3, 3, 4,
+    4, 4, 4, 4, 4, 4,
+    5, 5, 5, 5, 5, 5,
+    5, 6, 6, 6, 6, 6,
+    6, 6, 0, 0, 0, 0,
+    0, 0, 0, 1, 1, 1,
+    1, 1, 1, 1, 2, 2,
+    2, 2, 2, 2, 2, 3,
+    3, 3, 3, 3, 3, 3,
+    4, 4, 4, 4, 4, 4,
+    4, 5, 5, 5, 5, 5,
+    5, 5, 6, 6, 6, 6,
+    6, 6, 6
+};
+
+static const int fz_rt1[147] = {
+    0, 1, 2, 3, 4, 5,
+    6, 0, 1, 2, 3, 4,
+    5, 6, 0, 1, 2, 3,
+    4, 5, 6, 0, 1, 2,
+    3, 4, 5, 6, 0, 1,
+    2, 3, 4, 5, 6, 0,
+    1, 2, 3, 4, 5, 6,
+    0, 1, 2, 3, 4, 5,
+    6, 0, 1, 2, 3, 4,
+    5, 6, 0, 1, 2, 3,
+    4, 5, 6, 0, 1, 2,
+    3, 4, 5, 6, 0, 1,
+    2, 3, 4, 5, 6, 0,
+    1, 2, 3, 4, 5, 6,
+    0, 1, 2, 3, 4, 5,
+    6, 0, 1, 2, 3, 4,
+    5, 6, 0, 1, 2, 3,
+    4, 5, 6, 0, 1, 2,
+    3, 4, 5, 6, 0, 1,
+    2, 3, 4, 5, 6, 0,
+    1, 2, 3, 4, 5, 6,
+    0, 1, 2, 3, 4, 5,
+    6, 0, 1, 2, 3, 4,
+    5, 6, 0, 1, 2, 3,
+    4, 5, 6
+};
+
+static const int fz_rt2[147] = {
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 1, 1, 1, 1,
+    1, 1, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 2, 2
+};
+
+static const int fz_c0[147] = {
+    6, 6, 6, 6, 6, 5,
+    5, 6, 6, 6, 5, 5,
+    4, 4, 5, 5, 5, 4,
+    4, 3, 3, 3, 3, 3,
+    3, 3, 3, 3, 3, 3,
+    4, 4, 5, 5, 5, 4,
+    4, 5, 5, 6, 6, 6,
+    5, 5, 6, 6, 6, 6,
+    6, 6, 6, 6, 5, 5,
+    4, 4, 5, 5, 5, 4,
+    4, 3, 3, 4, 4, 4,
+    3, 3, 2, 2, 2, 2,
+    2, 2, 2, 2, 2, 2,
+    2, 3, 3, 4, 4, 4,
+    3, 3, 4, 4, 5, 5,
+    5, 4, 4, 5, 5, 6,
+    6, 6, 4, 4, 4, 3,
+    3, 2, 2, 3, 3, 3,
+    2, 2, 1, 1, 2, 2,
+    2, 1, 1, 0, 0, 0,
+    0, 0, 0, 0, 0, 0,
+    0, 0, 1, 1, 2, 2,
+    2, 1, 1, 2, 2, 3,
+    3, 3, 2, 2, 3, 3,
+    4, 4, 4
+};
+
+static const int fz_c1[147] = {
+    3, 4, 4, 4, 4, 4,
+    3, 4, 5, 5, 5, 5,
+    5, 4, 5, 6, 6, 6,
+    6, 6, 5, 4, 5, 5,
+    5, 5, 5, 4, 5, 6,
+    6, 6, 6, 6, 5, 4,
+    5, 5, 5, 5, 5, 4,
+    3, 4, 4, 4, 4, 4,
+    3, 1, 2, 2, 2, 2,
+    2, 1, 2, 3, 3, 3,
+    3, 3, 2, 3, 4, 4,
+    4, 4, 4, 3, 2, 3,
+    3, 3, 3, 3, 2, 3,
+    4, 4, 4, 4, 4, 3,
+    2, 3, 3, 3, 3, 3,
+    2, 1, 2, 2, 2, 2,
+    2, 1, 0, 0, 0, 0,
+    0, 0, 0, 0, 1, 1,
+    1, 1, 1, 0, 1, 2,
+    2, 2, 2, 2, 1, 0,
+    1, 1, 1, 1, 1, 0,
+    1, 2, 2, 2, 2, 2,
+    1, 0, 1, 1, 1, 1,
+    1, 0, 0, 0, 0, 0,
+    0, 0, 0
+};
 
 static const double fz_o0_q[24] = {
     0.9999999999999998, 0.49999999999999967, 0.49999999999999967, 0.9999999999999998, 1.0, 0.5,
@@ -186,321 +427,50 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
     if (x2 > 1.0) x2 = 1.0;
 
     /* membership degrees the rules read */
-    const double m0_0 = fz_trap((x0 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x0) / 0.33333333333333326)); /* e is NB */
-    const double m0_1 = fz_trap(((x0 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x0) / 0.33333333333333337)); /* e is NM */
-    const double m0_2 = fz_trap(((x0 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x0) / 0.33333333333333337)); /* e is NS */
-    const double m0_3 = fz_trap(((x0 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x0) / 0.33333333333333326)); /* e is Z */
-    const double m0_4 = fz_trap(((x0 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x0) / 0.3333333333333335)); /* e is PS */
-    const double m0_5 = fz_trap(((x0 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x0) / 0.33333333333333326)); /* e is PM */
-    const double m0_6 = fz_trap(((x0 - 0.6666666666666667) / 0.33333333333333326), (x0 <= 1.0 ? 1.0 : 0.0)); /* e is PB */
-    const double m1_0 = fz_trap((x1 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x1) / 0.33333333333333326)); /* de is NB */
-    const double m1_1 = fz_trap(((x1 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x1) / 0.33333333333333337)); /* de is NM */
-    const double m1_2 = fz_trap(((x1 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x1) / 0.33333333333333337)); /* de is NS */
-    const double m1_3 = fz_trap(((x1 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x1) / 0.33333333333333326)); /* de is Z */
-    const double m1_4 = fz_trap(((x1 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x1) / 0.3333333333333335)); /* de is PS */
-    const double m1_5 = fz_trap(((x1 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x1) / 0.33333333333333326)); /* de is PM */
-    const double m1_6 = fz_trap(((x1 - 0.6666666666666667) / 0.33333333333333326), (x1 <= 1.0 ? 1.0 : 0.0)); /* de is PB */
-    const double m2_0 = fz_trap((x2 >= 0.0 ? 1.0 : 0.0), ((0.5 - x2) / 0.5)); /* d is VS */
-    const double m2_1 = fz_trap(((x2 - 0.0) / 0.5), ((1.0 - x2) / 0.5)); /* d is M */
-    const double m2_2 = fz_trap(((x2 - 0.5) / 0.5), (x2 <= 1.0 ? 1.0 : 0.0)); /* d is VB */
+    int j, r, k0 = 0, k1 = 0, k2 = 0;
+    unsigned long long cand;
+    double v;
+    double m0[8] = { 0.0 }; /* degrees of 'e' */
+    m0[7] = 1.0;
+    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
+    for (j = fz_act0_start[k0]; j < fz_act0_start[k0 + 1]; j++) m0[fz_act0[j]] = fz_trap_t(x0, fz_tr0 + 6 * fz_act0[j]);
+    double m1[8] = { 0.0 }; /* degrees of 'de' */
+    m1[7] = 1.0;
+    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
+    for (j = fz_act1_start[k1]; j < fz_act1_start[k1 + 1]; j++) m1[fz_act1[j]] = fz_trap_t(x1, fz_tr1 + 6 * fz_act1[j]);
+    double m2[4] = { 0.0 }; /* degrees of 'd' */
+    m2[3] = 1.0;
+    k2 = (x2 >= 0.5);
+    for (j = fz_act2_start[k2]; j < fz_act2_start[k2 + 1]; j++) m2[fz_act2[j]] = fz_trap_t(x2, fz_tr2 + 6 * fz_act2[j]);
     /* firing strength of every rule (weight included) */
-    const double w0 = fz_t_min(fz_t_min(m0_0, m1_0), m2_0); /* rule 1, line 61:17 */
-    const double w1 = fz_t_min(fz_t_min(m0_0, m1_1), m2_0); /* rule 2, line 61:25 */
-    const double w2 = fz_t_min(fz_t_min(m0_0, m1_2), m2_0); /* rule 3, line 61:33 */
-    const double w3 = fz_t_min(fz_t_min(m0_0, m1_3), m2_0); /* rule 4, line 61:41 */
-    const double w4 = fz_t_min(fz_t_min(m0_0, m1_4), m2_0); /* rule 5, line 61:49 */
-    const double w5 = fz_t_min(fz_t_min(m0_0, m1_5), m2_0); /* rule 6, line 61:57 */
-    const double w6 = fz_t_min(fz_t_min(m0_0, m1_6), m2_0); /* rule 7, line 61:65 */
-    const double w7 = fz_t_min(fz_t_min(m0_1, m1_0), m2_0); /* rule 8, line 62:17 */
-    const double w8 = fz_t_min(fz_t_min(m0_1, m1_1), m2_0); /* rule 9, line 62:25 */
-    const double w9 = fz_t_min(fz_t_min(m0_1, m1_2), m2_0); /* rule 10, line 62:33 */
-    const double w10 = fz_t_min(fz_t_min(m0_1, m1_3), m2_0); /* rule 11, line 62:41 */
-    const double w11 = fz_t_min(fz_t_min(m0_1, m1_4), m2_0); /* rule 12, line 62:49 */
-    const double w12 = fz_t_min(fz_t_min(m0_1, m1_5), m2_0); /* rule 13, line 62:57 */
-    const double w13 = fz_t_min(fz_t_min(m0_1, m1_6), m2_0); /* rule 14, line 62:65 */
-    const double w14 = fz_t_min(fz_t_min(m0_2, m1_0), m2_0); /* rule 15, line 63:17 */
-    const double w15 = fz_t_min(fz_t_min(m0_2, m1_1), m2_0); /* rule 16, line 63:25 */
-    const double w16 = fz_t_min(fz_t_min(m0_2, m1_2), m2_0); /* rule 17, line 63:33 */
-    const double w17 = fz_t_min(fz_t_min(m0_2, m1_3), m2_0); /* rule 18, line 63:41 */
-    const double w18 = fz_t_min(fz_t_min(m0_2, m1_4), m2_0); /* rule 19, line 63:49 */
-    const double w19 = fz_t_min(fz_t_min(m0_2, m1_5), m2_0); /* rule 20, line 63:57 */
-    const double w20 = fz_t_min(fz_t_min(m0_2, m1_6), m2_0); /* rule 21, line 63:65 */
-    const double w21 = fz_t_min(fz_t_min(m0_3, m1_0), m2_0); /* rule 22, line 64:17 */
-    const double w22 = fz_t_min(fz_t_min(m0_3, m1_1), m2_0); /* rule 23, line 64:25 */
-    const double w23 = fz_t_min(fz_t_min(m0_3, m1_2), m2_0); /* rule 24, line 64:33 */
-    const double w24 = fz_t_min(fz_t_min(m0_3, m1_3), m2_0); /* rule 25, line 64:41 */
-    const double w25 = fz_t_min(fz_t_min(m0_3, m1_4), m2_0); /* rule 26, line 64:49 */
-    const double w26 = fz_t_min(fz_t_min(m0_3, m1_5), m2_0); /* rule 27, line 64:57 */
-    const double w27 = fz_t_min(fz_t_min(m0_3, m1_6), m2_0); /* rule 28, line 64:65 */
-    const double w28 = fz_t_min(fz_t_min(m0_4, m1_0), m2_0); /* rule 29, line 65:17 */
-    const double w29 = fz_t_min(fz_t_min(m0_4, m1_1), m2_0); /* rule 30, line 65:25 */
-    const double w30 = fz_t_min(fz_t_min(m0_4, m1_2), m2_0); /* rule 31, line 65:33 */
-    const double w31 = fz_t_min(fz_t_min(m0_4, m1_3), m2_0); /* rule 32, line 65:41 */
-    const double w32 = fz_t_min(fz_t_min(m0_4, m1_4), m2_0); /* rule 33, line 65:49 */
-    const double w33 = fz_t_min(fz_t_min(m0_4, m1_5), m2_0); /* rule 34, line 65:57 */
-    const double w34 = fz_t_min(fz_t_min(m0_4, m1_6), m2_0); /* rule 35, line 65:65 */
-    const double w35 = fz_t_min(fz_t_min(m0_5, m1_0), m2_0); /* rule 36, line 66:17 */
-    const double w36 = fz_t_min(fz_t_min(m0_5, m1_1), m2_0); /* rule 37, line 66:25 */
-    const double w37 = fz_t_min(fz_t_min(m0_5, m1_2), m2_0); /* rule 38, line 66:33 */
-    const double w38 = fz_t_min(fz_t_min(m0_5, m1_3), m2_0); /* rule 39, line 66:41 */
-    const double w39 = fz_t_min(fz_t_min(m0_5, m1_4), m2_0); /* rule 40, line 66:49 */
-    const double w40 = fz_t_min(fz_t_min(m0_5, m1_5), m2_0); /* rule 41, line 66:57 */
-    const double w41 = fz_t_min(fz_t_min(m0_5, m1_6), m2_0); /* rule 42, line 66:65 */
-    const double w42 = fz_t_min(fz_t_min(m0_6, m1_0), m2_0); /* rule 43, line 67:17 */
-    const double w43 = fz_t_min(fz_t_min(m0_6, m1_1), m2_0); /* rule 44, line 67:25 */
-    const double w44 = fz_t_min(fz_t_min(m0_6, m1_2), m2_0); /* rule 45, line 67:33 */
-    const double w45 = fz_t_min(fz_t_min(m0_6, m1_3), m2_0); /* rule 46, line 67:41 */
-    const double w46 = fz_t_min(fz_t_min(m0_6, m1_4), m2_0); /* rule 47, line 67:49 */
-    const double w47 = fz_t_min(fz_t_min(m0_6, m1_5), m2_0); /* rule 48, line 67:57 */
-    const double w48 = fz_t_min(fz_t_min(m0_6, m1_6), m2_0); /* rule 49, line 67:65 */
-    const double w49 = fz_t_min(fz_t_min(m0_0, m1_0), m2_1); /* rule 50, line 72:17 */
-    const double w50 = fz_t_min(fz_t_min(m0_0, m1_1), m2_1); /* rule 51, line 72:25 */
-    const double w51 = fz_t_min(fz_t_min(m0_0, m1_2), m2_1); /* rule 52, line 72:33 */
-    const double w52 = fz_t_min(fz_t_min(m0_0, m1_3), m2_1); /* rule 53, line 72:41 */
-    const double w53 = fz_t_min(fz_t_min(m0_0, m1_4), m2_1); /* rule 54, line 72:49 */
-    const double w54 = fz_t_min(fz_t_min(m0_0, m1_5), m2_1); /* rule 55, line 72:57 */
-    const double w55 = fz_t_min(fz_t_min(m0_0, m1_6), m2_1); /* rule 56, line 72:65 */
-    const double w56 = fz_t_min(fz_t_min(m0_1, m1_0), m2_1); /* rule 57, line 73:17 */
-    const double w57 = fz_t_min(fz_t_min(m0_1, m1_1), m2_1); /* rule 58, line 73:25 */
-    const double w58 = fz_t_min(fz_t_min(m0_1, m1_2), m2_1); /* rule 59, line 73:33 */
-    const double w59 = fz_t_min(fz_t_min(m0_1, m1_3), m2_1); /* rule 60, line 73:41 */
-    const double w60 = fz_t_min(fz_t_min(m0_1, m1_4), m2_1); /* rule 61, line 73:49 */
-    const double w61 = fz_t_min(fz_t_min(m0_1, m1_5), m2_1); /* rule 62, line 73:57 */
-    const double w62 = fz_t_min(fz_t_min(m0_1, m1_6), m2_1); /* rule 63, line 73:65 */
-    const double w63 = fz_t_min(fz_t_min(m0_2, m1_0), m2_1); /* rule 64, line 74:17 */
-    const double w64 = fz_t_min(fz_t_min(m0_2, m1_1), m2_1); /* rule 65, line 74:25 */
-    const double w65 = fz_t_min(fz_t_min(m0_2, m1_2), m2_1); /* rule 66, line 74:33 */
-    const double w66 = fz_t_min(fz_t_min(m0_2, m1_3), m2_1); /* rule 67, line 74:41 */
-    const double w67 = fz_t_min(fz_t_min(m0_2, m1_4), m2_1); /* rule 68, line 74:49 */
-    const double w68 = fz_t_min(fz_t_min(m0_2, m1_5), m2_1); /* rule 69, line 74:57 */
-    const double w69 = fz_t_min(fz_t_min(m0_2, m1_6), m2_1); /* rule 70, line 74:65 */
-    const double w70 = fz_t_min(fz_t_min(m0_3, m1_0), m2_1); /* rule 71, line 75:17 */
-    const double w71 = fz_t_min(fz_t_min(m0_3, m1_1), m2_1); /* rule 72, line 75:25 */
-    const double w72 = fz_t_min(fz_t_min(m0_3, m1_2), m2_1); /* rule 73, line 75:33 */
-    const double w73 = fz_t_min(fz_t_min(m0_3, m1_3), m2_1); /* rule 74, line 75:41 */
-    const double w74 = fz_t_min(fz_t_min(m0_3, m1_4), m2_1); /* rule 75, line 75:49 */
-    const double w75 = fz_t_min(fz_t_min(m0_3, m1_5), m2_1); /* rule 76, line 75:57 */
-    const double w76 = fz_t_min(fz_t_min(m0_3, m1_6), m2_1); /* rule 77, line 75:65 */
-    const double w77 = fz_t_min(fz_t_min(m0_4, m1_0), m2_1); /* rule 78, line 76:17 */
-    const double w78 = fz_t_min(fz_t_min(m0_4, m1_1), m2_1); /* rule 79, line 76:25 */
-    const double w79 = fz_t_min(fz_t_min(m0_4, m1_2), m2_1); /* rule 80, line 76:33 */
-    const double w80 = fz_t_min(fz_t_min(m0_4, m1_3), m2_1); /* rule 81, line 76:41 */
-    const double w81 = fz_t_min(fz_t_min(m0_4, m1_4), m2_1); /* rule 82, line 76:49 */
-    const double w82 = fz_t_min(fz_t_min(m0_4, m1_5), m2_1); /* rule 83, line 76:57 */
-    const double w83 = fz_t_min(fz_t_min(m0_4, m1_6), m2_1); /* rule 84, line 76:65 */
-    const double w84 = fz_t_min(fz_t_min(m0_5, m1_0), m2_1); /* rule 85, line 77:17 */
-    const double w85 = fz_t_min(fz_t_min(m0_5, m1_1), m2_1); /* rule 86, line 77:25 */
-    const double w86 = fz_t_min(fz_t_min(m0_5, m1_2), m2_1); /* rule 87, line 77:33 */
-    const double w87 = fz_t_min(fz_t_min(m0_5, m1_3), m2_1); /* rule 88, line 77:41 */
-    const double w88 = fz_t_min(fz_t_min(m0_5, m1_4), m2_1); /* rule 89, line 77:49 */
-    const double w89 = fz_t_min(fz_t_min(m0_5, m1_5), m2_1); /* rule 90, line 77:57 */
-    const double w90 = fz_t_min(fz_t_min(m0_5, m1_6), m2_1); /* rule 91, line 77:65 */
-    const double w91 = fz_t_min(fz_t_min(m0_6, m1_0), m2_1); /* rule 92, line 78:17 */
-    const double w92 = fz_t_min(fz_t_min(m0_6, m1_1), m2_1); /* rule 93, line 78:25 */
-    const double w93 = fz_t_min(fz_t_min(m0_6, m1_2), m2_1); /* rule 94, line 78:33 */
-    const double w94 = fz_t_min(fz_t_min(m0_6, m1_3), m2_1); /* rule 95, line 78:41 */
-    const double w95 = fz_t_min(fz_t_min(m0_6, m1_4), m2_1); /* rule 96, line 78:49 */
-    const double w96 = fz_t_min(fz_t_min(m0_6, m1_5), m2_1); /* rule 97, line 78:57 */
-    const double w97 = fz_t_min(fz_t_min(m0_6, m1_6), m2_1); /* rule 98, line 78:65 */
-    const double w98 = fz_t_min(fz_t_min(m0_0, m1_0), m2_2); /* rule 99, line 83:17 */
-    const double w99 = fz_t_min(fz_t_min(m0_0, m1_1), m2_2); /* rule 100, line 83:25 */
-    const double w100 = fz_t_min(fz_t_min(m0_0, m1_2), m2_2); /* rule 101, line 83:33 */
-    const double w101 = fz_t_min(fz_t_min(m0_0, m1_3), m2_2); /* rule 102, line 83:41 */
-    const double w102 = fz_t_min(fz_t_min(m0_0, m1_4), m2_2); /* rule 103, line 83:49 */
-    const double w103 = fz_t_min(fz_t_min(m0_0, m1_5), m2_2); /* rule 104, line 83:57 */
-    const double w104 = fz_t_min(fz_t_min(m0_0, m1_6), m2_2); /* rule 105, line 83:65 */
-    const double w105 = fz_t_min(fz_t_min(m0_1, m1_0), m2_2); /* rule 106, line 84:17 */
-    const double w106 = fz_t_min(fz_t_min(m0_1, m1_1), m2_2); /* rule 107, line 84:25 */
-    const double w107 = fz_t_min(fz_t_min(m0_1, m1_2), m2_2); /* rule 108, line 84:33 */
-    const double w108 = fz_t_min(fz_t_min(m0_1, m1_3), m2_2); /* rule 109, line 84:41 */
-    const double w109 = fz_t_min(fz_t_min(m0_1, m1_4), m2_2); /* rule 110, line 84:49 */
-    const double w110 = fz_t_min(fz_t_min(m0_1, m1_5), m2_2); /* rule 111, line 84:57 */
-    const double w111 = fz_t_min(fz_t_min(m0_1, m1_6), m2_2); /* rule 112, line 84:65 */
-    const double w112 = fz_t_min(fz_t_min(m0_2, m1_0), m2_2); /* rule 113, line 85:17 */
-    const double w113 = fz_t_min(fz_t_min(m0_2, m1_1), m2_2); /* rule 114, line 85:25 */
-    const double w114 = fz_t_min(fz_t_min(m0_2, m1_2), m2_2); /* rule 115, line 85:33 */
-    const double w115 = fz_t_min(fz_t_min(m0_2, m1_3), m2_2); /* rule 116, line 85:41 */
-    const double w116 = fz_t_min(fz_t_min(m0_2, m1_4), m2_2); /* rule 117, line 85:49 */
-    const double w117 = fz_t_min(fz_t_min(m0_2, m1_5), m2_2); /* rule 118, line 85:57 */
-    const double w118 = fz_t_min(fz_t_min(m0_2, m1_6), m2_2); /* rule 119, line 85:65 */
-    const double w119 = fz_t_min(fz_t_min(m0_3, m1_0), m2_2); /* rule 120, line 86:17 */
-    const double w120 = fz_t_min(fz_t_min(m0_3, m1_1), m2_2); /* rule 121, line 86:25 */
-    const double w121 = fz_t_min(fz_t_min(m0_3, m1_2), m2_2); /* rule 122, line 86:33 */
-    const double w122 = fz_t_min(fz_t_min(m0_3, m1_3), m2_2); /* rule 123, line 86:41 */
-    const double w123 = fz_t_min(fz_t_min(m0_3, m1_4), m2_2); /* rule 124, line 86:49 */
-    const double w124 = fz_t_min(fz_t_min(m0_3, m1_5), m2_2); /* rule 125, line 86:57 */
-    const double w125 = fz_t_min(fz_t_min(m0_3, m1_6), m2_2); /* rule 126, line 86:65 */
-    const double w126 = fz_t_min(fz_t_min(m0_4, m1_0), m2_2); /* rule 127, line 87:17 */
-    const double w127 = fz_t_min(fz_t_min(m0_4, m1_1), m2_2); /* rule 128, line 87:25 */
-    const double w128 = fz_t_min(fz_t_min(m0_4, m1_2), m2_2); /* rule 129, line 87:33 */
-    const double w129 = fz_t_min(fz_t_min(m0_4, m1_3), m2_2); /* rule 130, line 87:41 */
-    const double w130 = fz_t_min(fz_t_min(m0_4, m1_4), m2_2); /* rule 131, line 87:49 */
-    const double w131 = fz_t_min(fz_t_min(m0_4, m1_5), m2_2); /* rule 132, line 87:57 */
-    const double w132 = fz_t_min(fz_t_min(m0_4, m1_6), m2_2); /* rule 133, line 87:65 */
-    const double w133 = fz_t_min(fz_t_min(m0_5, m1_0), m2_2); /* rule 134, line 88:17 */
-    const double w134 = fz_t_min(fz_t_min(m0_5, m1_1), m2_2); /* rule 135, line 88:25 */
-    const double w135 = fz_t_min(fz_t_min(m0_5, m1_2), m2_2); /* rule 136, line 88:33 */
-    const double w136 = fz_t_min(fz_t_min(m0_5, m1_3), m2_2); /* rule 137, line 88:41 */
-    const double w137 = fz_t_min(fz_t_min(m0_5, m1_4), m2_2); /* rule 138, line 88:49 */
-    const double w138 = fz_t_min(fz_t_min(m0_5, m1_5), m2_2); /* rule 139, line 88:57 */
-    const double w139 = fz_t_min(fz_t_min(m0_5, m1_6), m2_2); /* rule 140, line 88:65 */
-    const double w140 = fz_t_min(fz_t_min(m0_6, m1_0), m2_2); /* rule 141, line 89:17 */
-    const double w141 = fz_t_min(fz_t_min(m0_6, m1_1), m2_2); /* rule 142, line 89:25 */
-    const double w142 = fz_t_min(fz_t_min(m0_6, m1_2), m2_2); /* rule 143, line 89:33 */
-    const double w143 = fz_t_min(fz_t_min(m0_6, m1_3), m2_2); /* rule 144, line 89:41 */
-    const double w144 = fz_t_min(fz_t_min(m0_6, m1_4), m2_2); /* rule 145, line 89:49 */
-    const double w145 = fz_t_min(fz_t_min(m0_6, m1_5), m2_2); /* rule 146, line 89:57 */
-    const double w146 = fz_t_min(fz_t_min(m0_6, m1_6), m2_2); /* rule 147, line 89:65 */
+    double lv0[9] = { 0.0 };
+    double lv1[9] = { 0.0 };
+    cand = fz_mask0[k0 * 3 + 0] & fz_mask1[k1 * 3 + 0] & fz_mask2[k2 * 3 + 0];
+    while (cand) {
+        r = fz_ctz(cand);
+        cand &= cand - 1u;
+        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    }
+    cand = fz_mask0[k0 * 3 + 1] & fz_mask1[k1 * 3 + 1] & fz_mask2[k2 * 3 + 1];
+    while (cand) {
+        r = 64 + fz_ctz(cand);
+        cand &= cand - 1u;
+        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    }
+    cand = fz_mask0[k0 * 3 + 2] & fz_mask1[k1 * 3 + 2] & fz_mask2[k2 * 3 + 2];
+    while (cand) {
+        r = 128 + fz_ctz(cand);
+        cand &= cand - 1u;
+        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    }
     { /* output 'KpW': maxmin */
-        double h[8];
-        h[7] = 0.0;
-        h[0] = w117;
-        if (w118 > h[0]) h[0] = w118;
-        if (w119 > h[0]) h[0] = w119;
-        if (w120 > h[0]) h[0] = w120;
-        if (w121 > h[0]) h[0] = w121;
-        if (w122 > h[0]) h[0] = w122;
-        if (w123 > h[0]) h[0] = w123;
-        if (w124 > h[0]) h[0] = w124;
-        if (w125 > h[0]) h[0] = w125;
-        if (w126 > h[0]) h[0] = w126;
-        if (w127 > h[0]) h[0] = w127;
-        h[1] = w110;
-        if (w111 > h[1]) h[1] = w111;
-        if (w115 > h[1]) h[1] = w115;
-        if (w116 > h[1]) h[1] = w116;
-        if (w128 > h[1]) h[1] = w128;
-        if (w129 > h[1]) h[1] = w129;
-        if (w133 > h[1]) h[1] = w133;
-        if (w134 > h[1]) h[1] = w134;
-        h[2] = w68;
-        if (w69 > h[2]) h[2] = w69;
-        if (w70 > h[2]) h[2] = w70;
-        if (w71 > h[2]) h[2] = w71;
-        if (w72 > h[2]) h[2] = w72;
-        if (w73 > h[2]) h[2] = w73;
-        if (w74 > h[2]) h[2] = w74;
-        if (w75 > h[2]) h[2] = w75;
-        if (w76 > h[2]) h[2] = w76;
-        if (w77 > h[2]) h[2] = w77;
-        if (w78 > h[2]) h[2] = w78;
-        if (w103 > h[2]) h[2] = w103;
-        if (w104 > h[2]) h[2] = w104;
-        if (w108 > h[2]) h[2] = w108;
-        if (w109 > h[2]) h[2] = w109;
-        if (w112 > h[2]) h[2] = w112;
-        if (w113 > h[2]) h[2] = w113;
-        if (w114 > h[2]) h[2] = w114;
-        if (w130 > h[2]) h[2] = w130;
-        if (w131 > h[2]) h[2] = w131;
-        if (w132 > h[2]) h[2] = w132;
-        if (w135 > h[2]) h[2] = w135;
-        if (w136 > h[2]) h[2] = w136;
-        if (w140 > h[2]) h[2] = w140;
-        if (w141 > h[2]) h[2] = w141;
-        h[3] = w19;
-        if (w20 > h[3]) h[3] = w20;
-        if (w21 > h[3]) h[3] = w21;
-        if (w22 > h[3]) h[3] = w22;
-        if (w23 > h[3]) h[3] = w23;
-        if (w24 > h[3]) h[3] = w24;
-        if (w25 > h[3]) h[3] = w25;
-        if (w26 > h[3]) h[3] = w26;
-        if (w27 > h[3]) h[3] = w27;
-        if (w28 > h[3]) h[3] = w28;
-        if (w29 > h[3]) h[3] = w29;
-        if (w61 > h[3]) h[3] = w61;
-        if (w62 > h[3]) h[3] = w62;
-        if (w66 > h[3]) h[3] = w66;
-        if (w67 > h[3]) h[3] = w67;
-        if (w79 > h[3]) h[3] = w79;
-        if (w80 > h[3]) h[3] = w80;
-        if (w84 > h[3]) h[3] = w84;
-        if (w85 > h[3]) h[3] = w85;
-        if (w101 > h[3]) h[3] = w101;
-        if (w102 > h[3]) h[3] = w102;
-        if (w105 > h[3]) h[3] = w105;
-        if (w106 > h[3]) h[3] = w106;
-        if (w107 > h[3]) h[3] = w107;
-        if (w137 > h[3]) h[3] = w137;
-        if (w138 > h[3]) h[3] = w138;
-        if (w139 > h[3]) h[3] = w139;
-        if (w142 > h[3]) h[3] = w142;
-        if (w143 > h[3]) h[3] = w143;
-        h[4] = w12;
-        if (w13 > h[4]) h[4] = w13;
-        if (w17 > h[4]) h[4] = w17;
-        if (w18 > h[4]) h[4] = w18;
-        if (w30 > h[4]) h[4] = w30;
-        if (w31 > h[4]) h[4] = w31;
-        if (w35 > h[4]) h[4] = w35;
-        if (w36 > h[4]) h[4] = w36;
-        if (w54 > h[4]) h[4] = w54;
-        if (w55 > h[4]) h[4] = w55;
-        if (w59 > h[4]) h[4] = w59;
-        if (w60 > h[4]) h[4] = w60;
-        if (w63 > h[4]) h[4] = w63;
-        if (w64 > h[4]) h[4] = w64;
-        if (w65 > h[4]) h[4] = w65;
-        if (w81 > h[4]) h[4] = w81;
-        if (w82 > h[4]) h[4] = w82;
-        if (w83 > h[4]) h[4] = w83;
-        if (w86 > h[4]) h[4] = w86;
-        if (w87 > h[4]) h[4] = w87;
-        if (w91 > h[4]) h[4] = w91;
-        if (w92 > h[4]) h[4] = w92;
-        if (w98 > h[4]) h[4] = w98;
-        if (w99 > h[4]) h[4] = w99;
-        if (w100 > h[4]) h[4] = w100;
-        if (w144 > h[4]) h[4] = w144;
-        if (w145 > h[4]) h[4] = w145;
-        if (w146 > h[4]) h[4] = w146;
-        h[5] = w5;
-        if (w6 > h[5]) h[5] = w6;
-        if (w10 > h[5]) h[5] = w10;
-        if (w11 > h[5]) h[5] = w11;
-        if (w14 > h[5]) h[5] = w14;
-        if (w15 > h[5]) h[5] = w15;
-        if (w16 > h[5]) h[5] = w16;
-        if (w32 > h[5]) h[5] = w32;
-        if (w33 > h[5]) h[5] = w33;
-        if (w34 > h[5]) h[5] = w34;
-        if (w37 > h[5]) h[5] = w37;
-        if (w38 > h[5]) h[5] = w38;
-        if (w42 > h[5]) h[5] = w42;
-        if (w43 > h[5]) h[5] = w43;
-        if (w52 > h[5]) h[5] = w52;
-        if (w53 > h[5]) h[5] = w53;
-        if (w56 > h[5]) h[5] = w56;
-        if (w57 > h[5]) h[5] = w57;
-        if (w58 > h[5]) h[5] = w58;
-        if (w88 > h[5]) h[5] = w88;
-        if (w89 > h[5]) h[5] = w89;
-        if (w90 > h[5]) h[5] = w90;
-        if (w93 > h[5]) h[5] = w93;
-        if (w94 > h[5]) h[5] = w94;
-        h[6] = w0;
-        if (w1 > h[6]) h[6] = w1;
-        if (w2 > h[6]) h[6] = w2;
-        if (w3 > h[6]) h[6] = w3;
-        if (w4 > h[6]) h[6] = w4;
-        if (w7 > h[6]) h[6] = w7;
-        if (w8 > h[6]) h[6] = w8;
-        if (w9 > h[6]) h[6] = w9;
-        if (w39 > h[6]) h[6] = w39;
-        if (w40 > h[6]) h[6] = w40;
-        if (w41 > h[6]) h[6] = w41;
-        if (w44 > h[6]) h[6] = w44;
-        if (w45 > h[6]) h[6] = w45;
-        if (w46 > h[6]) h[6] = w46;
-        if (w47 > h[6]) h[6] = w47;
-        if (w48 > h[6]) h[6] = w48;
-        if (w49 > h[6]) h[6] = w49;
-        if (w50 > h[6]) h[6] = w50;
-        if (w51 > h[6]) h[6] = w51;
-        if (w95 > h[6]) h[6] = w95;
-        if (w96 > h[6]) h[6] = w96;
-        if (w97 > h[6]) h[6] = w97;
+        const double *h = lv0;
         double area = 0.0, mom = 0.0;
         int t, k;
         for (t = 0; t < 7; t++) {
@@ -518,155 +488,7 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
         out->KpW = fz_finish(area, mom, 0.0, 0.0);
     }
     { /* output 'KiW': maxmin */
-        double h[8];
-        h[7] = 0.0;
-        h[0] = w98;
-        if (w99 > h[0]) h[0] = w99;
-        if (w100 > h[0]) h[0] = w100;
-        if (w101 > h[0]) h[0] = w101;
-        if (w102 > h[0]) h[0] = w102;
-        if (w103 > h[0]) h[0] = w103;
-        if (w104 > h[0]) h[0] = w104;
-        if (w105 > h[0]) h[0] = w105;
-        if (w111 > h[0]) h[0] = w111;
-        if (w119 > h[0]) h[0] = w119;
-        if (w125 > h[0]) h[0] = w125;
-        if (w133 > h[0]) h[0] = w133;
-        if (w139 > h[0]) h[0] = w139;
-        if (w140 > h[0]) h[0] = w140;
-        if (w141 > h[0]) h[0] = w141;
-        if (w142 > h[0]) h[0] = w142;
-        if (w143 > h[0]) h[0] = w143;
-        if (w144 > h[0]) h[0] = w144;
-        if (w145 > h[0]) h[0] = w145;
-        if (w146 > h[0]) h[0] = w146;
-        h[1] = w49;
-        if (w55 > h[1]) h[1] = w55;
-        if (w91 > h[1]) h[1] = w91;
-        if (w97 > h[1]) h[1] = w97;
-        if (w106 > h[1]) h[1] = w106;
-        if (w107 > h[1]) h[1] = w107;
-        if (w108 > h[1]) h[1] = w108;
-        if (w109 > h[1]) h[1] = w109;
-        if (w110 > h[1]) h[1] = w110;
-        if (w112 > h[1]) h[1] = w112;
-        if (w118 > h[1]) h[1] = w118;
-        if (w120 > h[1]) h[1] = w120;
-        if (w121 > h[1]) h[1] = w121;
-        if (w122 > h[1]) h[1] = w122;
-        if (w123 > h[1]) h[1] = w123;
-        if (w124 > h[1]) h[1] = w124;
-        if (w126 > h[1]) h[1] = w126;
-        if (w132 > h[1]) h[1] = w132;
-        if (w134 > h[1]) h[1] = w134;
-        if (w135 > h[1]) h[1] = w135;
-        if (w136 > h[1]) h[1] = w136;
-        if (w137 > h[1]) h[1] = w137;
-        if (w138 > h[1]) h[1] = w138;
-        h[2] = w50;
-        if (w51 > h[2]) h[2] = w51;
-        if (w52 > h[2]) h[2] = w52;
-        if (w53 > h[2]) h[2] = w53;
-        if (w54 > h[2]) h[2] = w54;
-        if (w56 > h[2]) h[2] = w56;
-        if (w62 > h[2]) h[2] = w62;
-        if (w70 > h[2]) h[2] = w70;
-        if (w76 > h[2]) h[2] = w76;
-        if (w84 > h[2]) h[2] = w84;
-        if (w90 > h[2]) h[2] = w90;
-        if (w92 > h[2]) h[2] = w92;
-        if (w93 > h[2]) h[2] = w93;
-        if (w94 > h[2]) h[2] = w94;
-        if (w95 > h[2]) h[2] = w95;
-        if (w96 > h[2]) h[2] = w96;
-        if (w113 > h[2]) h[2] = w113;
-        if (w114 > h[2]) h[2] = w114;
-        if (w115 > h[2]) h[2] = w115;
-        if (w116 > h[2]) h[2] = w116;
-        if (w117 > h[2]) h[2] = w117;
-        if (w127 > h[2]) h[2] = w127;
-        if (w128 > h[2]) h[2] = w128;
-        if (w129 > h[2]) h[2] = w129;
-        if (w130 > h[2]) h[2] = w130;
-        if (w131 > h[2]) h[2] = w131;
-        h[3] = w0;
-        if (w6 > h[3]) h[3] = w6;
-        if (w42 > h[3]) h[3] = w42;
-        if (w48 > h[3]) h[3] = w48;
-        if (w57 > h[3]) h[3] = w57;
-        if (w58 > h[3]) h[3] = w58;
-        if (w59 > h[3]) h[3] = w59;
-        if (w60 > h[3]) h[3] = w60;
-        if (w61 > h[3]) h[3] = w61;
-        if (w63 > h[3]) h[3] = w63;
-        if (w69 > h[3]) h[3] = w69;
-        if (w71 > h[3]) h[3] = w71;
-        if (w72 > h[3]) h[3] = w72;
-        if (w73 > h[3]) h[3] = w73;
-        if (w74 > h[3]) h[3] = w74;
-        if (w75 > h[3]) h[3] = w75;
-        if (w77 > h[3]) h[3] = w77;
-        if (w83 > h[3]) h[3] = w83;
-        if (w85 > h[3]) h[3] = w85;
-        if (w86 > h[3]) h[3] = w86;
-        if (w87 > h[3]) h[3] = w87;
-        if (w88 > h[3]) h[3] = w88;
-        if (w89 > h[3]) h[3] = w89;
-        h[4] = w1;
-        if (w2 > h[4]) h[4] = w2;
-        if (w3 > h[4]) h[4] = w3;
-        if (w4 > h[4]) h[4] = w4;
-        if (w5 > h[4]) h[4] = w5;
-        if (w7 > h[4]) h[4] = w7;
-        if (w13 > h[4]) h[4] = w13;
-        if (w21 > h[4]) h[4] = w21;
-        if (w27 > h[4]) h[4] = w27;
-        if (w35 > h[4]) h[4] = w35;
-        if (w41 > h[4]) h[4] = w41;
-        if (w43 > h[4]) h[4] = w43;
-        if (w44 > h[4]) h[4] = w44;
-        if (w45 > h[4]) h[4] = w45;
-        if (w46 > h[4]) h[4] = w46;
-        if (w47 > h[4]) h[4] = w47;
-        if (w64 > h[4]) h[4] = w64;
-        if (w65 > h[4]) h[4] = w65;
-        if (w66 > h[4]) h[4] = w66;
-        if (w67 > h[4]) h[4] = w67;
-        if (w68 > h[4]) h[4] = w68;
-        if (w78 > h[4]) h[4] = w78;
-        if (w79 > h[4]) h[4] = w79;
-        if (w80 > h[4]) h[4] = w80;
-        if (w81 > h[4]) h[4] = w81;
-        if (w82 > h[4]) h[4] = w82;
-        h[5] = w8;
-        if (w9 > h[5]) h[5] = w9;
-        if (w10 > h[5]) h[5] = w10;
-        if (w11 > h[5]) h[5] = w11;
-        if (w12 > h[5]) h[5] = w12;
-        if (w14 > h[5]) h[5] = w14;
-        if (w20 > h[5]) h[5] = w20;
-        if (w22 > h[5]) h[5] = w22;
-        if (w23 > h[5]) h[5] = w23;
-        if (w24 > h[5]) h[5] = w24;
-        if (w25 > h[5]) h[5] = w25;
-        if (w26 > h[5]) h[5] = w26;
-        if (w28 > h[5]) h[5] = w28;
-        if (w34 > h[5]) h[5] = w34;
-        if (w36 > h[5]) h[5] = w36;
-        if (w37 > h[5]) h[5] = w37;
-        if (w38 > h[5]) h[5] = w38;
-        if (w39 > h[5]) h[5] = w39;
-        if (w40 > h[5]) h[5] = w40;
-        h[6] = w15;
-        if (w16 > h[6]) h[6] = w16;
-        if (w17 > h[6]) h[6] = w17;
-        if (w18 > h[6]) h[6] = w18;
-        if (w19 > h[6]) h[6] = w19;
-        if (w29 > h[6]) h[6] = w29;
-        if (w30 > h[6]) h[6] = w30;
-        if (w31 > h[6]) h[6] = w31;
-        if (w32 > h[6]) h[6] = w32;
-        if (w33 > h[6]) h[6] = w33;
+        const double *h = lv1;
         double area = 0.0, mom = 0.0;
         int t, k;
         for (t = 0; t < 7; t++) {

@@ -7,7 +7,7 @@
  */
 
 #include "fuzzy_pi.h"
-#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0xbab299d4
+#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0xcfdc405d
 #error "fuzzy_pi.h does not belong to fuzzy_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -23,9 +23,34 @@ const char *const fz_fuzzy_pi_output_units[2] = { "", "" };
  * the plateau. */
 static double fz_trap(double up, double down)
 {
-    const double v = down < up ? down : up;
-    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+    double v = down < up ? down : up;
+    v = v < 0.0 ? 0.0 : v;
+    return v > 1.0 ? 1.0 : v;
 }
+
+/* fz_trap with the sides from a row of constants p = {a, b, b - a, c, d, d - c} (a width < 0:
+ * that side is vertical), the same literals and formulas as the terms written out inline. */
+static double fz_trap_t(double x, const double *p)
+{
+    const double up = p[2] < 0.0 ? (x >= p[1] ? 1.0 : 0.0) : (x - p[0]) / p[2];
+    const double down = p[5] < 0.0 ? (x <= p[3] ? 1.0 : 0.0) : (p[4] - x) / p[5];
+    return fz_trap(up, down);
+}
+
+/* the index of the lowest set bit of m != 0 (the next rule that can fire) */
+#if defined(__GNUC__) || defined(__clang__)
+#define fz_ctz(m) __builtin_ctzll(m)
+#else
+static int fz_ctz(unsigned long long m)
+{
+    int b = 0;
+    while (!(m & 1u)) {
+        m >>= 1;
+        b++;
+    }
+    return b;
+}
+#endif
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -40,10 +65,16 @@ static void fz_band(double q, double p, double inv, double a, double b, double w
 {
     const double hgt = b - a;
     double sb = (q - b) * inv, sa = (q - a) * inv, gb = q - a, ga = p - a, A, M;
-    sb = sb < 0.0 ? 0.0 : (sb > 1.0 ? 1.0 : sb);
-    sa = sa < 0.0 ? 0.0 : (sa > 1.0 ? 1.0 : sa);
-    gb = gb < 0.0 ? 0.0 : (gb > hgt ? hgt : gb);
-    ga = ga < 0.0 ? 0.0 : (ga > hgt ? hgt : ga);
+    /* each clamp as two selects in the forms compilers turn into min/max/mask instructions
+     * rather than branches (nothing here is NaN: every argument is finite) */
+    sb = sb > 0.0 ? sb : 0.0;
+    sb = sb > 1.0 ? 1.0 : sb;
+    sa = sa > 0.0 ? sa : 0.0;
+    sa = sa > 1.0 ? 1.0 : sa;
+    gb = gb > 0.0 ? gb : 0.0;
+    gb = gb > hgt ? hgt : gb;
+    ga = ga > 0.0 ? ga : 0.0;
+    ga = ga > hgt ? hgt : ga;
     A = sb * hgt + (sa - sb) * (gb + ga) * 0.5;
     M = hgt * sb * sb * 0.5 + (sa - sb) * (gb * (2.0 * sb + sa) + ga * (sb + 2.0 * sa)) / 6.0;
     *area += w * A;
@@ -58,6 +89,102 @@ static double fz_finish(double area, double mom, double mid, double fallback)
     v = mid + mom / area;
     return isfinite(v) ? v : fallback;
 }
+
+static const int fz_act0_start[7] = {
+    0, 2, 4, 6, 8, 10,
+    12
+};
+
+static const int fz_act0[12] = {
+    0, 1, 1, 2, 2, 3,
+    3, 4, 4, 5, 5, 6
+};
+
+static const double fz_tr0[42] = {
+    -1.0, -1.0, -1.0, -1.0, -0.6666666666666667, 0.33333333333333326,
+    -1.0, -0.6666666666666667, 0.33333333333333326, -0.6666666666666667, -0.33333333333333337, 0.33333333333333337,
+    -0.6666666666666667, -0.33333333333333337, 0.33333333333333337, -0.33333333333333337, 0.0, 0.33333333333333337,
+    -0.33333333333333337, 0.0, 0.33333333333333337, 0.0, 0.33333333333333326, 0.33333333333333326,
+    0.0, 0.33333333333333326, 0.33333333333333326, 0.33333333333333326, 0.6666666666666667, 0.3333333333333335,
+    0.33333333333333326, 0.6666666666666667, 0.3333333333333335, 0.6666666666666667, 1.0, 0.33333333333333326,
+    0.6666666666666667, 1.0, 0.33333333333333326, 1.0, 1.0, -1.0
+};
+
+static const int fz_act1_start[7] = {
+    0, 2, 4, 6, 8, 10,
+    12
+};
+
+static const int fz_act1[12] = {
+    0, 1, 1, 2, 2, 3,
+    3, 4, 4, 5, 5, 6
+};
+
+static const double fz_tr1[42] = {
+    -1.0, -1.0, -1.0, -1.0, -0.6666666666666667, 0.33333333333333326,
+    -1.0, -0.6666666666666667, 0.33333333333333326, -0.6666666666666667, -0.33333333333333337, 0.33333333333333337,
+    -0.6666666666666667, -0.33333333333333337, 0.33333333333333337, -0.33333333333333337, 0.0, 0.33333333333333337,
+    -0.33333333333333337, 0.0, 0.33333333333333337, 0.0, 0.33333333333333326, 0.33333333333333326,
+    0.0, 0.33333333333333326, 0.33333333333333326, 0.33333333333333326, 0.6666666666666667, 0.3333333333333335,
+    0.33333333333333326, 0.6666666666666667, 0.3333333333333335, 0.6666666666666667, 1.0, 0.33333333333333326,
+    0.6666666666666667, 1.0, 0.33333333333333326, 1.0, 1.0, -1.0
+};
+
+static const unsigned long long fz_mask0[6] = {
+    0x3fffULL, 0x1fff80ULL, 0xfffc000ULL, 0x7ffe00000ULL, 0x3fff0000000ULL, 0x1fff800000000ULL
+};
+
+static const unsigned long long fz_mask1[6] = {
+    0xc183060c183ULL, 0x183060c18306ULL, 0x3060c183060cULL, 0x60c183060c18ULL, 0xc183060c1830ULL, 0x183060c183060ULL
+};
+
+static const int fz_rt0[49] = {
+    0, 0, 0, 0, 0, 0,
+    0, 1, 1, 1, 1, 1,
+    1, 1, 2, 2, 2, 2,
+    2, 2, 2, 3, 3, 3,
+    3, 3, 3, 3, 4, 4,
+    4, 4, 4, 4, 4, 5,
+    5, 5, 5, 5, 5, 5,
+    6, 6, 6, 6, 6, 6,
+    6
+};
+
+static const int fz_rt1[49] = {
+    0, 1, 2, 3, 4, 5,
+    6, 0, 1, 2, 3, 4,
+    5, 6, 0, 1, 2, 3,
+    4, 5, 6, 0, 1, 2,
+    3, 4, 5, 6, 0, 1,
+    2, 3, 4, 5, 6, 0,
+    1, 2, 3, 4, 5, 6,
+    0, 1, 2, 3, 4, 5,
+    6
+};
+
+static const int fz_c0[49] = {
+    6, 6, 5, 5, 4, 3,
+    3, 6, 6, 5, 4, 4,
+    3, 2, 5, 5, 5, 4,
+    4, 3, 2, 5, 5, 4,
+    3, 2, 1, 1, 4, 4,
+    3, 2, 2, 1, 1, 4,
+    3, 2, 1, 1, 1, 0,
+    3, 3, 1, 1, 1, 0,
+    0
+};
+
+static const int fz_c1[49] = {
+    0, 0, 1, 1, 2, 3,
+    3, 0, 0, 1, 2, 2,
+    3, 3, 0, 1, 2, 2,
+    3, 4, 4, 1, 1, 2,
+    3, 4, 5, 5, 1, 2,
+    3, 4, 4, 5, 6, 3,
+    3, 4, 4, 5, 6, 6,
+    3, 3, 4, 5, 5, 6,
+    6
+};
 
 static const double fz_o0_q[24] = {
     1.0, 0.5, 0.5, 1.0, 1.0, 0.4999999999999999,
@@ -183,122 +310,30 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
     if (x1 > 1.0) x1 = 1.0;
 
     /* membership degrees the rules read */
-    const double m0_0 = fz_trap((x0 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x0) / 0.33333333333333326)); /* e is NB */
-    const double m0_1 = fz_trap(((x0 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x0) / 0.33333333333333337)); /* e is NM */
-    const double m0_2 = fz_trap(((x0 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x0) / 0.33333333333333337)); /* e is NS */
-    const double m0_3 = fz_trap(((x0 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x0) / 0.33333333333333326)); /* e is Z */
-    const double m0_4 = fz_trap(((x0 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x0) / 0.3333333333333335)); /* e is PS */
-    const double m0_5 = fz_trap(((x0 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x0) / 0.33333333333333326)); /* e is PM */
-    const double m0_6 = fz_trap(((x0 - 0.6666666666666667) / 0.33333333333333326), (x0 <= 1.0 ? 1.0 : 0.0)); /* e is PB */
-    const double m1_0 = fz_trap((x1 >= -1.0 ? 1.0 : 0.0), ((-0.6666666666666667 - x1) / 0.33333333333333326)); /* ed is NB */
-    const double m1_1 = fz_trap(((x1 - -1.0) / 0.33333333333333326), ((-0.33333333333333337 - x1) / 0.33333333333333337)); /* ed is NM */
-    const double m1_2 = fz_trap(((x1 - -0.6666666666666667) / 0.33333333333333337), ((0.0 - x1) / 0.33333333333333337)); /* ed is NS */
-    const double m1_3 = fz_trap(((x1 - -0.33333333333333337) / 0.33333333333333337), ((0.33333333333333326 - x1) / 0.33333333333333326)); /* ed is Z */
-    const double m1_4 = fz_trap(((x1 - 0.0) / 0.33333333333333326), ((0.6666666666666667 - x1) / 0.3333333333333335)); /* ed is PS */
-    const double m1_5 = fz_trap(((x1 - 0.33333333333333326) / 0.3333333333333335), ((1.0 - x1) / 0.33333333333333326)); /* ed is PM */
-    const double m1_6 = fz_trap(((x1 - 0.6666666666666667) / 0.33333333333333326), (x1 <= 1.0 ? 1.0 : 0.0)); /* ed is PB */
+    int j, r, k0 = 0, k1 = 0;
+    unsigned long long cand;
+    double v;
+    double m0[8] = { 0.0 }; /* degrees of 'e' */
+    m0[7] = 1.0;
+    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
+    for (j = fz_act0_start[k0]; j < fz_act0_start[k0 + 1]; j++) m0[fz_act0[j]] = fz_trap_t(x0, fz_tr0 + 6 * fz_act0[j]);
+    double m1[8] = { 0.0 }; /* degrees of 'ed' */
+    m1[7] = 1.0;
+    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
+    for (j = fz_act1_start[k1]; j < fz_act1_start[k1 + 1]; j++) m1[fz_act1[j]] = fz_trap_t(x1, fz_tr1 + 6 * fz_act1[j]);
     /* firing strength of every rule (weight included) */
-    const double w0 = fz_t_min(m0_0, m1_0); /* rule 1, line 43:17 */
-    const double w1 = fz_t_min(m0_0, m1_1); /* rule 2, line 43:25 */
-    const double w2 = fz_t_min(m0_0, m1_2); /* rule 3, line 43:33 */
-    const double w3 = fz_t_min(m0_0, m1_3); /* rule 4, line 43:41 */
-    const double w4 = fz_t_min(m0_0, m1_4); /* rule 5, line 43:49 */
-    const double w5 = fz_t_min(m0_0, m1_5); /* rule 6, line 43:57 */
-    const double w6 = fz_t_min(m0_0, m1_6); /* rule 7, line 43:65 */
-    const double w7 = fz_t_min(m0_1, m1_0); /* rule 8, line 44:17 */
-    const double w8 = fz_t_min(m0_1, m1_1); /* rule 9, line 44:25 */
-    const double w9 = fz_t_min(m0_1, m1_2); /* rule 10, line 44:33 */
-    const double w10 = fz_t_min(m0_1, m1_3); /* rule 11, line 44:41 */
-    const double w11 = fz_t_min(m0_1, m1_4); /* rule 12, line 44:49 */
-    const double w12 = fz_t_min(m0_1, m1_5); /* rule 13, line 44:57 */
-    const double w13 = fz_t_min(m0_1, m1_6); /* rule 14, line 44:65 */
-    const double w14 = fz_t_min(m0_2, m1_0); /* rule 15, line 45:17 */
-    const double w15 = fz_t_min(m0_2, m1_1); /* rule 16, line 45:25 */
-    const double w16 = fz_t_min(m0_2, m1_2); /* rule 17, line 45:33 */
-    const double w17 = fz_t_min(m0_2, m1_3); /* rule 18, line 45:41 */
-    const double w18 = fz_t_min(m0_2, m1_4); /* rule 19, line 45:49 */
-    const double w19 = fz_t_min(m0_2, m1_5); /* rule 20, line 45:57 */
-    const double w20 = fz_t_min(m0_2, m1_6); /* rule 21, line 45:65 */
-    const double w21 = fz_t_min(m0_3, m1_0); /* rule 22, line 46:17 */
-    const double w22 = fz_t_min(m0_3, m1_1); /* rule 23, line 46:25 */
-    const double w23 = fz_t_min(m0_3, m1_2); /* rule 24, line 46:33 */
-    const double w24 = fz_t_min(m0_3, m1_3); /* rule 25, line 46:41 */
-    const double w25 = fz_t_min(m0_3, m1_4); /* rule 26, line 46:49 */
-    const double w26 = fz_t_min(m0_3, m1_5); /* rule 27, line 46:57 */
-    const double w27 = fz_t_min(m0_3, m1_6); /* rule 28, line 46:65 */
-    const double w28 = fz_t_min(m0_4, m1_0); /* rule 29, line 47:17 */
-    const double w29 = fz_t_min(m0_4, m1_1); /* rule 30, line 47:25 */
-    const double w30 = fz_t_min(m0_4, m1_2); /* rule 31, line 47:33 */
-    const double w31 = fz_t_min(m0_4, m1_3); /* rule 32, line 47:41 */
-    const double w32 = fz_t_min(m0_4, m1_4); /* rule 33, line 47:49 */
-    const double w33 = fz_t_min(m0_4, m1_5); /* rule 34, line 47:57 */
-    const double w34 = fz_t_min(m0_4, m1_6); /* rule 35, line 47:65 */
-    const double w35 = fz_t_min(m0_5, m1_0); /* rule 36, line 48:17 */
-    const double w36 = fz_t_min(m0_5, m1_1); /* rule 37, line 48:25 */
-    const double w37 = fz_t_min(m0_5, m1_2); /* rule 38, line 48:33 */
-    const double w38 = fz_t_min(m0_5, m1_3); /* rule 39, line 48:41 */
-    const double w39 = fz_t_min(m0_5, m1_4); /* rule 40, line 48:49 */
-    const double w40 = fz_t_min(m0_5, m1_5); /* rule 41, line 48:57 */
-    const double w41 = fz_t_min(m0_5, m1_6); /* rule 42, line 48:65 */
-    const double w42 = fz_t_min(m0_6, m1_0); /* rule 43, line 49:17 */
-    const double w43 = fz_t_min(m0_6, m1_1); /* rule 44, line 49:25 */
-    const double w44 = fz_t_min(m0_6, m1_2); /* rule 45, line 49:33 */
-    const double w45 = fz_t_min(m0_6, m1_3); /* rule 46, line 49:41 */
-    const double w46 = fz_t_min(m0_6, m1_4); /* rule 47, line 49:49 */
-    const double w47 = fz_t_min(m0_6, m1_5); /* rule 48, line 49:57 */
-    const double w48 = fz_t_min(m0_6, m1_6); /* rule 49, line 49:65 */
+    double lv0[9] = { 0.0 };
+    double lv1[9] = { 0.0 };
+    cand = fz_mask0[k0] & fz_mask1[k1];
+    while (cand) {
+        r = fz_ctz(cand);
+        cand &= cand - 1u;
+        v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    }
     { /* output 'dKp': maxmin */
-        double h[8];
-        h[7] = 0.0;
-        h[0] = w41;
-        if (w47 > h[0]) h[0] = w47;
-        if (w48 > h[0]) h[0] = w48;
-        h[1] = w26;
-        if (w27 > h[1]) h[1] = w27;
-        if (w33 > h[1]) h[1] = w33;
-        if (w34 > h[1]) h[1] = w34;
-        if (w38 > h[1]) h[1] = w38;
-        if (w39 > h[1]) h[1] = w39;
-        if (w40 > h[1]) h[1] = w40;
-        if (w44 > h[1]) h[1] = w44;
-        if (w45 > h[1]) h[1] = w45;
-        if (w46 > h[1]) h[1] = w46;
-        h[2] = w13;
-        if (w20 > h[2]) h[2] = w20;
-        if (w25 > h[2]) h[2] = w25;
-        if (w31 > h[2]) h[2] = w31;
-        if (w32 > h[2]) h[2] = w32;
-        if (w37 > h[2]) h[2] = w37;
-        h[3] = w5;
-        if (w6 > h[3]) h[3] = w6;
-        if (w12 > h[3]) h[3] = w12;
-        if (w19 > h[3]) h[3] = w19;
-        if (w24 > h[3]) h[3] = w24;
-        if (w30 > h[3]) h[3] = w30;
-        if (w36 > h[3]) h[3] = w36;
-        if (w42 > h[3]) h[3] = w42;
-        if (w43 > h[3]) h[3] = w43;
-        h[4] = w4;
-        if (w10 > h[4]) h[4] = w10;
-        if (w11 > h[4]) h[4] = w11;
-        if (w17 > h[4]) h[4] = w17;
-        if (w18 > h[4]) h[4] = w18;
-        if (w23 > h[4]) h[4] = w23;
-        if (w28 > h[4]) h[4] = w28;
-        if (w29 > h[4]) h[4] = w29;
-        if (w35 > h[4]) h[4] = w35;
-        h[5] = w2;
-        if (w3 > h[5]) h[5] = w3;
-        if (w9 > h[5]) h[5] = w9;
-        if (w14 > h[5]) h[5] = w14;
-        if (w15 > h[5]) h[5] = w15;
-        if (w16 > h[5]) h[5] = w16;
-        if (w21 > h[5]) h[5] = w21;
-        if (w22 > h[5]) h[5] = w22;
-        h[6] = w0;
-        if (w1 > h[6]) h[6] = w1;
-        if (w7 > h[6]) h[6] = w7;
-        if (w8 > h[6]) h[6] = w8;
+        const double *h = lv0;
         double area = 0.0, mom = 0.0;
         int t, k;
         for (t = 0; t < 7; t++) {
@@ -316,57 +351,7 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
         out->dKp = fz_finish(area, mom, 0.0, 0.0);
     }
     { /* output 'dKi': maxmin */
-        double h[8];
-        h[7] = 0.0;
-        h[0] = w0;
-        if (w1 > h[0]) h[0] = w1;
-        if (w7 > h[0]) h[0] = w7;
-        if (w8 > h[0]) h[0] = w8;
-        if (w14 > h[0]) h[0] = w14;
-        h[1] = w2;
-        if (w3 > h[1]) h[1] = w3;
-        if (w9 > h[1]) h[1] = w9;
-        if (w15 > h[1]) h[1] = w15;
-        if (w21 > h[1]) h[1] = w21;
-        if (w22 > h[1]) h[1] = w22;
-        if (w28 > h[1]) h[1] = w28;
-        h[2] = w4;
-        if (w10 > h[2]) h[2] = w10;
-        if (w11 > h[2]) h[2] = w11;
-        if (w16 > h[2]) h[2] = w16;
-        if (w17 > h[2]) h[2] = w17;
-        if (w23 > h[2]) h[2] = w23;
-        if (w29 > h[2]) h[2] = w29;
-        h[3] = w5;
-        if (w6 > h[3]) h[3] = w6;
-        if (w12 > h[3]) h[3] = w12;
-        if (w13 > h[3]) h[3] = w13;
-        if (w18 > h[3]) h[3] = w18;
-        if (w24 > h[3]) h[3] = w24;
-        if (w30 > h[3]) h[3] = w30;
-        if (w35 > h[3]) h[3] = w35;
-        if (w36 > h[3]) h[3] = w36;
-        if (w42 > h[3]) h[3] = w42;
-        if (w43 > h[3]) h[3] = w43;
-        h[4] = w19;
-        if (w20 > h[4]) h[4] = w20;
-        if (w25 > h[4]) h[4] = w25;
-        if (w31 > h[4]) h[4] = w31;
-        if (w32 > h[4]) h[4] = w32;
-        if (w37 > h[4]) h[4] = w37;
-        if (w38 > h[4]) h[4] = w38;
-        if (w44 > h[4]) h[4] = w44;
-        h[5] = w26;
-        if (w27 > h[5]) h[5] = w27;
-        if (w33 > h[5]) h[5] = w33;
-        if (w39 > h[5]) h[5] = w39;
-        if (w45 > h[5]) h[5] = w45;
-        if (w46 > h[5]) h[5] = w46;
-        h[6] = w34;
-        if (w40 > h[6]) h[6] = w40;
-        if (w41 > h[6]) h[6] = w41;
-        if (w47 > h[6]) h[6] = w47;
-        if (w48 > h[6]) h[6] = w48;
+        const double *h = lv1;
         double area = 0.0, mom = 0.0;
         int t, k;
         for (t = 0; t < 7; t++) {

@@ -62,12 +62,13 @@ from ..lut import LookupTable
 from ..pair import stamp
 from .literals import FLT_MAX, MAX_STRING, Num
 from .lut_mode import LutMode
-from .outputs import MAX_SAMPLES, Outputs
+from .outputs import MAX_SAMPLES
+from .sparse import Sparse
 
 __all__ = ["FLT_MAX", "MAX_SAMPLES", "MAX_STRING", "Num", "generate_c", "write_c"]
 
 
-class _Gen(Outputs, LutMode):
+class _Gen(Sparse, LutMode):
     """Everything the templates need, computed from the IR and the engine's plans."""
 
 
@@ -81,10 +82,12 @@ def _env() -> Environment:  # one per process: loading and compiling the templat
 
 
 def generate_c(system: System, *, float_type: str = "double", mode: str = "exact",
-               table: LookupTable | None = None) -> dict[str, str]:
+               table: LookupTable | None = None, dense: bool = False) -> dict[str, str]:
     """The ``{"<sys>.h": ..., "<sys>.c": ...}`` pair (see the module docstring).
 
-    ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given)."""
+    ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given).
+    ``dense=True`` keeps every rule strength written out even where the sparse firing of
+    ``sparse.py`` applies (the same results: the benchmark's baseline and the tests' check)."""
     if float_type not in ("double", "float"):
         raise CompileError(f"--float must be float or double; got {float_type!r}")
     if mode not in ("exact", "lut"):
@@ -102,9 +105,15 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     env = _env()
     if mode == "exact":
         g.tables = []
-        ctx["input_lines"], _ = g.inputs_code()
-        ctx["firing_lines"] = g.firing_code()
-        ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
+        if not dense and g.plan_sparse():
+            # the blocks first: they say which levels and rule strengths the rule loop fills
+            ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
+            ctx["input_lines"] = g.sparse_decls() + g.sparse_inputs_code()
+            ctx["firing_lines"] = g.sparse_firing_code()
+        else:
+            ctx["input_lines"], _ = g.inputs_code()
+            ctx["firing_lines"] = g.firing_code()
+            ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
         ctx["input_tables"] = g.tables
         ctx["needs"] = g.needs
         body = _render_pruned(env.get_template("exact.c.j2"), ctx)

@@ -20,6 +20,10 @@ MAX_SAMPLES = 1 << 16  # a sampled output keeps its samples in a local array of 
 class Outputs(Firing):
     # -- exact mode: outputs ----------------------------------------------------------------------
 
+    def wref(self, r: int) -> str:
+        """The C expression for rule r's strength (``sparse.py`` keeps them in an array)."""
+        return f"w{r}"
+
     def levels(self, plan: Any, how: str, var: str, sentinel: bool = False) -> list[str]:
         """Statements setting var[t] to the max (or sum, in rule order) of the firing of the rules
         concluding each term t; 0 for terms no rule concludes (and for var[T] with sentinel)."""
@@ -119,7 +123,7 @@ class Outputs(Firing):
             aggname = plan.agg
             blk["levels"] = []
             blk["agg_loops"] = [
-                (f"w{int(r)}", f"{prefix}_s{int(t)}",
+                (self.wref(int(r)), f"{prefix}_s{int(t)}",
                  f"mu[k] = {self.norm('s', aggname, 'mu[k]', imp('v', f'{prefix}_s{int(t)}[k]'))};")
                 for r, t in zip(plan.rules, plan.rule_terms)]
         return blk
@@ -175,7 +179,7 @@ class Outputs(Firing):
                               [str(s) for s in starts]))
         blk["kind"] = "summin"
         blk["levels"] = []
-        blk["rules"] = [(int(r), int(t)) for r, t in zip(plan.rules, plan.rule_terms)]
+        blk["rules"] = [(self.wref(int(r)), int(t)) for r, t in zip(plan.rules, plan.rule_terms)]
         self.needs.add("band")
 
     def _line(self, t: int, a: float, b: float, x0: float, w: float, mid: float) -> Line:
