@@ -7,7 +7,7 @@
  */
 
 #include "avoidance.h"
-#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x5b78724e
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x3225d211
 #error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -55,33 +55,6 @@ static int fz_ctz(unsigned long long m)
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
 static double fz_s_max(double a, double b) { return b > a ? b : a; }
-
-/* Add the area and the moment (about the output's middle) of clamp(l(x) - a, 0, b - a) over one
- * piece of width w, l the line from q (at x_top = mid + xh) down to p (at x_top + sw), inv =
- * 1/(q - p) or huge for a flat line; wxh = w xh, wsw = w sw. With s from the top end (0) to the
- * bottom end (1) the band is
- * b - a up to sb, then linear from gb down to ga at sa, 0 beyond: closed-form integrals, no
- * difference of large terms. */
-static void fz_band(double q, double p, double inv, double a, double b, double w, double wxh, double wsw,
-                    double *area, double *mom)
-{
-    const double hgt = b - a;
-    double sb = (q - b) * inv, sa = (q - a) * inv, gb = q - a, ga = p - a, A, M;
-    /* each clamp as two selects in the forms compilers turn into min/max/mask instructions
-     * rather than branches (nothing here is NaN: every argument is finite) */
-    sb = sb > 0.0 ? sb : 0.0;
-    sb = sb > 1.0 ? 1.0 : sb;
-    sa = sa > 0.0 ? sa : 0.0;
-    sa = sa > 1.0 ? 1.0 : sa;
-    gb = gb > 0.0 ? gb : 0.0;
-    gb = gb > hgt ? hgt : gb;
-    ga = ga > 0.0 ? ga : 0.0;
-    ga = ga > hgt ? hgt : ga;
-    A = sb * hgt + (sa - sb) * (gb + ga) * 0.5;
-    M = hgt * sb * sb * 0.5 + (sa - sb) * (gb * (2.0 * sb + sa) + ga * (sb + 2.0 * sa)) / 6.0;
-    *area += w * A;
-    *mom += wxh * A + wsw * M;
-}
 
 /* mid + moment/area, or the no-rule value when nothing fired (area 0) or the result is not finite */
 static double fz_finish(double area, double mom, double mid, double fallback)
@@ -246,137 +219,6 @@ static const int fz_c2[25] = {
     0
 };
 
-static const double fz_o0_q[8] = {
-    1.0, 0.5000000000000001, 0.5, 1.0, 1.0, 0.5000000000000001,
-    0.4999999999999999, 0.9999999999999998
-};
-
-static const double fz_o0_p[8] = {
-    0.5000000000000001, 0.0, 0.0, 0.4999999999999999, 0.5000000000000001, 1.6653345369377348e-16,
-    0.0, 0.4999999999999999
-};
-
-static const double fz_o0_inv[8] = {
-    2.0000000000000004, 1.9999999999999996, 2.0, 1.9999999999999996, 2.0000000000000004, 2.0000000000000004,
-    2.0000000000000004, 2.0000000000000004
-};
-
-static const double fz_o0_wxh[8] = {
-    -0.01125, -0.005625, -0.005625, 0.0, 0.0, 0.005625,
-    0.005624999999999997, 0.011250000000000001
-};
-
-static const double fz_o0_wsw[8] = {
-    0.005625, 0.005625, -0.005625, -0.005625, 0.005624999999999997, 0.0056250000000000015,
-    -0.005624999999999997, -0.0056250000000000015
-};
-
-static const double fz_o0_w[8] = {
-    0.075, 0.075, 0.075, 0.075, 0.07499999999999998, 0.07500000000000001,
-    0.07499999999999998, 0.07500000000000001
-};
-
-static const int fz_o0_start[4] = {
-    0, 2, 6, 8
-};
-
-static const int fz_o0_above[8] = {
-    3, 1, 0, 3, 3, 2,
-    1, 3
-};
-
-static const double fz_o1_q[16] = {
-    0.9999999999999998, 0.4999999999999999, 0.5000000000000001, 1.0, 1.0, 0.5,
-    0.4999999999999999, 1.0, 1.0, 0.5, 0.5, 1.0,
-    1.0, 0.49999999999999994, 0.5000000000000001, 0.9999999999999999
-};
-
-static const double fz_o1_p[16] = {
-    0.4999999999999999, 0.0, 1.6653345369377348e-16, 0.5000000000000001, 0.5000000000000001, 0.0,
-    0.0, 0.4999999999999999, 0.4999999999999999, 0.0, 0.0, 0.4999999999999999,
-    0.4999999999999999, 2.220446049250313e-16, 0.0, 0.5
-};
-
-static const double fz_o1_inv[16] = {
-    2.0000000000000004, 2.0000000000000004, 2.0000000000000004, 2.0000000000000004, 2.0000000000000004, 2.0,
-    2.0000000000000004, 1.9999999999999996, 1.9999999999999996, 2.0, 2.0, 1.9999999999999996,
-    1.9999999999999996, 2.0000000000000013, 1.9999999999999996, 2.0000000000000004
-};
-
-static const double fz_o1_wxh[16] = {
-    -0.022500000000000003, -0.016874999999999994, -0.016875, -0.011249999999999998, -0.01125, -0.005625,
-    -0.005625, 0.0, 0.0, 0.005624999999999997, 0.005624999999999997, 0.011249999999999994,
-    0.01125, 0.016875, 0.016875, 0.022500000000000003
-};
-
-static const double fz_o1_wsw[16] = {
-    0.0056250000000000015, 0.005624999999999997, -0.0056250000000000015, -0.005624999999999997, 0.005625, 0.005625,
-    -0.005625, -0.005625, 0.005624999999999997, 0.005624999999999997, -0.005624999999999997, -0.005624999999999997,
-    0.0056250000000000015, 0.0056250000000000015, -0.0056250000000000015, -0.0056250000000000015
-};
-
-static const double fz_o1_w[16] = {
-    0.07500000000000001, 0.07499999999999998, 0.07500000000000001, 0.07499999999999998, 0.075, 0.075,
-    0.075, 0.075, 0.07499999999999998, 0.07499999999999998, 0.07499999999999998, 0.07499999999999998,
-    0.07500000000000001, 0.07500000000000001, 0.07500000000000001, 0.07500000000000001
-};
-
-static const int fz_o1_start[6] = {
-    0, 2, 6, 10, 14, 16
-};
-
-static const int fz_o1_above[16] = {
-    5, 1, 0, 5, 5, 2,
-    1, 5, 5, 3, 2, 5,
-    5, 4, 3, 5
-};
-
-static const double fz_o2_q[16] = {
-    0.9999999999999998, 0.4999999999999998, 0.4999999999999998, 0.9999999999999998, 1.0, 0.5,
-    0.4999999999999999, 0.9999999999999999, 1.0, 0.5, 0.5, 0.9999999999999999,
-    0.9999999999999998, 0.4999999999999998, 0.4999999999999998, 0.9999999999999998
-};
-
-static const double fz_o2_p[16] = {
-    0.5000000000000002, 2.220446049250313e-16, 2.220446049250313e-16, 0.5000000000000002, 0.5000000000000001, 0.0,
-    0.0, 0.5, 0.5000000000000001, 1.1102230246251565e-16, 0.0, 0.5,
-    0.5000000000000002, 2.220446049250313e-16, 2.220446049250313e-16, 0.5000000000000002
-};
-
-static const double fz_o2_inv[16] = {
-    2.0000000000000018, 2.0000000000000018, 2.0000000000000018, 2.0000000000000018, 2.0000000000000004, 2.0,
-    2.0000000000000004, 2.0000000000000004, 2.0000000000000004, 2.0000000000000004, 2.0, 2.0000000000000004,
-    2.0000000000000018, 2.0000000000000018, 2.0000000000000018, 2.0000000000000018
-};
-
-static const double fz_o2_wxh[16] = {
-    -0.25, -0.1875, -0.1875, -0.125, -0.125, -0.0625,
-    -0.0625, 0.0, 0.0, 0.0625, 0.0625, 0.125,
-    0.125, 0.1875, 0.1875, 0.25
-};
-
-static const double fz_o2_wsw[16] = {
-    0.0625, 0.0625, -0.0625, -0.0625, 0.0625, 0.0625,
-    -0.0625, -0.0625, 0.0625, 0.0625, -0.0625, -0.0625,
-    0.0625, 0.0625, -0.0625, -0.0625
-};
-
-static const double fz_o2_w[16] = {
-    0.25, 0.25, 0.25, 0.25, 0.25, 0.25,
-    0.25, 0.25, 0.25, 0.25, 0.25, 0.25,
-    0.25, 0.25, 0.25, 0.25
-};
-
-static const int fz_o2_start[6] = {
-    0, 2, 6, 10, 14, 16
-};
-
-static const int fz_o2_above[16] = {
-    5, 1, 0, 5, 5, 2,
-    1, 5, 5, 3, 2, 5,
-    5, 4, 3, 5
-};
-
 static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
 {
     double x0 = in->IR1;
@@ -408,22 +250,27 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
     double v;
     double m0[4] = { 0.0 }; /* degrees of 'IR1' */
     m0[3] = 1.0;
+    (void)m0;
     k0 = (x0 >= 0.5) + (x0 >= 0.9) + (x0 >= 1.3);
     for (j = fz_act0_start[k0]; j < fz_act0_start[k0 + 1]; j++) m0[fz_act0[j]] = fz_trap_t(x0, fz_tr0 + 6 * fz_act0[j]);
     double m1[4] = { 0.0 }; /* degrees of 'IR2' */
     m1[3] = 1.0;
+    (void)m1;
     k1 = (x1 >= 0.5) + (x1 >= 0.9) + (x1 >= 1.3);
     for (j = fz_act1_start[k1]; j < fz_act1_start[k1 + 1]; j++) m1[fz_act1[j]] = fz_trap_t(x1, fz_tr1 + 6 * fz_act1[j]);
     double m2[4] = { 0.0 }; /* degrees of 'IR3' */
     m2[3] = 1.0;
+    (void)m2;
     k2 = (x2 >= 0.5) + (x2 >= 0.9) + (x2 >= 1.3);
     for (j = fz_act2_start[k2]; j < fz_act2_start[k2 + 1]; j++) m2[fz_act2[j]] = fz_trap_t(x2, fz_tr2 + 6 * fz_act2[j]);
     double m3[4] = { 0.0 }; /* degrees of 'IR8' */
     m3[3] = 1.0;
+    (void)m3;
     k3 = (x3 >= 0.5) + (x3 >= 0.9) + (x3 >= 1.3);
     for (j = fz_act3_start[k3]; j < fz_act3_start[k3 + 1]; j++) m3[fz_act3[j]] = fz_trap_t(x3, fz_tr3 + 6 * fz_act3[j]);
     double m4[4] = { 0.0 }; /* degrees of 'IR9' */
     m4[3] = 1.0;
+    (void)m4;
     k4 = (x4 >= 0.5) + (x4 >= 0.9) + (x4 >= 1.3);
     for (j = fz_act4_start[k4]; j < fz_act4_start[k4 + 1]; j++) m4[fz_act4[j]] = fz_trap_t(x4, fz_tr4 + 6 * fz_act4[j]);
     /* firing strength of every rule (weight included) */
@@ -486,58 +333,110 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
     lv2[3] = w22 > lv2[3] ? w22 : lv2[3];
     lv2[1] = w23 > lv2[1] ? w23 : lv2[1];
     lv2[0] = w24 > lv2[0] ? w24 : lv2[0];
-    { /* output 'Vxob': maxmin */
+    { /* output 'Vxob': closed */
         const double *h = lv0;
-        double area = 0.0, mom = 0.0;
-        int t, k;
-        for (t = 0; t < 3; t++) {
-            const double ht = h[t];
-            if (ht > 0.0) {
-                for (k = fz_o0_start[t]; k < fz_o0_start[t + 1]; k++) {
-                    /* what this line shows between the highest level of the lines above it and its own */
-                    double M = h[fz_o0_above[k]];
-                    if (ht > M && fz_o0_q[k] > M) {
-                        fz_band(fz_o0_q[k], fz_o0_p[k], fz_o0_inv[k], M, ht, fz_o0_w[k], fz_o0_wxh[k], fz_o0_wsw[k], &area, &mom);
-                    }
-                }
-            }
-        }
+        double area = 0.0, mom = 0.0, c;
+        c = h[0] > 1.0 ? 1.0 : h[0];
+        area += c * (0.15 + c * -0.075);
+        mom += c * (-0.01125 + c * (0.0 + c * 0.00375));
+        c = h[1] > 1.0 ? 1.0 : h[1];
+        area += c * (0.3 + c * -0.15);
+        mom += c * (0.0 + c * (0.0 + c * 0.0));
+        c = h[2] > 1.0 ? 1.0 : h[2];
+        area += c * (0.15 + c * -0.075);
+        mom += c * (0.01125 + c * (0.0 + c * -0.00375));
+        c = h[0] > h[1] ? h[1] : h[0];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.075 + c * -0.07500000000000001);
+        mom -= c * (-0.0028125 + c * (0.0 + c * 0.0037500000000000016));
+        c = h[0] > h[1] ? h[1] : h[0];
+        c = c > 0.5 ? 0.5 : c;
+        area -= c * (0.075 + c * -0.075);
+        mom -= c * (-0.0084375 + c * (0.01125 + c * -0.00375));
+        c = h[1] > h[2] ? h[2] : h[1];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.15 + c * -0.15000000000000002);
+        mom -= c * (0.01125 + c * (-0.011250000000000003 + c * 3.0357660829594124e-18));
         out->Vxob = fz_finish(area, mom, 0.15, 0.0);
     }
-    { /* output 'Vyob': maxmin */
+    { /* output 'Vyob': closed */
         const double *h = lv1;
-        double area = 0.0, mom = 0.0;
-        int t, k;
-        for (t = 0; t < 5; t++) {
-            const double ht = h[t];
-            if (ht > 0.0) {
-                for (k = fz_o1_start[t]; k < fz_o1_start[t + 1]; k++) {
-                    /* what this line shows between the highest level of the lines above it and its own */
-                    double M = h[fz_o1_above[k]];
-                    if (ht > M && fz_o1_q[k] > M) {
-                        fz_band(fz_o1_q[k], fz_o1_p[k], fz_o1_inv[k], M, ht, fz_o1_w[k], fz_o1_wxh[k], fz_o1_wsw[k], &area, &mom);
-                    }
-                }
-            }
-        }
+        double area = 0.0, mom = 0.0, c;
+        c = h[0] > 1.0 ? 1.0 : h[0];
+        area += c * (0.15 + c * -0.075);
+        mom += c * (-0.03375 + c * (0.01125 + c * 0.00375));
+        c = h[1] > 1.0 ? 1.0 : h[1];
+        area += c * (0.3 + c * -0.15);
+        mom += c * (-0.045 + c * (0.0225 + c * 0.0));
+        c = h[2] > 1.0 ? 1.0 : h[2];
+        area += c * (0.29999999999999993 + c * -0.14999999999999997);
+        mom += c * (-5.204170427930421e-18 + c * (5.204170427930421e-18 + c * -1.734723475976807e-18));
+        c = h[3] > 1.0 ? 1.0 : h[3];
+        area += c * (0.3 + c * -0.15);
+        mom += c * (0.045 + c * (-0.022500000000000003 + c * 3.0357660829594124e-18));
+        c = h[4] > 1.0 ? 1.0 : h[4];
+        area += c * (0.15000000000000002 + c * -0.07500000000000001);
+        mom += c * (0.03375 + c * (-0.01125 + c * -0.003750000000000001));
+        c = h[0] > h[1] ? h[1] : h[0];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.15 + c * -0.15000000000000002);
+        mom -= c * (-0.03375 + c * (0.03375 + c * -3.0357660829594124e-18));
+        c = h[1] > h[2] ? h[2] : h[1];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.15 + c * -0.15000000000000002);
+        mom -= c * (-0.01125 + c * (0.011250000000000001 + c * 0.0));
+        c = h[2] > h[3] ? h[3] : h[2];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.14999999999999997 + c * -0.15);
+        mom -= c * (0.011249999999999994 + c * (-0.011249999999999996 + c * 0.0));
+        c = h[3] > h[4] ? h[4] : h[3];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.07500000000000001 + c * -0.07500000000000002);
+        mom -= c * (0.0140625 + c * (-0.011250000000000001 + c * -0.003750000000000003));
+        c = h[3] > h[4] ? h[4] : h[3];
+        c = c > 0.49999999999999994 ? 0.49999999999999994 : c;
+        area -= c * (0.07500000000000001 + c * -0.07500000000000002);
+        mom -= c * (0.019687500000000004 + c * (-0.022500000000000006 + c * 0.003750000000000002));
         out->Vyob = fz_finish(area, mom, 0.0, 0.0);
     }
-    { /* output 'Omegaob': maxmin */
+    { /* output 'Omegaob': closed */
         const double *h = lv2;
-        double area = 0.0, mom = 0.0;
-        int t, k;
-        for (t = 0; t < 5; t++) {
-            const double ht = h[t];
-            if (ht > 0.0) {
-                for (k = fz_o2_start[t]; k < fz_o2_start[t + 1]; k++) {
-                    /* what this line shows between the highest level of the lines above it and its own */
-                    double M = h[fz_o2_above[k]];
-                    if (ht > M && fz_o2_q[k] > M) {
-                        fz_band(fz_o2_q[k], fz_o2_p[k], fz_o2_inv[k], M, ht, fz_o2_w[k], fz_o2_wxh[k], fz_o2_wsw[k], &area, &mom);
-                    }
-                }
-            }
-        }
+        double area = 0.0, mom = 0.0, c;
+        c = h[0] > 1.0 ? 1.0 : h[0];
+        area += c * (0.5 + c * -0.25);
+        mom += c * (-0.375 + c * (0.125 + c * 0.041666666666666664));
+        c = h[1] > 1.0 ? 1.0 : h[1];
+        area += c * (1.0 + c * -0.5);
+        mom += c * (-0.5 + c * (0.25 + c * 0.0));
+        c = h[2] > 1.0 ? 1.0 : h[2];
+        area += c * (1.0 + c * -0.5);
+        mom += c * (0.0 + c * (0.0 + c * 0.0));
+        c = h[3] > 1.0 ? 1.0 : h[3];
+        area += c * (1.0 + c * -0.5);
+        mom += c * (0.5 + c * (-0.25 + c * 0.0));
+        c = h[4] > 1.0 ? 1.0 : h[4];
+        area += c * (0.5 + c * -0.25);
+        mom += c * (0.375 + c * (-0.125 + c * -0.041666666666666664));
+        c = h[0] > h[1] ? h[1] : h[0];
+        c = c > 0.4999999999999998 ? 0.4999999999999998 : c;
+        area -= c * (0.5 + c * -0.5000000000000002);
+        mom -= c * (-0.375 + c * (0.37500000000000017 + c * 0.0));
+        c = h[1] > h[2] ? h[2] : h[1];
+        c = c > 0.4999999999999999 ? 0.4999999999999999 : c;
+        area -= c * (0.25 + c * -0.25000000000000006);
+        mom -= c * (-0.09375 + c * (0.12500000000000003 + c * -0.041666666666666685));
+        c = h[1] > h[2] ? h[2] : h[1];
+        c = c > 0.5 ? 0.5 : c;
+        area -= c * (0.25 + c * -0.25);
+        mom -= c * (-0.03125 + c * (0.0 + c * 0.041666666666666664));
+        c = h[2] > h[3] ? h[3] : h[2];
+        c = c > 0.5 ? 0.5 : c;
+        area -= c * (0.5 + c * -0.5);
+        mom -= c * (0.125 + c * (-0.125 + c * 0.0));
+        c = h[3] > h[4] ? h[4] : h[3];
+        c = c > 0.4999999999999998 ? 0.4999999999999998 : c;
+        area -= c * (0.5 + c * -0.5000000000000002);
+        mom -= c * (0.375 + c * (-0.37500000000000017 + c * 0.0));
         out->Omegaob = fz_finish(area, mom, 0.0, 0.0);
     }
 }

@@ -9,6 +9,7 @@ import numpy as np
 
 from ... import defuzz
 from ..names import comment_text
+from .closed import closed_groups, closed_lines, usable
 from .firing import Firing
 
 # one line of a piece for fz_band: (term, top, bottom, 1/(top - bottom) or None, w·xh, w·sw, w)
@@ -80,6 +81,14 @@ class Outputs(Firing):
             shapes = [(out.shape(t), out.term_params(t)) for t in range(out.n_terms)]
             verts = [out.polyline(t)[0] for t in range(out.n_terms)]
             if plan.agg == "max" and plan.impl == "min":
+                groups = closed_groups(shapes, verts, out.low, out.high, plan.mid, out.n_terms)
+                if groups is not None and usable(groups):
+                    blk["kind"] = "closed"
+                    blk["levels"] = self.levels(plan, "max", "h")
+                    blk["lines"] = closed_lines(self.num, self.real, *groups,
+                                                {int(t) for t in plan.present})
+                    self.needs.add("finish")
+                    return blk
                 self._maxmin(blk, shapes, verts, out, plan)
             elif plan.agg == "max":
                 self._maxprod(blk, shapes, verts, out, plan)

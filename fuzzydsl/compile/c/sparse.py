@@ -141,7 +141,9 @@ class Sparse(Outputs):
             terms = self._read_terms(i)
             name = self.system.inputs[i].name
             lines.append(f"{R} m{i}[{T + 1}] = {{ {n(0)} }}; /* degrees of '{self._c(name)}' */")
+            # (void): the rules that read this input may all be written out and then pruned
             lines.append(f"m{i}[{T}] = {n(1)};")
+            lines.append(f"(void)m{i};")
             seg = self.segments[i]
             if seg is None or not seg[0]:  # no split: every read term, written out
                 for t in terms:
