@@ -2,7 +2,8 @@
 replaces and against the engine, on random systems drawn where it applies: inputs of triangles
 and trapezoids (partitions, shoulders, vertical sides, feet that touch and that overlap),
 table rules beside ``or`` / ``not`` / hedged rules, every t-norm, weights, max and sum
-aggregation, exact and sampled defuzzifiers. The points include every foot and peak of every
+aggregation, exact and sampled defuzzifiers. The outputs are partitions (the closed-form max-min centroid of ``closed.py``) or
+overlapping terms (the band walk). The points include every foot and peak of every
 term exactly, and the floats just beside them, where the segment search decides which degrees
 are computed: the sparse and the dense C must agree bit for bit there (double and float), and
 the double C must agree with the engine to 1e-9 of each output's range.
@@ -58,12 +59,12 @@ def _terms(rng: random.Random, lo: float, hi: float) -> list[str]:
     return out
 
 
-def sparse_system(rng: random.Random) -> str:
+def sparse_system(rng: random.Random, k: int) -> str:
     n_in = rng.randint(1, 4)
     agg = rng.choice(["max", "max", "sum"])
     defuzz = rng.choice(["centroid", "centroid", "mom", "bisector"])
     lines = ["system s {", f"  and = {rng.choice(TNORMS)}  or = max",
-             f"  implication = {rng.choice(['min', 'prod'])}  aggregation = {agg}",
+             f"  implication = {rng.choice(['min', 'min', 'min', 'prod'])}  aggregation = {agg}",
              f"  defuzzifier = {defuzz}", "}"]
     ins = []
     for i in range(n_in):
@@ -74,7 +75,11 @@ def sparse_system(rng: random.Random) -> str:
         lines.append(f"input x{i} [{lo}, {hi}] {{\n    {body}\n}}")
         names = [t.split(" = ")[0].split() for t in terms]
         ins.append([n for group in names for n in group])
-    lines.append("output y [-1, 1] { a b c = partition(triangle) }")
+    # partitions take the closed-form centroid (closed.py), three overlapping terms the bands
+    lines.append("output y [-1, 1] { " + ([
+        "a b c = partition(triangle)", "a b c = partition(trapezoid)",
+        "a = triangle(-1, -1, 0.2)  b = triangle(-0.8, 0, 0.9)  c = trapezoid(-0.1, 0.5, 1, 1)",
+        "a = triangle(-1, -0.5, 1)  b = triangle(-1, 0, 1)  c = triangle(-1, 0.5, 1)"][k % 4]) + " }")
     rules = []
     for _ in range(rng.randint(2, 14)):
         picks = [i for i in range(n_in) if rng.random() < 0.7] or [0]
@@ -130,7 +135,7 @@ def _draw(seed: int) -> list[tuple[str, Any]]:
     rng = random.Random(seed)
     found: list[tuple[str, Any]] = []
     while len(found) < N_SYSTEMS:
-        text = sparse_system(rng)
+        text = sparse_system(rng, len(found))
         try:
             system = fuzzydsl.loads(text)
         except FuzzyError:  # a draw the linter refuses (two rules that contradict, ...)
@@ -152,6 +157,9 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
     with ThreadPoolExecutor(max_workers=4) as pool:
         built = list(pool.map(lambda j: _build(j[3], j[4]), jobs))
     libs = {(k, real, dense): b for (k, real, dense, _, _), b in zip(jobs, built)}
+    kinds = {kind for *_, files, _ in jobs for kind in ("closed", "maxmin")
+             if f": {kind} */" in files[next(n for n in files if n.endswith(".c"))]}
+    assert kinds == {"closed", "maxmin"}, kinds  # both centroid forms were drawn
     rng = np.random.default_rng(11)
     for k, (text, system) in enumerate(systems):
         X = _points(system, rng)

@@ -19,11 +19,15 @@ Exact mode reproduces the engine step by step, with the same formulas in the sam
 double results agree to rounding (tested to 1e-9 of the output range): the engine's trapezoid
 formula for triangle/trapezoid inputs, membership.py's for the others, the norms and hedges of
 norms.py, the and/or groups folded input by input as the engine folds them (identities kept
-where a norm does not return its operand exactly), postfix programs for general antecedents, and
-per output one of:
+where a norm does not return its operand exactly), postfix programs for general antecedents.
+Where an input's terms are triangles/trapezoids, the sparse firing (``sparse.py``) computes only
+the degrees that can be non-zero at the point and visits only the rules that can fire (the
+same values: the others are exactly 0). Per output one of:
 
-* max aggregation, min implication: the exact centroid of μ(x) = max_t min(h_t, μ_t(x)). The
-  output terms are cut into pieces (breakpoints and pairwise crossings, as ``defuzz.Pieces``) on
+* max aggregation, min implication: the exact centroid of μ(x) = max_t min(h_t, μ_t(x)). Where
+  at most two output terms overlap and their lines rise from 0 (partitions of triangles and
+  trapezoids), a closed form by inclusion–exclusion: per term and per overlapping pair a
+  polynomial in the clipped level (``closed.py``). Otherwise the output terms are cut into pieces (breakpoints and pairwise crossings, as ``defuzz.Pieces``) on
   which every term is one line and the lines keep one order; on a piece the aggregate is
   Σ_k clamp(l_k − M_k, 0, h_k − M_k) over the lines from the top (M_k: the running max of the
   levels above), and each such band is integrated in closed form (no cancellation, so float
@@ -41,8 +45,10 @@ a uniform axis finds its cell arithmetically, a non-uniform one by a branchless 
 its ``static const`` node array (with the inverse cell widths beside it, so no division).
 
 The generator is split by what it writes: ``literals`` (numbers and comments), ``gen`` (the
-shared state and context), ``firing`` (memberships, norms, rule strengths), ``outputs`` (the
-per-output defuzzification blocks), ``lut_mode`` (the embedded table).
+shared state and context), ``firing`` (memberships, norms, rule strengths), ``sparse`` (the
+sparse firing), ``outputs`` (the per-output defuzzification blocks), ``closed`` (the max-min
+closed form), ``lut_mode`` (the embedded table). ``fz_<sys>_eval_batch`` is the batch entry
+point ``compile/native.py`` calls through ctypes; its signature is unchanged.
 """
 
 from __future__ import annotations
