@@ -10,7 +10,7 @@ batch entry point ``fz_<sys>_eval_batch`` (one ctypes call for all points, so th
 is amortised): exact mode in double and float, lut mode in double and float (the default grid of
 ``fuzzyc compile``). Beside exact double, in the same run: the baseline (the C that
 ``codegen/`` held at ``--baseline`` REF, the commit before the sparse firing; skipped without
-git), the same generator with ``dense=True`` (every rule strength written out), and, for
+git), the same generator with ``firing="dense"`` (every rule strength written out), and, for
 Table 1, the hand-written limit kernel ``benchmarks/limits/fuzzy_pi_limit.c`` (checked against
 the engine before it is timed). The machine's load (``os.getloadavg``) is printed before and
 after: on a shared machine compare the ratios of one run, not the absolute numbers. Points are uniform over each input's range (fixed seed); for a table
@@ -207,7 +207,7 @@ def side_by_side(system: fuzzydsl.System, cname: str, ours: Callable[..., object
     if old is not None:
         kernels.append((f"C exact, double, baseline {baseline}",
                         build_files(old, work / f"{cname}-baseline", cc, entry)))
-    dense = generate_c(system, float_type="double", mode="exact", dense=True)
+    dense = generate_c(system, float_type="double", mode="exact", firing="dense")
     kernels.append(("C exact, double, dense firing",
                     build_files(dense, work / f"{cname}-dense", cc, entry)))
     limit = LIMITS.get(system.name)

@@ -7,7 +7,7 @@
  */
 
 #include "avoidance.h"
-#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x3225d211
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x1dde6c9c
 #error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -28,30 +28,6 @@ static double fz_trap(double up, double down)
     return v > 1.0 ? 1.0 : v;
 }
 
-/* fz_trap with the sides from a row of constants p = {a, b, b - a, c, d, d - c} (a width < 0:
- * that side is vertical), the same literals and formulas as the terms written out inline. */
-static double fz_trap_t(double x, const double *p)
-{
-    const double up = p[2] < 0.0 ? (x >= p[1] ? 1.0 : 0.0) : (x - p[0]) / p[2];
-    const double down = p[5] < 0.0 ? (x <= p[3] ? 1.0 : 0.0) : (p[4] - x) / p[5];
-    return fz_trap(up, down);
-}
-
-/* the index of the lowest set bit of m != 0 (the next rule that can fire) */
-#if defined(__GNUC__) || defined(__clang__)
-#define fz_ctz(m) __builtin_ctzll(m)
-#else
-static int fz_ctz(unsigned long long m)
-{
-    int b = 0;
-    while (!(m & 1u)) {
-        m >>= 1;
-        b++;
-    }
-    return b;
-}
-#endif
-
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
 static double fz_s_max(double a, double b) { return b > a ? b : a; }
@@ -64,160 +40,6 @@ static double fz_finish(double area, double mom, double mid, double fallback)
     v = mid + mom / area;
     return isfinite(v) ? v : fallback;
 }
-
-static const int fz_act0_start[5] = {
-    0, 1, 3, 5, 6
-};
-
-static const int fz_act0[6] = {
-    0, 0, 1, 1, 2, 2
-};
-
-static const double fz_tr0[18] = {
-    0.0, 0.0, -1.0, 0.5, 0.9, 0.4,
-    0.5, 0.9, 0.4, 0.9, 1.3, 0.4,
-    0.9, 1.3, 0.4, 3.1, 3.1, -1.0
-};
-
-static const int fz_act1_start[5] = {
-    0, 1, 3, 5, 6
-};
-
-static const int fz_act1[6] = {
-    0, 0, 1, 1, 2, 2
-};
-
-static const double fz_tr1[18] = {
-    0.0, 0.0, -1.0, 0.5, 0.9, 0.4,
-    0.5, 0.9, 0.4, 0.9, 1.3, 0.4,
-    0.9, 1.3, 0.4, 3.1, 3.1, -1.0
-};
-
-static const int fz_act2_start[5] = {
-    0, 1, 3, 5, 6
-};
-
-static const int fz_act2[6] = {
-    0, 0, 1, 1, 2, 2
-};
-
-static const double fz_tr2[18] = {
-    0.0, 0.0, -1.0, 0.5, 0.9, 0.4,
-    0.5, 0.9, 0.4, 0.9, 1.3, 0.4,
-    0.9, 1.3, 0.4, 3.1, 3.1, -1.0
-};
-
-static const int fz_act3_start[5] = {
-    0, 1, 3, 5, 6
-};
-
-static const int fz_act3[6] = {
-    0, 0, 1, 1, 2, 2
-};
-
-static const double fz_tr3[18] = {
-    0.0, 0.0, -1.0, 0.5, 0.9, 0.4,
-    0.5, 0.9, 0.4, 0.9, 1.3, 0.4,
-    0.9, 1.3, 0.4, 3.1, 3.1, -1.0
-};
-
-static const int fz_act4_start[5] = {
-    0, 1, 3, 5, 6
-};
-
-static const int fz_act4[6] = {
-    0, 0, 1, 1, 2, 2
-};
-
-static const double fz_tr4[18] = {
-    0.0, 0.0, -1.0, 0.5, 0.9, 0.4,
-    0.5, 0.9, 0.4, 0.9, 1.3, 0.4,
-    0.9, 1.3, 0.4, 3.1, 3.1, -1.0
-};
-
-static const unsigned long long fz_mask0[4] = {
-    0x200396ULL, 0x26439eULL, 0x64b69ULL, 0xb61ULL
-};
-
-static const unsigned long long fz_mask1[4] = {
-    0x204217ULL, 0x244297ULL, 0x260bfeULL, 0x220b7eULL
-};
-
-static const unsigned long long fz_mask2[4] = {
-    0x264a1fULL, 0x264affULL, 0x264bf7ULL, 0x264b17ULL
-};
-
-static const unsigned long long fz_mask3[4] = {
-    0x649abULL, 0x649efULL, 0x264bddULL, 0x264b99ULL
-};
-
-static const unsigned long long fz_mask4[4] = {
-    0x4389ULL, 0x243b9ULL, 0x26097eULL, 0x24094eULL
-};
-
-static const int fz_rt0[25] = {
-    2, 0, 0, 1, 0, 2,
-    2, 0, 3, 3, 3, 2,
-    2, 2, 1, 1, 1, 1,
-    1, 3, 0, 0, 0, 0,
-    0
-};
-
-static const int fz_rt1[25] = {
-    0, 3, 3, 2, 3, 2,
-    2, 1, 2, 3, 3, 2,
-    2, 2, 0, 0, 0, 2,
-    1, 3, 0, 3, 3, 1,
-    2
-};
-
-static const int fz_rt2[25] = {
-    3, 3, 3, 0, 3, 1,
-    1, 1, 2, 3, 3, 3,
-    3, 3, 3, 3, 3, 3,
-    3, 3, 3, 3, 3, 1,
-    2
-};
-
-static const int fz_rt3[25] = {
-    3, 0, 1, 3, 2, 0,
-    1, 3, 3, 2, 3, 3,
-    3, 3, 3, 3, 3, 3,
-    3, 3, 2, 2, 2, 3,
-    3
-};
-
-static const int fz_rt4[25] = {
-    0, 2, 2, 3, 1, 1,
-    2, 0, 3, 0, 3, 2,
-    2, 1, 0, 0, 0, 1,
-    2, 3, 0, 2, 1, 0,
-    3
-};
-
-static const int fz_c0[25] = {
-    0, 2, 1, 1, 1, 2,
-    0, 2, 1, 1, 0, 0,
-    0, 0, 1, 1, 1, 0,
-    0, 0, 2, 1, 2, 2,
-    1
-};
-
-static const int fz_c1[25] = {
-    4, 4, 4, 1, 2, 0,
-    4, 0, 2, 3, 0, 2,
-    4, 4, 3, 1, 3, 1,
-    3, 2, 2, 4, 3, 1,
-    0
-};
-
-static const int fz_c2[25] = {
-    4, 4, 4, 3, 4, 0,
-    4, 0, 0, 4, 0, 4,
-    4, 3, 3, 1, 3, 1,
-    3, 4, 2, 4, 3, 1,
-    0
-};
 
 static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
 {
@@ -245,96 +67,81 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
     if (x4 > 3.1) x4 = 3.1;
 
     /* membership degrees the rules read */
-    int j, r, k0 = 0, k1 = 0, k2 = 0, k3 = 0, k4 = 0;
-    unsigned long long cand;
-    double v;
-    double m0[4] = { 0.0 }; /* degrees of 'IR1' */
-    m0[3] = 1.0;
-    (void)m0;
-    k0 = (x0 >= 0.5) + (x0 >= 0.9) + (x0 >= 1.3);
-    for (j = fz_act0_start[k0]; j < fz_act0_start[k0 + 1]; j++) m0[fz_act0[j]] = fz_trap_t(x0, fz_tr0 + 6 * fz_act0[j]);
-    double m1[4] = { 0.0 }; /* degrees of 'IR2' */
-    m1[3] = 1.0;
-    (void)m1;
-    k1 = (x1 >= 0.5) + (x1 >= 0.9) + (x1 >= 1.3);
-    for (j = fz_act1_start[k1]; j < fz_act1_start[k1 + 1]; j++) m1[fz_act1[j]] = fz_trap_t(x1, fz_tr1 + 6 * fz_act1[j]);
-    double m2[4] = { 0.0 }; /* degrees of 'IR3' */
-    m2[3] = 1.0;
-    (void)m2;
-    k2 = (x2 >= 0.5) + (x2 >= 0.9) + (x2 >= 1.3);
-    for (j = fz_act2_start[k2]; j < fz_act2_start[k2 + 1]; j++) m2[fz_act2[j]] = fz_trap_t(x2, fz_tr2 + 6 * fz_act2[j]);
-    double m3[4] = { 0.0 }; /* degrees of 'IR8' */
-    m3[3] = 1.0;
-    (void)m3;
-    k3 = (x3 >= 0.5) + (x3 >= 0.9) + (x3 >= 1.3);
-    for (j = fz_act3_start[k3]; j < fz_act3_start[k3 + 1]; j++) m3[fz_act3[j]] = fz_trap_t(x3, fz_tr3 + 6 * fz_act3[j]);
-    double m4[4] = { 0.0 }; /* degrees of 'IR9' */
-    m4[3] = 1.0;
-    (void)m4;
-    k4 = (x4 >= 0.5) + (x4 >= 0.9) + (x4 >= 1.3);
-    for (j = fz_act4_start[k4]; j < fz_act4_start[k4 + 1]; j++) m4[fz_act4[j]] = fz_trap_t(x4, fz_tr4 + 6 * fz_act4[j]);
+    const double m0_0 = fz_trap((x0 >= 0.0 ? 1.0 : 0.0), ((0.9 - x0) / 0.4)); /* IR1 is Far */
+    const double m0_1 = fz_trap(((x0 - 0.5) / 0.4), ((1.3 - x0) / 0.4)); /* IR1 is Middle */
+    const double m0_2 = fz_trap(((x0 - 0.9) / 0.4), (x0 <= 3.1 ? 1.0 : 0.0)); /* IR1 is Close */
+    const double m1_0 = fz_trap((x1 >= 0.0 ? 1.0 : 0.0), ((0.9 - x1) / 0.4)); /* IR2 is Far */
+    const double m1_1 = fz_trap(((x1 - 0.5) / 0.4), ((1.3 - x1) / 0.4)); /* IR2 is Middle */
+    const double m1_2 = fz_trap(((x1 - 0.9) / 0.4), (x1 <= 3.1 ? 1.0 : 0.0)); /* IR2 is Close */
+    const double m1_0_c1 = (1.0 - m1_0);
+    const double m1_2_c1 = (1.0 - m1_2);
+    const double m2_0 = fz_trap((x2 >= 0.0 ? 1.0 : 0.0), ((0.9 - x2) / 0.4)); /* IR3 is Far */
+    const double m2_1 = fz_trap(((x2 - 0.5) / 0.4), ((1.3 - x2) / 0.4)); /* IR3 is Middle */
+    const double m2_2 = fz_trap(((x2 - 0.9) / 0.4), (x2 <= 3.1 ? 1.0 : 0.0)); /* IR3 is Close */
+    const double m2_1_c1 = (1.0 - m2_1);
+    const double m2_2_c1 = (1.0 - m2_2);
+    const double m3_0 = fz_trap((x3 >= 0.0 ? 1.0 : 0.0), ((0.9 - x3) / 0.4)); /* IR8 is Far */
+    const double m3_1 = fz_trap(((x3 - 0.5) / 0.4), ((1.3 - x3) / 0.4)); /* IR8 is Middle */
+    const double m3_2 = fz_trap(((x3 - 0.9) / 0.4), (x3 <= 3.1 ? 1.0 : 0.0)); /* IR8 is Close */
+    const double m3_2_c1 = (1.0 - m3_2);
+    const double m4_0 = fz_trap((x4 >= 0.0 ? 1.0 : 0.0), ((0.9 - x4) / 0.4)); /* IR9 is Far */
+    const double m4_1 = fz_trap(((x4 - 0.5) / 0.4), ((1.3 - x4) / 0.4)); /* IR9 is Middle */
+    const double m4_2 = fz_trap(((x4 - 0.9) / 0.4), (x4 <= 3.1 ? 1.0 : 0.0)); /* IR9 is Close */
+    const double m4_0_c1 = (1.0 - m4_0);
+    const double m4_2_c1 = (1.0 - m4_2);
     /* firing strength of every rule (weight included) */
-    double lv0[5] = { 0.0 };
-    double lv1[7] = { 0.0 };
-    double lv2[7] = { 0.0 };
-    cand = fz_mask0[k0] & fz_mask1[k1] & fz_mask2[k2] & fz_mask3[k3] & fz_mask4[k4];
-    while (cand) {
-        r = fz_ctz(cand);
-        cand &= cand - 1u;
-        v = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]);
-        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
-        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
-        lv2[fz_c2[r]] = v > lv2[fz_c2[r]] ? v : lv2[fz_c2[r]];
-    }
-    const double m1_0_c1 = (1.0 - m1[0]);
-    const double m1_2_c1 = (1.0 - m1[2]);
-    const double m2_1_c1 = (1.0 - m2[1]);
-    const double m2_2_c1 = (1.0 - m2[2]);
-    const double m3_2_c1 = (1.0 - m3[2]);
-    const double m4_0_c1 = (1.0 - m4[0]);
-    const double m4_2_c1 = (1.0 - m4[2]);
-    const double w10 = fz_t_min(m0[2], fz_s_max(fz_t_min(m1[2], m4_2_c1), fz_t_min(m1[1], m4[0]))); /* rule 11, line 86:5 */
-    const double w12 = fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[2]); /* rule 13, line 88:5 */
-    const double w13 = fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[1]); /* rule 14, line 89:5 */
-    const double w15 = fz_t_min(fz_t_min(m0[1], m1_0_c1), m4[0]); /* rule 16, line 93:5 */
-    const double w16 = fz_t_min(fz_t_min(m0[1], m1[0]), m4_0_c1); /* rule 17, line 94:5 */
-    const double w19 = fz_t_min(m0[1], fz_s_max(fz_t_min(m1[1], m4[1]), fz_t_min(m1[2], m4[2]))); /* rule 20, line 97:5 */
-    const double w20 = fz_t_min(fz_t_min(fz_t_min(m0[0], m1[0]), m3_2_c1), m4[0]); /* rule 21, line 100:5 */
-    const double w22 = fz_t_min(fz_t_min(m0[0], m3_2_c1), m4[1]); /* rule 23, line 102:5 */
-    const double w23 = fz_t_min(fz_t_min(fz_t_min(m0[0], m1[1]), m2_1_c1), m4[0]); /* rule 24, line 103:5 */
-    const double w24 = fz_t_min(fz_t_min(m0[0], m1[2]), m2_2_c1); /* rule 25, line 104:5 */
-    lv0[0] = w10 > lv0[0] ? w10 : lv0[0];
-    lv0[0] = w12 > lv0[0] ? w12 : lv0[0];
-    lv0[0] = w13 > lv0[0] ? w13 : lv0[0];
-    lv0[1] = w15 > lv0[1] ? w15 : lv0[1];
-    lv0[1] = w16 > lv0[1] ? w16 : lv0[1];
-    lv0[0] = w19 > lv0[0] ? w19 : lv0[0];
-    lv0[2] = w20 > lv0[2] ? w20 : lv0[2];
-    lv0[2] = w22 > lv0[2] ? w22 : lv0[2];
-    lv0[2] = w23 > lv0[2] ? w23 : lv0[2];
-    lv0[1] = w24 > lv0[1] ? w24 : lv0[1];
-    lv1[0] = w10 > lv1[0] ? w10 : lv1[0];
-    lv1[4] = w12 > lv1[4] ? w12 : lv1[4];
-    lv1[4] = w13 > lv1[4] ? w13 : lv1[4];
-    lv1[1] = w15 > lv1[1] ? w15 : lv1[1];
-    lv1[3] = w16 > lv1[3] ? w16 : lv1[3];
-    lv1[2] = w19 > lv1[2] ? w19 : lv1[2];
-    lv1[2] = w20 > lv1[2] ? w20 : lv1[2];
-    lv1[3] = w22 > lv1[3] ? w22 : lv1[3];
-    lv1[1] = w23 > lv1[1] ? w23 : lv1[1];
-    lv1[0] = w24 > lv1[0] ? w24 : lv1[0];
-    lv2[0] = w10 > lv2[0] ? w10 : lv2[0];
-    lv2[4] = w12 > lv2[4] ? w12 : lv2[4];
-    lv2[3] = w13 > lv2[3] ? w13 : lv2[3];
-    lv2[1] = w15 > lv2[1] ? w15 : lv2[1];
-    lv2[3] = w16 > lv2[3] ? w16 : lv2[3];
-    lv2[4] = w19 > lv2[4] ? w19 : lv2[4];
-    lv2[2] = w20 > lv2[2] ? w20 : lv2[2];
-    lv2[3] = w22 > lv2[3] ? w22 : lv2[3];
-    lv2[1] = w23 > lv2[1] ? w23 : lv2[1];
-    lv2[0] = w24 > lv2[0] ? w24 : lv2[0];
+    const double w0 = fz_t_min(fz_t_min(m0_2, m1_0), m4_0); /* rule 1, line 74:5 */
+    const double w1 = fz_t_min(fz_t_min(m0_0, m3_0), m4_2); /* rule 2, line 75:5 */
+    const double w2 = fz_t_min(fz_t_min(m0_0, m3_1), m4_2); /* rule 3, line 76:5 */
+    const double w3 = fz_t_min(fz_t_min(m0_1, m1_2), m2_0); /* rule 4, line 77:5 */
+    const double w4 = fz_t_min(fz_t_min(m0_0, m3_2), m4_1); /* rule 5, line 78:5 */
+    const double w5 = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0_2, m1_2), m2_1), m3_0), m4_1); /* rule 6, line 79:5 */
+    const double w6 = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0_2, m1_2), m2_1), m3_1), m4_2); /* rule 7, line 80:5 */
+    const double w7 = fz_t_min(fz_t_min(fz_t_min(m0_0, m1_1), m2_1), m4_0); /* rule 8, line 81:5 */
+    const double w8 = fz_t_min(m1_2, m2_2); /* rule 9, line 82:5 */
+    const double w9 = fz_t_min(m3_2, m4_0); /* rule 10, line 83:5 */
+    const double w10 = fz_t_min(m0_2, fz_s_max(fz_t_min(m1_2, m4_2_c1), fz_t_min(m1_1, m4_0))); /* rule 11, line 86:5 */
+    const double w11 = fz_t_min(fz_t_min(m0_2, m1_2), m4_2); /* rule 12, line 87:5 */
+    const double w12 = fz_t_min(fz_t_min(m0_2, m1_2_c1), m4_2); /* rule 13, line 88:5 */
+    const double w13 = fz_t_min(fz_t_min(m0_2, m1_2_c1), m4_1); /* rule 14, line 89:5 */
+    const double w14 = fz_t_min(fz_t_min(m0_1, m1_0), m4_0); /* rule 15, line 92:5 */
+    const double w15 = fz_t_min(fz_t_min(m0_1, m1_0_c1), m4_0); /* rule 16, line 93:5 */
+    const double w16 = fz_t_min(fz_t_min(m0_1, m1_0), m4_0_c1); /* rule 17, line 94:5 */
+    const double w17 = fz_t_min(fz_t_min(m0_1, m1_2), m4_1); /* rule 18, line 95:5 */
+    const double w18 = fz_t_min(fz_t_min(m0_1, m1_1), m4_2); /* rule 19, line 96:5 */
+    const double w19 = fz_t_min(m0_1, fz_s_max(fz_t_min(m1_1, m4_1), fz_t_min(m1_2, m4_2))); /* rule 20, line 97:5 */
+    const double w20 = fz_t_min(fz_t_min(fz_t_min(m0_0, m1_0), m3_2_c1), m4_0); /* rule 21, line 100:5 */
+    const double w21 = fz_t_min(fz_t_min(m0_0, m3_2), m4_2); /* rule 22, line 101:5 */
+    const double w22 = fz_t_min(fz_t_min(m0_0, m3_2_c1), m4_1); /* rule 23, line 102:5 */
+    const double w23 = fz_t_min(fz_t_min(fz_t_min(m0_0, m1_1), m2_1_c1), m4_0); /* rule 24, line 103:5 */
+    const double w24 = fz_t_min(fz_t_min(m0_0, m1_2), m2_2_c1); /* rule 25, line 104:5 */
     { /* output 'Vxob': closed */
-        const double *h = lv0;
+        double h[3];
+        h[0] = w0;
+        if (w6 > h[0]) h[0] = w6;
+        if (w10 > h[0]) h[0] = w10;
+        if (w11 > h[0]) h[0] = w11;
+        if (w12 > h[0]) h[0] = w12;
+        if (w13 > h[0]) h[0] = w13;
+        if (w17 > h[0]) h[0] = w17;
+        if (w18 > h[0]) h[0] = w18;
+        if (w19 > h[0]) h[0] = w19;
+        h[1] = w2;
+        if (w3 > h[1]) h[1] = w3;
+        if (w4 > h[1]) h[1] = w4;
+        if (w8 > h[1]) h[1] = w8;
+        if (w9 > h[1]) h[1] = w9;
+        if (w14 > h[1]) h[1] = w14;
+        if (w15 > h[1]) h[1] = w15;
+        if (w16 > h[1]) h[1] = w16;
+        if (w21 > h[1]) h[1] = w21;
+        if (w24 > h[1]) h[1] = w24;
+        h[2] = w1;
+        if (w5 > h[2]) h[2] = w5;
+        if (w7 > h[2]) h[2] = w7;
+        if (w20 > h[2]) h[2] = w20;
+        if (w22 > h[2]) h[2] = w22;
+        if (w23 > h[2]) h[2] = w23;
         double area = 0.0, mom = 0.0, c;
         c = h[0] > 1.0 ? 1.0 : h[0];
         area += c * (0.15 + c * -0.075);
@@ -360,7 +167,32 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
         out->Vxob = fz_finish(area, mom, 0.15, 0.0);
     }
     { /* output 'Vyob': closed */
-        const double *h = lv1;
+        double h[5];
+        h[0] = w5;
+        if (w7 > h[0]) h[0] = w7;
+        if (w10 > h[0]) h[0] = w10;
+        if (w24 > h[0]) h[0] = w24;
+        h[1] = w3;
+        if (w15 > h[1]) h[1] = w15;
+        if (w17 > h[1]) h[1] = w17;
+        if (w23 > h[1]) h[1] = w23;
+        h[2] = w4;
+        if (w8 > h[2]) h[2] = w8;
+        if (w11 > h[2]) h[2] = w11;
+        if (w19 > h[2]) h[2] = w19;
+        if (w20 > h[2]) h[2] = w20;
+        h[3] = w9;
+        if (w14 > h[3]) h[3] = w14;
+        if (w16 > h[3]) h[3] = w16;
+        if (w18 > h[3]) h[3] = w18;
+        if (w22 > h[3]) h[3] = w22;
+        h[4] = w0;
+        if (w1 > h[4]) h[4] = w1;
+        if (w2 > h[4]) h[4] = w2;
+        if (w6 > h[4]) h[4] = w6;
+        if (w12 > h[4]) h[4] = w12;
+        if (w13 > h[4]) h[4] = w13;
+        if (w21 > h[4]) h[4] = w21;
         double area = 0.0, mom = 0.0, c;
         c = h[0] > 1.0 ? 1.0 : h[0];
         area += c * (0.15 + c * -0.075);
@@ -400,7 +232,32 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
         out->Vyob = fz_finish(area, mom, 0.0, 0.0);
     }
     { /* output 'Omegaob': closed */
-        const double *h = lv2;
+        double h[5];
+        h[0] = w5;
+        if (w7 > h[0]) h[0] = w7;
+        if (w8 > h[0]) h[0] = w8;
+        if (w10 > h[0]) h[0] = w10;
+        if (w24 > h[0]) h[0] = w24;
+        h[1] = w15;
+        if (w17 > h[1]) h[1] = w17;
+        if (w23 > h[1]) h[1] = w23;
+        h[2] = w20;
+        h[3] = w3;
+        if (w13 > h[3]) h[3] = w13;
+        if (w14 > h[3]) h[3] = w14;
+        if (w16 > h[3]) h[3] = w16;
+        if (w18 > h[3]) h[3] = w18;
+        if (w22 > h[3]) h[3] = w22;
+        h[4] = w0;
+        if (w1 > h[4]) h[4] = w1;
+        if (w2 > h[4]) h[4] = w2;
+        if (w4 > h[4]) h[4] = w4;
+        if (w6 > h[4]) h[4] = w6;
+        if (w9 > h[4]) h[4] = w9;
+        if (w11 > h[4]) h[4] = w11;
+        if (w12 > h[4]) h[4] = w12;
+        if (w19 > h[4]) h[4] = w19;
+        if (w21 > h[4]) h[4] = w21;
         double area = 0.0, mom = 0.0, c;
         c = h[0] > 1.0 ? 1.0 : h[0];
         area += c * (0.5 + c * -0.25);

@@ -140,7 +140,7 @@ def _draw(seed: int) -> list[tuple[str, Any]]:
             system = fuzzydsl.loads(text)
         except FuzzyError:  # a draw the linter refuses (two rules that contradict, ...)
             continue
-        if _Gen(system, "double", "exact").plan_sparse():
+        if _Gen(system, "double", "exact").plan_sparse(force=True):
             found.append((text, system))
     return found
 
@@ -151,7 +151,7 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
     for k, (_, system) in enumerate(systems):
         for real in ("double", "float"):
             for dense in (False, True):
-                files = generate_c(system, float_type=real, dense=dense)
+                files = generate_c(system, float_type=real, firing="dense" if dense else "sparse")
                 assert ("fz_mask" in files[next(n for n in files if n.endswith(".c"))]) != dense
                 jobs.append((k, real, dense, files, tmp_path / f"s{k}-{real}-{int(dense)}"))
     with ThreadPoolExecutor(max_workers=4) as pool:
@@ -175,8 +175,12 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
         assert err.max() <= 1e-9, f"{err.max():.3g} of the range at {X[np.argmax(err)]}:\n{text}"
 
 
-def test_the_shipped_systems_take_the_sparse_path() -> None:
+def test_the_sparse_firing_is_taken_where_it_pays_off() -> None:
+    """Table 1 (49 rules, ~4 can fire) and angular_pi (147, ~8) take it by default; avoidance
+    (5 inputs, 15 table rules, ~1.7 can fire: the segment searches cost more) does not, but
+    can be asked for."""
     root = Path(__file__).resolve().parents[2]
-    for name in ("fuzzy_pi", "avoidance", "angular_pi"):
+    for name, auto in (("fuzzy_pi", True), ("angular_pi", True), ("avoidance", False)):
         system = fuzzydsl.load(root / "rules" / f"{name}.fz")
-        assert _Gen(system, "double", "exact").plan_sparse(), name
+        assert _Gen(system, "double", "exact").plan_sparse() == auto, name
+        assert _Gen(system, "double", "exact").plan_sparse(force=True), name

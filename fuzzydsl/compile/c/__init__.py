@@ -88,12 +88,15 @@ def _env() -> Environment:  # one per process: loading and compiling the templat
 
 
 def generate_c(system: System, *, float_type: str = "double", mode: str = "exact",
-               table: LookupTable | None = None, dense: bool = False) -> dict[str, str]:
+               table: LookupTable | None = None, firing: str = "auto") -> dict[str, str]:
     """The ``{"<sys>.h": ..., "<sys>.c": ...}`` pair (see the module docstring).
 
     ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given).
-    ``dense=True`` keeps every rule strength written out even where the sparse firing of
-    ``sparse.py`` applies (the same results: the benchmark's baseline and the tests' check)."""
+    ``firing``: ``"auto"`` takes the sparse firing of ``sparse.py`` where it applies and pays
+    off, ``"sparse"`` wherever it applies, ``"dense"`` never (every rule strength written out).
+    All three give the same results (the benchmark's side-by-side rows and the tests' check)."""
+    if firing not in ("auto", "sparse", "dense"):
+        raise CompileError(f"firing must be auto, sparse or dense; got {firing!r}")
     if float_type not in ("double", "float"):
         raise CompileError(f"--float must be float or double; got {float_type!r}")
     if mode not in ("exact", "lut"):
@@ -111,7 +114,7 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     env = _env()
     if mode == "exact":
         g.tables = []
-        if not dense and g.plan_sparse():
+        if firing != "dense" and g.plan_sparse(force=firing == "sparse"):
             # the blocks first: they say which levels and rule strengths the rule loop fills
             ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
             ctx["input_lines"] = g.sparse_decls() + g.sparse_inputs_code()

@@ -34,6 +34,7 @@ from ...ir import AND, MODIFIERS, OP_LOAD
 from .outputs import Outputs
 
 WORD = 64  # rules per mask word (unsigned long long)
+SKIP_PER_INPUT = 8  # rules the masks must skip (on average) per input searched, to be worth it
 
 
 class Sparse(Outputs):
@@ -41,8 +42,8 @@ class Sparse(Outputs):
 
     sparse: bool = False
 
-    def plan_sparse(self) -> bool:
-        """Decide whether the system fits (module docstring) and gains: some input splits."""
+    def plan_sparse(self, force: bool = False) -> bool:
+        """Decide whether the system fits (module docstring) and gains (``force``: fits)."""
         ir = self.ir
         self.sparse = False
         self.sparse_levels: dict[int, tuple[str, int]] = {}
@@ -60,10 +61,36 @@ class Sparse(Outputs):
                 return False  # a sum level would add the other rules out of rule order
         self.loads = self._loads()
         self.segments = [self._segments(i) for i in range(ir.n_inputs)]
-        if all(s is None or len(s[0]) == 0 for s in self.segments):
+        split = [i for i, s in enumerate(self.segments) if s is not None and s[0]]
+        if not split:
+            return False
+        # worth it only where the masks skip many more rules than the segment searches and
+        # the loop's control cost: measured (cachegrind), Table 1 (49 rules, 2 inputs, ~4 that
+        # can fire) gains ~20 % of its instructions, avoidance (25 rules, 5 inputs) loses ~15 %
+        skipped = len(self.table_rules) - self.expected_candidates(split)
+        if not force and skipped < SKIP_PER_INPUT * len(split):
             return False
         self.sparse = True
         return True
+
+    def expected_candidates(self, split: list[int]) -> float:
+        """How many table rules the masks let through on average over the input box (each
+        input uniform over its range, independently)."""
+        ir = self.ir
+        total = 0.0
+        for r in self.table_rules:
+            p = 1.0
+            for i in split:
+                t = int(ir.terms[r, i])
+                if t < 0:
+                    continue
+                feet, active = self.segments[i]  # type: ignore[misc]
+                v = ir.inputs[i]
+                edges = [v.low] + list(feet) + [v.high]
+                p *= sum(edges[k + 1] - edges[k] for k, act in enumerate(active) if t in act) \
+                    / (v.high - v.low)
+            total += p
+        return total
 
     def _loads(self) -> list[set[tuple[int, int]]]:
         """Per input, the (term, chain) rows some rule reads."""
