@@ -6,7 +6,8 @@ aggregation, exact and sampled defuzzifiers. The outputs are partitions (the clo
 overlapping terms (the band walk). The points include every foot and peak of every
 term exactly, and the floats just beside them, where the segment search decides which degrees
 are computed: the sparse and the dense C must agree bit for bit there (double and float), and
-the double C must agree with the engine to 1e-9 of each output's range.
+the double C must agree with the engine to 1e-9 of each output's range (centroid outputs: the
+sampled bisector/mom may move a sample at a tie, as ``test_c.py`` notes).
 """
 
 from __future__ import annotations
@@ -169,6 +170,9 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
             same = (got == want) | (np.isnan(got) & np.isnan(want))
             assert same.all(), (f"sparse and dense {real} C differ at "
                                 f"{X[np.nonzero(~same.all(axis=1))[0][0]]}:\n{text}")
+        if system.outputs[0].defuzzifier not in (None, "centroid") or \
+                system.settings.defuzzifier != "centroid":
+            continue  # bisector/mom: a sample whose μ ties a level may go either way (test_c.py)
         engine = system.evaluate({v.name: X[:, i] for i, v in enumerate(system.inputs)})
         got = _run(*libs[(k, "double", False)], X, "double", 1)[:, 0]
         err = np.abs(got - engine["y"]) / 2.0
