@@ -7,7 +7,7 @@
  */
 
 #include "nav_heading.h"
-#if !defined(FZ_NAV_HEADING_H_PAIR) || FZ_NAV_HEADING_H_PAIR != 0xbaa3065c
+#if !defined(FZ_NAV_HEADING_H_PAIR) || FZ_NAV_HEADING_H_PAIR != 0x8a7a9719
 #error "nav_heading.h does not belong to nav_heading.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -23,8 +23,9 @@ const char *const fz_nav_heading_output_units[1] = { "rad/s" };
  * the plateau. */
 static double fz_trap(double up, double down)
 {
-    const double v = down < up ? down : up;
-    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+    double v = down < up ? down : up;
+    v = v < 0.0 ? 0.0 : v;
+    return v > 1.0 ? 1.0 : v;
 }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_NAV_HEADING_H
 #define FZ_NAV_HEADING_H
-#define FZ_NAV_HEADING_H_PAIR 0xbaa3065c /* this .h with its .c, see nav_heading.c */
+#define FZ_NAV_HEADING_H_PAIR 0x8a7a9719 /* this .h with its .c, see nav_heading.c */
 
 #ifdef __cplusplus
 extern "C" {

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_NAV_SPEED_H
 #define FZ_NAV_SPEED_H
-#define FZ_NAV_SPEED_H_PAIR 0x2d83e188 /* this .h with its .c, see nav_speed.c */
+#define FZ_NAV_SPEED_H_PAIR 0xcb96d0c9 /* this .h with its .c, see nav_speed.c */
 
 #ifdef __cplusplus
 extern "C" {

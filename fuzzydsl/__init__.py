@@ -17,7 +17,7 @@ from .compile import load_lut
 from . import engine as _engine  # noqa: F401,E402
 from .compile import native as _native  # noqa: F401,E402
 
-__version__ = "0.1.0"  # the one version number (pyproject.toml reads it)
+from .version import __version__  # noqa: E402
 
 __all__ = ["load", "loads", "load_lut", "System", "FuzzyError", "FuzzySyntaxError", "FuzzyNameError",
            "FuzzyValueError", "FuzzyFileError", "FuzzyRangeWarning", "FuzzyImportWarning",

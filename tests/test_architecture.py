@@ -23,14 +23,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "fuzzydsl"
 
-#: Import edges (importer, imported) of circles that other helpers of #12 break on their own
-#: branches: the lead empties this set when their work is merged. Each edge listed is the one
-#: that closes its circle; nothing in the front end (parser, loading, lint, interop, lsp,
-#: commands, plot, ...) may appear here.
+#: Import edges (importer, imported) of circles that are known and being broken elsewhere: empty
+#: since #12 landed. An edge may be listed only while a branch breaks it, with the reason; the
+#: guard tests below fail once it no longer exists or no longer closes a circle.
 OWNED_ELSEWHERE: frozenset[tuple[str, str]] = frozenset({
-    # fuzzydsl -> compile -> compile.lut -> fuzzydsl (lut's `from .. import __version__`):
-    # h-cspeed (compile/lut.py)
-    ("fuzzydsl.compile.lut", "fuzzydsl"),
 })
 
 

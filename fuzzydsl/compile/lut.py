@@ -71,6 +71,7 @@ from pathlib import Path
 
 from ..inputs import warns_when_clamped
 from ..model import System
+from ..version import __version__
 from .errors import CompileError
 from .lut_file import FORMAT, FORMAT_VERSION
 from .lut_grid import (DEFAULT_BUDGET, DEFAULT_MAX_BYTES, DEFAULT_NODES, _mib, aligned_size,
@@ -91,8 +92,6 @@ Array = np.ndarray
 
 
 def compiler_version() -> str:
-    from .. import __version__
-
     return f"fuzzyc {__version__}"
 
 
