@@ -114,15 +114,17 @@ def generate_fixed(system: System, *, mode: str = "exact",
         tables = exact_tables(ir)
         ctx.update(tables.context)
         result.exact_bounds = tables.bounds
-        ctx["mode_comment"] = "fixed point, exact (closed-form centroid)"
+        ctx["mode_comment"] = "fixed point, exact (closed-form centroid, Sugeno weighted means)"
         for v, b, var in zip(outputs, tables.bounds, system.outputs):
             unit = (var.high - var.low) / F.CODE_MAX
             v["bound"] = [("ERR_CODES", math.ceil(b.constant)),
                           ("ERR_PER_AREA", math.ceil(b.per_area))]
+            what = (f"firing error {b.e_h:.3g} LSB per rule, {b.e_a:.3g} LSB summed, "
+                    "area = the summed firing" if var.is_sugeno else
+                    f"firing error {b.e_h:.3g} LSB, aggregate {b.e_a:.3g} LSB")
             lines.append(f"{comment_text(var.name)}: |code - engine code| <= "
                          f"{math.ceil(b.constant)} + {math.ceil(b.per_area)} / area "
-                         f"(1 code = {unit:.3g}; firing error {b.e_h:.3g} LSB, aggregate "
-                         f"{b.e_a:.3g} LSB)")
+                         f"(1 code = {unit:.3g}; {what})")
         template = "fixed_exact.c.j2"
     elif mode == "lut":
         if ir.n_inputs > MAX_LUT_INPUTS:

@@ -10,6 +10,9 @@ kinks, which are found at run time (``μ_t(y) = h_s`` by a precomputed inverse s
 crossing of two scaled terms by one division for prod), and integrated exactly in ``uint64_t``
 trapezoids: ``2·area`` and ``6·moment`` in integers, ``c = 6·moment / (3 · 2·area)``.
 
+Takagi-Sugeno outputs (constant and linear terms, weighted_average / weighted_sum) skip the
+intervals: their tables, run time and bound are in ``sugeno``.
+
 Error bound (in μ LSBs, 2^-16, unless said otherwise), derived from the quantisation steps:
 
 * input term degree: ``1`` (the floor of the shift) + ``1/8`` (slope reciprocal rounding over at
@@ -292,9 +295,15 @@ def _outputs(ir: IR, e_rule: list[float]) -> tuple[Context, list[OutputBound]]:
     fallback: list[int] = []
     bounds: list[OutputBound] = []
     most = 1
+    from .sugeno import sugeno_context  # here: sugeno.py imports OutputBound from this module
+
+    sg_rows, sg_bounds = sugeno_context(ir, e_rule)
     for o, out in enumerate(ir.outputs):
         out_first.append(len(iv_u))
         fallback.append(round(F.code_of(out.fallback, out.low, out.high)))
+        if out.sugeno:  # no intervals: the weighted mean of sugeno.py
+            bounds.append(sg_bounds[o])
+            continue
         rules = [r for r in range(ir.n_rules) if ir.consequents[r, o] >= 0]
         terms = sorted({int(ir.consequents[r, o]) for r in rules})
         e_h = max([e_rule[r] for r in rules] + [0.0])
@@ -340,7 +349,9 @@ def _outputs(ir: IR, e_rule: list[float]) -> tuple[Context, list[OutputBound]]:
                     "out_first": out_first, "fallback": fallback, "max_candidates": most,
                     "implication": ir.implication,
                     "h_base": list(np.cumsum([0] + [o.n_terms for o in ir.outputs])),
-                    "n_h": sum(o.n_terms for o in ir.outputs)}
+                    "n_h": sum(o.n_terms for o in ir.outputs),
+                    "sugeno": sg_rows, "has_mamdani": len(sg_rows) < len(ir.outputs),
+                    "out_sugeno": [int(o.sugeno) for o in ir.outputs]}
     ctx["h_base"] = [int(v) for v in ctx["h_base"]]
     return ctx, bounds
 

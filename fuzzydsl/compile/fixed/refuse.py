@@ -10,7 +10,9 @@ and made of + − × only:
   root whose slope is unbounded at 0);
 * ``and``/``or``: min, prod, bounded_difference / max, probor, bounded_sum (the drastic and
   nilpotent norms jump; einstein and hamacher need a division per operation);
-* Mamdani outputs with the exact centroid, ``aggregation = max`` and ``implication`` min or prod.
+* Mamdani outputs with the exact centroid, ``aggregation = max`` and ``implication`` min or prod;
+* Takagi-Sugeno outputs (constant/linear terms, ``weighted_average`` or ``weighted_sum``) whose
+  values stay within ±2^30 output codes (``sugeno``).
 
 Everything else compiles with ``--mode lut``: its table is sampled by the engine, so any shape,
 norm or defuzzifier works there, with the table's recorded error plus the proven fixed-point
@@ -61,7 +63,7 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
         decl = system.outputs[o]
         why = None
         if out.sugeno:
-            why = "Takagi-Sugeno outputs are not in the exact fixed-point mode yet"
+            why = _sugeno_refusal(ir, o)
         elif out.defuzzifier != "centroid":
             why = f"the {out.defuzzifier} defuzzifier jumps; only the centroid has a bound"
         elif not out.exact:
@@ -74,6 +76,19 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
         if why is not None:
             return located(system, f"fixed point: output '{decl.name}': {why}", decl.name_span,
                            hint=HINT)
+    return None
+
+
+def _sugeno_refusal(ir: IR, o: int) -> str | None:
+    from .exact import _rule_errors, _inputs
+    from .sugeno import SugenoRange, sugeno_output
+
+    if ir.outputs[o].defuzzifier not in ("weighted_average", "weighted_sum"):
+        return f"the {ir.outputs[o].defuzzifier} defuzzifier is not a Takagi-Sugeno mean"
+    try:
+        sugeno_output(ir, o, _rule_errors(ir, _inputs(ir)[1]))
+    except SugenoRange as err:
+        return str(err)
     return None
 
 
