@@ -5,6 +5,9 @@ ranges, every piecewise-linear shape (triangles, trapezoids, shoulders, ramps, p
 intermediate degrees, narrow terms), every supported and/or norm, implication min or prod,
 the hedges very/extremely/any/not, ``not`` over groups (the postfix-program path), weights and
 rules that cover the inputs sparsely (weak firing, small areas, the no-rule default).
+``random_fixed_system(rng, sugeno=True)`` makes some or all outputs Takagi-Sugeno: constant and
+linear terms (slopes up to a few ranges per input range, so values leave the output range as
+nav_speed's do), ``weighted_average`` or ``weighted_sum`` per output, beside Mamdani outputs.
 """
 
 from __future__ import annotations
@@ -45,7 +48,19 @@ def _literal(rng: random.Random, var: str, terms: list[str]) -> str:
     return f"{var} is {rng.choice(HEDGES)}{rng.choice(terms)}"
 
 
-def random_fixed_system(rng: random.Random, name: str = "fx") -> str:
+def _sugeno_term(rng: random.Random, lo: float, hi: float,
+                 ins: list[tuple[float, float]]) -> str:
+    w = hi - lo
+    if rng.random() < 0.4:
+        return f"constant({round(lo + w * rng.uniform(0, 1), 6)})"  # the linter: inside
+    cs = [round(rng.choice([0.0, 1.0, 1.0]) * rng.uniform(-3, 3) * w / (b - a), 6)
+          for a, b in ins]
+    mid = sum(c * 0.5 * (a + b) for c, (a, b) in zip(cs, ins))
+    c0 = round(lo + w * rng.uniform(0, 1) - mid, 6)
+    return "linear(" + ", ".join(str(c) for c in [*cs, c0]) + ")"
+
+
+def random_fixed_system(rng: random.Random, name: str = "fx", sugeno: bool = False) -> str:
     n_in, n_out = rng.randint(1, 3), rng.randint(1, 2)
     lines = [f"system {name} {{",
              f"    and = {rng.choice(AND)}  or = {rng.choice(OR)}  "
@@ -53,8 +68,10 @@ def random_fixed_system(rng: random.Random, name: str = "fx") -> str:
              "defuzzifier = centroid  out_of_range = clamp",
              "}"]
     ins: list[tuple[str, list[str]]] = []
+    ranges: list[tuple[float, float]] = []
     for i in range(n_in):
         lo, hi = _range(rng)
+        ranges.append((lo, hi))
         terms = [f"t{k}" for k in range(rng.randint(1, 4))]
         lines.append(f"input x{i} [{lo}, {hi}] {{")
         if rng.random() < 0.3:
@@ -69,11 +86,16 @@ def random_fixed_system(rng: random.Random, name: str = "fx") -> str:
         lo, hi = _range(rng)
         terms = [f"o{k}" for k in range(rng.randint(1, 5))]
         default = round(lo + (hi - lo) * rng.random(), 6)
-        lines.append(f"output y{j} [{lo}, {hi}] default {default} {{")
-        if rng.random() < 0.4 and len(terms) > 1:
-            lines.append(f"    {' '.join(terms)} = partition(triangle)")
+        if sugeno and (j == 0 or rng.random() < 0.5):
+            how = rng.choice(["weighted_average", "weighted_average", "weighted_sum"])
+            lines.append(f"output y{j} [{lo}, {hi}] default {default} defuzzifier {how} {{")
+            lines.extend(f"    {t} = {_sugeno_term(rng, lo, hi, ranges)}" for t in terms)
         else:
-            lines.extend(f"    {t} = {_term(rng, lo, hi)}" for t in terms)
+            lines.append(f"output y{j} [{lo}, {hi}] default {default} {{")
+            if rng.random() < 0.4 and len(terms) > 1:
+                lines.append(f"    {' '.join(terms)} = partition(triangle)")
+            else:
+                lines.extend(f"    {t} = {_term(rng, lo, hi)}" for t in terms)
         lines.append("}")
         outs.append((f"y{j}", terms))
     lines.append("rules {")

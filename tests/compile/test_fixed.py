@@ -1,5 +1,6 @@
 """The fixed-point C (``fuzzyc compile --float fixed``) on the host: its recorded error bound
-holds against the engine on seeded random input codes, for rules/ and for random systems;
+holds against the engine on seeded random input codes, for rules/ and for random systems
+(Mamdani and Takagi-Sugeno);
 what it cannot carry is refused with a located message; the .c has no floating point.
 
 The long version of the bound check (1e5 points per system) is the documented command
@@ -266,3 +267,91 @@ def test_cli_bad_combinations_are_usage_errors(tmp_path: Path) -> None:
         assert res.returncode == 2, res.stderr
         assert "Traceback" not in res.stderr and "fuzzyc compile" in res.stderr
         assert not (tmp_path / "x").exists()
+
+
+# --- Takagi-Sugeno outputs ---------------------------------------------------------------------
+
+
+def _sugeno_random(seed: int, tmp_path: Path) -> tuple[list[str], int]:
+    """(bound violations, how many Sugeno outputs were checked) of a random Sugeno system."""
+    text = random_fixed_system(random.Random(seed), sugeno=True)
+    d = tmp_path / f"s{seed}"
+    d.mkdir()
+    p = d / "fx.fz"
+    p.write_text(text)
+    try:
+        system = load(str(p))
+    except FuzzyError:
+        return [], 0  # the linter refuses e.g. contradicting rules
+    fixed = generate_fixed(system)
+    reports = check(system, build(system, fixed, d), random_codes(system, 1500, seed))
+    checked = sum(1 for v in system.outputs if v.is_sugeno)
+    return [r.line() for r in reports if r.violations], checked
+
+
+@pytest.mark.parametrize("block", range(4))
+def test_random_sugeno_systems_within_bound(block: int, tmp_path: Path) -> None:
+    """Constant and linear terms (also leaving the output range), weighted_average and
+    weighted_sum, weights, every supported norm and hedge, beside Mamdani outputs."""
+    checked = 0
+    for seed in range(2000 + 6 * block, 2006 + 6 * block):
+        bad, n = _sugeno_random(seed, tmp_path)
+        assert bad == [], (seed, bad)
+        checked += n
+    assert checked >= 3  # most draws load: the test is not vacuous
+
+
+def _mutated_term(path: Path, term: int, codes: int) -> dict[str, str]:
+    """The pair of ``path`` with Sugeno term ``term``'s constant moved by ``codes`` codes."""
+    fixed = generate_fixed(load(str(path)))
+    name = next(n for n in fixed.files if n.endswith(".c"))
+    src = fixed.files[name]
+    m = re.search(r"sg0_b\[\d+\] FZ_ROM = \{ (.*?) \};", src)
+    q = re.search(r"\(A, B in Q(\d+)", src)
+    assert m is not None and q is not None
+    vals = re.findall(r"INT64_C\((-?\d+)\)", m.group(1))
+    vals[term] = str(int(vals[term]) + codes * 2 ** int(q.group(1)))
+    fixed.files[name] = (src[:m.start(1)] + ", ".join(f"INT64_C({v})" for v in vals)
+                         + src[m.end(1):])
+    return fixed.files
+
+
+def test_sugeno_bound_catches_a_moved_term(tmp_path: Path) -> None:
+    """nav_speed's Cruise term 40 codes off (the bound is at most 23 codes there): caught."""
+    system = load(str(ROOT / "rules" / "nav_speed.fz"))
+    fixed = generate_fixed(system)
+    fixed.files = _mutated_term(ROOT / "rules" / "nav_speed.fz", 2, 40)
+    reports = check(system, build(system, fixed, tmp_path), random_codes(system, POINTS, 3))
+    assert any(r.violations for r in reports)
+
+
+def test_sugeno_corners_hand_computed(tmp_path: Path) -> None:
+    """Where one rule fires alone, the C gives that term's value: read off the .fz by hand."""
+    speed = load(str(ROOT / "rules" / "nav_speed.fz"))  # v in [0, 0.3]
+    rows = run_codes(build(speed, generate_fixed(speed), tmp_path),
+                     np.array([[F.CODE_MAX, 0], [F.CODE_MAX, F.CODE_MAX], [0, 0]]))
+    # d = 3, e = 0: Far/Small, Fast = 0.3; e = 3.2: FastTurn = 0.2; d = 0: Creep = a·0 = 0
+    assert rows[:, 0].tolist() == [65535, round(0.2 / 0.3 * 65535), 0]
+    heading = load(str(ROOT / "rules" / "nav_heading.fz"))  # w in [-1, 1]
+    (tmp_path / "h").mkdir()
+    rows = run_codes(build(heading, generate_fixed(heading), tmp_path / "h"),
+                     np.array([[0, 0], [F.CODE_MAX, F.CODE_MAX]]))
+    # e = -3.2: TurnLeft = 0.8; e = 3.2: TurnRight = -0.8
+    assert np.all(np.abs(rows[:, 0] - np.array([0.9, 0.1]) * 65535) <= 0.5)
+
+
+def test_weighted_sum_hand_computed(tmp_path: Path) -> None:
+    """Σ w z unnormalised (the engine does not clamp it): two rules firing together."""
+    p = tmp_path / "ws.fz"
+    p.write_text("system ws { defuzzifier = weighted_sum }\n"
+                 "input x [0, 1] { lo = triangle(0, 0, 1)  hi = triangle(0, 1, 1) }\n"
+                 "output y [-1, 2] default 0 { a = constant(1)  b = linear(2, -1) }\n"
+                 "rules {\n  if x is lo then y is a\n  if x is hi then y is b weight 0.5\n}\n")
+    system = load(str(p))
+    built = build(system, generate_fixed(system), tmp_path)
+    codes = np.array([[16384], [49152], [0], [65535]])
+    rows = run_codes(built, codes)
+    for (c,), got in zip(codes, rows[:, 0]):
+        x = c / 65535
+        y = (1 - x) * 1 + 0.5 * x * (2 * x - 1)
+        assert abs(got - (y + 1) / 3 * 65535) <= 1.0, (c, got)

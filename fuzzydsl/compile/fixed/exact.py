@@ -350,7 +350,7 @@ def _outputs(ir: IR, e_rule: list[float]) -> tuple[Context, list[OutputBound]]:
                     "implication": ir.implication,
                     "h_base": list(np.cumsum([0] + [o.n_terms for o in ir.outputs])),
                     "n_h": sum(o.n_terms for o in ir.outputs),
-                    "sugeno": sg_rows, "has_mamdani": len(sg_rows) < len(ir.outputs),
+                    "sugeno": sg_rows, "has_mamdani": bool(iv_u),  # else only fallbacks
                     "out_sugeno": [int(o.sugeno) for o in ir.outputs]}
     ctx["h_base"] = [int(v) for v in ctx["h_base"]]
     return ctx, bounds
