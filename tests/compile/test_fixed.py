@@ -355,3 +355,16 @@ def test_weighted_sum_hand_computed(tmp_path: Path) -> None:
         x = c / 65535
         y = (1 - x) * 1 + 0.5 * x * (2 * x - 1)
         assert abs(got - (y + 1) / 3 * 65535) <= 1.0, (c, got)
+
+
+def test_sugeno_beyond_int32_codes_is_refused_located(tmp_path: Path) -> None:
+    p = tmp_path / "big.fz"
+    p.write_text("system big { defuzzifier = weighted_average }\n"
+                 "input x [0, 1] { lo = triangle(0, 0, 1)  hi = triangle(0, 1, 1) }\n"
+                 "output y [0, 1] default 0 { a = constant(1)  b = linear(100000, 0) }\n"
+                 "rules {\n  if x is lo then y is a\n  if x is hi then y is b\n}\n")
+    out = tmp_path / "out"
+    res = _cli(str(p), "--target", "c", "--float", "fixed", "-o", str(out))
+    assert res.returncode == 1 and "Traceback" not in res.stderr
+    assert re.match(rf"{re.escape(str(p))}:3:8: fixed point: output 'y': ", res.stderr), res.stderr
+    assert "^" in res.stderr and not out.exists()

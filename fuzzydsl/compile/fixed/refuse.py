@@ -74,8 +74,11 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
         elif ir.implication not in ("min", "prod"):
             why = f"implication = {ir.implication} (the fixed-point centroid needs min or prod)"
         if why is not None:
+            # a Sugeno output beyond int32 codes leaves its range, which lut codes cannot hold
+            hint = ("narrow the linear terms' slopes or widen the output's range" if out.sugeno
+                    else HINT)
             return located(system, f"fixed point: output '{decl.name}': {why}", decl.name_span,
-                           hint=HINT)
+                           hint=hint)
     return None
 
 
