@@ -178,9 +178,9 @@ def sugeno_output(ir: IR, o: int, e_rule: list[float]) -> tuple[SugenoOutput, Ou
     cl = 0
     if kind == "ws":
         m = w_max / 65536 * max(abs(ulo), abs(uhi)) + abs(low_code) + 1
-        if m >= CODE_LIMIT:
+        if m >= CODE_LIMIT // 2:  # K + m (K ≤ 2^30 then) stays an int32 before − K
             raise SugenoRange(f"its weighted sum can reach {m:.3g} codes, beyond the int32 "
-                              "codes' ±2^30")
+                              "codes' ±2^29 that a weighted sum may take")
         k_bias = 1 << math.ceil(math.log2(m + 2))
         # |O·2^F·ΣW| and (K − L₀)·2^(16+F) stay within the budget too
         f = min(f, BUDGET - 2 - w_bits - (abs(offset) + 1).bit_length(),
