@@ -3,45 +3,24 @@ check that every family can be drawn (a passable gap, placeable obstacles, scena
 
 from __future__ import annotations
 
-import re
-import sys
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
-
-from ..sim.scenario import ScenarioIssue, _issues, _line_of
+from ..sim.scenario import ScenarioIssue, _line_of
+from ..sim.spec_files import read_spec_text, validated
 from .families import scenario_files, try_place
 from .spec import BODY_RADIUS_MM, ScenariosFamily, ScenesFamily, SpecError, SweepSpec
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # the tomli backport, a dependency on 3.10
-    import tomli as tomllib
 
 __all__ = ["load_spec", "parse_spec"]
 
 
 def load_spec(path: str | Path) -> SweepSpec:
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise SpecError(str(p), [ScenarioIssue("", e.strerror or str(e))]) from None
-    return parse_spec(text, str(p), p.parent)
+    text, base = read_spec_text(path, SpecError)
+    return parse_spec(text, str(path), base)
 
 
 def parse_spec(text: str, source: str = "<spec>", base: Path | None = None) -> SweepSpec:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        m, c = re.search(r"line (\d+)", str(e)), re.search(r"column (\d+)", str(e))
-        raise SpecError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None,
-                                               int(c.group(1)) if c else None)], text) from None
-    try:
-        spec = SweepSpec.model_validate(data)
-    except ValidationError as e:
-        raise SpecError(source, _issues(e, data, text, tag="kind"), text) from None
+    spec = validated(SweepSpec, text, source, SpecError)
     spec._source = source
     spec._base = base or Path.cwd()
     _check_feasible(spec, text)

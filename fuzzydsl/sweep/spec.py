@@ -49,7 +49,8 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
-from ..sim.scenario import ScenarioError, ScenarioIssue, SimulationSpec
+from ..sim.scenario import SimulationSpec
+from ..sim.spec_files import SpecFileError
 
 from .. import data
 
@@ -58,16 +59,10 @@ PAPER_DIR = data.scenarios_dir()
 BODY_RADIUS_MM = 180.0
 
 
-class SpecError(ScenarioError):
+class SpecError(SpecFileError):
     """A user error in a sweep spec (``path:line:col: key: message`` + the line and a caret)."""
 
-    def __init__(self, source: str, issues: list[ScenarioIssue], text: str | None = None) -> None:
-        super().__init__(source, issues, text)
-        self.args = (str(self.args[0]).replace("invalid scenario", "invalid sweep spec", 1)
-                     .replace("cannot read scenario", "cannot read sweep spec", 1),)
-
-    def __str__(self) -> str:
-        return str(self.args[0])
+    kind = "sweep spec"
 
 
 class _Strict(BaseModel):

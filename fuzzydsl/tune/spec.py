@@ -44,34 +44,23 @@ from __future__ import annotations
 import csv
 import io
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib  # type: ignore[import-not-found, unused-ignore]
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
 from ..errors import FuzzyError
 from ..model import System
-from ..sim.scenario_errors import ScenarioError, ScenarioIssue, _issues, _line_of
+from ..sim.scenario_errors import ScenarioIssue, _line_of
+from ..sim.spec_files import SpecFileError, read_spec_text, validated
 from .params import Parameter, PathError, resolve
 
 
-class TuneSpecError(ScenarioError):
+class TuneSpecError(SpecFileError):
     """A user error in a tuning spec (``path:line:col: key: message`` + the line and a caret)."""
 
-    def __init__(self, source: str, issues: list[ScenarioIssue], text: str | None = None) -> None:
-        super().__init__(source, issues, text)
-        self.args = (str(self.args[0]).replace("invalid scenario", "invalid tuning spec", 1)
-                     .replace("cannot read scenario", "cannot read tuning spec", 1),)
-
-    def __str__(self) -> str:
-        return str(self.args[0])
+    kind = "tuning spec"
 
 
 class _Strict(BaseModel):
@@ -187,27 +176,12 @@ class Problem:
 
 
 def load_problem(path: str | Path) -> Problem:
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise TuneSpecError(str(p), [ScenarioIssue("", e.strerror or str(e))]) from None
-    return parse_problem(text, str(p), p.parent)
+    text, base = read_spec_text(path, TuneSpecError)
+    return parse_problem(text, str(path), base)
 
 
 def parse_problem(text: str, source: str = "<spec>", base: Path | None = None) -> Problem:
-    import re
-
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        m, c = re.search(r"line (\d+)", str(e)), re.search(r"column (\d+)", str(e))
-        raise TuneSpecError(source, [ScenarioIssue("<toml>", str(e), int(m.group(1)) if m else None,
-                                                   int(c.group(1)) if c else None)], text) from None
-    try:
-        spec = TuneSpec.model_validate(data)
-    except ValidationError as e:
-        raise TuneSpecError(source, _issues(e, data, text, tag="kind"), text) from None
+    spec = validated(TuneSpec, text, source, TuneSpecError)
     spec._source = source
     spec._base = base or Path.cwd()
     return _check(spec, text)
