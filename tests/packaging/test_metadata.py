@@ -27,8 +27,8 @@ PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
 def test_one_version_number() -> None:
     project = PYPROJECT["project"]
     assert "version" not in project and "version" in project["dynamic"]
-    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "fuzzydsl.__version__"}
-    assert importlib.metadata.version("fuzzydsl") == fuzzydsl.__version__
+    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "fuzzydsl.version.__version__"}
+    assert importlib.metadata.version("fuzzydsl") == fuzzydsl.__version__ == fuzzydsl.version.__version__
     out = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "--version"], capture_output=True,
                          text=True)
     assert out.stdout.strip() == f"fuzzyc {fuzzydsl.__version__}"
