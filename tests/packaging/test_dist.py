@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import tarfile
@@ -149,3 +150,24 @@ def _finish(proc: subprocess.Popen[str], args: tuple[str, ...], code: int = 0) -
         raise
     assert proc.returncode == code, (args, proc.returncode, out[-2000:], err[-2000:])
     return out + err
+
+
+def test_a_users_mypy_sees_the_installed_wheels_types(venv: Path, tmp_path: Path) -> None:
+    """py.typed ships in the wheel: mypy, pointed at the fresh venv's interpreter (PEP 561: it
+    finds the installed package there, not this checkout), reads real types, not Any."""
+    pytest.importorskip("mypy", reason="mypy is in the dev extras")
+    (tmp_path / "user.py").write_text(
+        "import fuzzydsl\n"
+        "system = fuzzydsl.load('x.fz')\n"
+        "reveal_type(system)\n"
+        "reveal_type(system.evaluate({'e': 0.1, 'ed': [0.0, 0.5]}))\n", encoding="utf-8")
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--no-error-summary", "--follow-imports=silent",
+         "--python-executable", str(venv / "python"), "--cache-dir", str(tmp_path / ".cache"),
+         "user.py"], cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        env={k: v for k, v in _env().items() if k != "MYPYPATH"})
+    revealed = re.findall(r'note: Revealed type is "(.*)"', done.stdout)
+    assert "error" not in done.stdout, done.stdout  # e.g. "missing library stubs or py.typed marker"
+    assert len(revealed) == 2, done.stdout + done.stderr
+    assert re.fullmatch(r"fuzzydsl\.model(\.system)?\.System", revealed[0]), revealed
+    assert revealed[1] == "fuzzydsl.evaluation.Evaluation", revealed
