@@ -22,7 +22,8 @@ from ..errors import CompileError, located
 from ..lut import LookupTable, compiler_version, source_hash
 from ..names import comment_text, unique_idents
 from . import formats as F
-from .exact import OutputBound, exact_tables
+from .exact import exact_tables
+from .shared import OutputBound
 from .refuse import exact_refusal
 
 MAX_LUT_INPUTS = 8  # 2^n corner codes live on the stack: 256 of them at most

@@ -8,7 +8,7 @@ against the engine within the recorded bound (the documented long check)::
 
 The harness reads one line of input codes per point on stdin and prints the output codes (and,
 in exact mode, the areas). Exact mode: every point must satisfy
-``|code − engine code| ≤ ERR_CODES + ERR_PER_AREA / area`` (``exact.OutputBound``), the engine
+``|code − engine code| ≤ ERR_CODES + ERR_PER_AREA / area`` (``shared.OutputBound``), the engine
 evaluated at the codes' values. Lut mode: ``|code − float table code|`` within the proven part
 (``table``), and the distance to the engine is reported next to the table's recorded error.
 Exit status 1 when a bound fails.

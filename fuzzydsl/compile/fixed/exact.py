@@ -49,24 +49,11 @@ from typing import Any
 import numpy as np
 
 from ...ir import AND, IR, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OP_OR, OutputIR
-from ...membership import SHAPES
 from . import formats as F
+from .shared import OutputBound, input_polyline
+from .sugeno import sugeno_context
 
 Context = dict[str, Any]
-
-
-@dataclass(frozen=True)
-class OutputBound:
-    """|code_fixed − code_engine| ≤ constant + per_area / area (output codes)."""
-
-    name: str
-    constant: float
-    per_area: float
-    e_h: float
-    e_a: float
-
-    def codes(self, area: float) -> float:
-        return float("inf") if area <= 0 else self.constant + self.per_area / area
 
 
 @dataclass
@@ -76,19 +63,6 @@ class ExactTables:
 
 
 # --- inputs -------------------------------------------------------------------------------------
-
-
-def _input_polyline(shape: str, params: tuple[float, ...], low: float,
-                    high: float) -> tuple[np.ndarray, np.ndarray]:
-    poly = SHAPES[shape].polyline
-    assert poly is not None  # refuse.exact_refusal let only piecewise-linear shapes through
-    xs, ys = (np.asarray(a, dtype=float) for a in poly(params, low, high))
-    # a vertical edge at the universe's end: only the inner value is ever reached
-    if len(xs) > 1 and xs[0] == xs[1]:
-        xs, ys = xs[1:], ys[1:]
-    if len(xs) > 1 and xs[-1] == xs[-2]:
-        xs, ys = xs[:-1], ys[:-1]
-    return xs, ys
 
 
 def _inputs(ir: IR) -> tuple[Context, list[list[float]]]:
@@ -101,7 +75,7 @@ def _inputs(ir: IR) -> tuple[Context, list[list[float]]]:
     for var in ir.inputs:
         errs = []
         for t in range(var.n_terms):
-            xs, ys = _input_polyline(var.shape(t), var.term_params(t), var.low, var.high)
+            xs, ys = input_polyline(var.shape(t), var.term_params(t), var.low, var.high)
             first.append(len(px))
             ps = [F.position(x, var.low, var.high) for x in xs]
             ms = [F.q16(y) for y in ys]
@@ -295,8 +269,6 @@ def _outputs(ir: IR, e_rule: list[float]) -> tuple[Context, list[OutputBound]]:
     fallback: list[int] = []
     bounds: list[OutputBound] = []
     most = 1
-    from .sugeno import sugeno_context  # here: sugeno.py imports OutputBound from this module
-
     sg_rows, sg_bounds = sugeno_context(ir, e_rule)
     for o, out in enumerate(ir.outputs):
         out_first.append(len(iv_u))

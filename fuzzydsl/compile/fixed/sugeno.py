@@ -53,7 +53,7 @@ from typing import Any
 
 from ...ir import AND, IR, OutputIR
 from . import formats as F
-from .exact import OutputBound
+from .shared import OutputBound, input_polyline
 
 BUDGET = 62  # bits every uint64/int64 sum stays below
 MAX_F = 20
@@ -106,10 +106,8 @@ def _box(a: list[float], b: float, box: Box | None = None) -> tuple[float, float
 def _support(ir: IR, i: int, t: int) -> tuple[float, float]:
     """The codes where input term t of input i can have μ > 0 in the engine or the C: its
     polyline's support widened by one code each side (vertices rounded to positions)."""
-    from .exact import _input_polyline
-
     var = ir.inputs[i]
-    xs, ys = _input_polyline(var.shape(t), var.term_params(t), var.low, var.high)
+    xs, ys = input_polyline(var.shape(t), var.term_params(t), var.low, var.high)
     pos = [k for k in range(len(ys)) if ys[k] > 0]
     if not pos:
         return (0.0, 0.0)
