@@ -16,6 +16,7 @@ from .compile import load_lut
 # the layers above the model register themselves with it (System.evaluate, System.compile)
 from . import engine as _engine  # noqa: F401,E402
 from .compile import native as _native  # noqa: F401,E402
+from .type2 import engine as _type2  # noqa: F401,E402  (interval type-2 systems)
 
 from .version import __version__  # noqa: E402
 

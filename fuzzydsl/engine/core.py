@@ -45,6 +45,20 @@ def register_backend(name: str, build: Callable[[System], Kernel]) -> None:
     BACKENDS[name] = build
 
 
+#: (claims, build, why) of the systems this engine does not evaluate, registered by the layer that
+#: does (``fuzzydsl.type2``: interval type-2): ``System.evaluate`` builds theirs, ``Engine``
+#: refuses them with ``why``'s located message.
+SystemKind = tuple[Callable[[System], bool], Callable[[System, str], Evaluator],
+                   Callable[[System], "tuple[str, Span] | None"]]
+SYSTEM_KINDS: list[SystemKind] = []
+
+
+def register_system_kind(claims: Callable[[System], bool],
+                         build: Callable[[System, str], Evaluator],
+                         why: Callable[[System], "tuple[str, Span] | None"]) -> None:
+    SYSTEM_KINDS.append((claims, build, why))
+
+
 class Engine:
     """Evaluate one system on batches of points (see ``fuzzydsl.engine`` for the semantics).
 
@@ -63,6 +77,10 @@ class Engine:
         if backend != "numpy" and backend not in BACKENDS:
             known = ", ".join(["numpy", *BACKENDS])
             raise ValueError(f"unknown backend {backend!r}; expected one of {known}")
+        for claims, _, why in SYSTEM_KINDS:
+            reason = why(system) if claims(system) else None
+            if reason is not None:
+                raise FuzzyValueError(reason[0], reason[1], path=system.path)
         self.system = system
         self.backend = backend
         self._local = threading.local()
@@ -274,6 +292,9 @@ def engine_of(system: System) -> Engine:
 
 
 def _build(system: System, backend: str) -> Evaluator:
+    for claims, build, _ in SYSTEM_KINDS:
+        if claims(system):
+            return build(system, backend)
     return Engine(system, backend=backend)
 
 

@@ -16,7 +16,7 @@ offending span; the loader adds the file path and text.
 
 from .base import (AGGREGATIONS, ALIASES, DEFUZZIFIERS, HEDGES, MAMDANI_DEFUZZIFIERS,
                    MAX_MAGNITUDE, MAX_NESTING, MAX_RESOLUTION, MIN_RELATIVE_WIDTH, NO_SPAN,
-                   OUT_OF_RANGE, SNORMS, SUGENO_DEFUZZIFIERS, TNORMS, Frozen, Metadata, Name, Span,
+                   OUT_OF_RANGE, SNORMS, SUGENO_DEFUZZIFIERS, TNORMS, TYPE_REDUCTIONS, Frozen, Metadata, Name, Span,
                    SpanMap, canonical, check_resolution, span_of)
 from .rules import (And, Cell, Consequent, Expression, Is, Not, Or, Rule, Table, TableCell,
                     TableRow, propositions)
@@ -27,7 +27,7 @@ from .variables import Term, Variable
 __all__ = ["AGGREGATIONS", "ALIASES", "DEFUZZIFIERS", "EXACT_AGGREGATIONS", "EXACT_IMPLICATIONS",
            "HEDGES", "MAMDANI_DEFUZZIFIERS", "MAX_MAGNITUDE", "MAX_NESTING", "MAX_RESOLUTION",
            "MIN_RELATIVE_WIDTH", "NO_SPAN", "OUT_OF_RANGE", "SNORMS", "SUGENO_DEFUZZIFIERS",
-           "TNORMS", "And", "Cell", "Consequent", "EngineFactory", "Evaluator", "Expression",
+           "TNORMS", "TYPE_REDUCTIONS", "And", "Cell", "Consequent", "EngineFactory", "Evaluator", "Expression",
            "Findings", "Frozen", "Is", "Metadata", "Name", "Not", "Or", "Rule", "Settings", "Span",
            "SpanMap", "System", "Table", "TableCell", "TableRow", "Term", "Variable", "canonical",
            "check_resolution", "exact_obstacle", "propositions", "provide_engine", "span_of"]

@@ -66,6 +66,8 @@ MAMDANI_DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
 SUGENO_DEFUZZIFIERS = ("weighted_average", "weighted_sum")
 DEFUZZIFIERS = MAMDANI_DEFUZZIFIERS + SUGENO_DEFUZZIFIERS
 OUT_OF_RANGE = ("clamp", "error")
+#: interval type-2 type reduction (MATLAB's TypeReductionMethod: karnikmendel, ekm, iasc, eiasc)
+TYPE_REDUCTIONS = ("karnik_mendel", "ekm", "iasc", "eiasc")
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
 
 ALIASES = {
@@ -74,6 +76,7 @@ ALIASES = {
     "maximum": "max", "probabilistic_sum": "probor", "algebraic_sum": "probor",
     "mean_of_maximum": "mom", "smallest_of_maximum": "som", "largest_of_maximum": "lom",
     "wtaver": "weighted_average", "wtsum": "weighted_sum",
+    "karnikmendel": "karnik_mendel", "km": "karnik_mendel", "enhanced_karnik_mendel": "ekm",
 }
 
 

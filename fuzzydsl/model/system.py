@@ -18,8 +18,9 @@ from pydantic import Field, model_validator
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..evaluation import Evaluation, Inputs
 from ..membership import SHAPES
+from ..type2.fou import system_obstacle
 from .base import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, MAMDANI_DEFUZZIFIERS, NO_SPAN, SNORMS,
-                   SUGENO_DEFUZZIFIERS, TNORMS, Frozen, Metadata, Name, Span, SpanMap,
+                   SUGENO_DEFUZZIFIERS, TNORMS, TYPE_REDUCTIONS, Frozen, Metadata, Name, Span, SpanMap,
                    check_resolution)
 from .rules import Rule, Table, propositions
 from .variables import Variable
@@ -79,6 +80,7 @@ class Settings(Frozen):
     defuzzifier: str = "centroid"
     resolution: int | Literal["exact"] | None = None  # None: exact where possible, else 101
     out_of_range: Literal["clamp", "error"] = "clamp"
+    type_reduction: str = "karnik_mendel"  # interval type-2 systems only (fuzzydsl.type2)
     spans: Any = Field(default_factory=SpanMap)  # where each setting was written (a SpanMap)
 
     @model_validator(mode="after")
@@ -86,7 +88,8 @@ class Settings(Frozen):
         if not isinstance(self.spans, SpanMap):
             object.__setattr__(self, "spans", SpanMap(self.spans or {}))
         for key, allowed in (("and_", TNORMS), ("or_", SNORMS), ("implication", TNORMS),
-                             ("aggregation", AGGREGATIONS), ("defuzzifier", DEFUZZIFIERS)):
+                             ("aggregation", AGGREGATIONS), ("defuzzifier", DEFUZZIFIERS),
+                             ("type_reduction", TYPE_REDUCTIONS)):
             value = getattr(self, key)
             if value not in allowed:
                 name = key.rstrip("_")
@@ -133,6 +136,9 @@ class System(Frozen):
             self._check_table(i, table)
         for rule in self.rules:
             self._check_rule(rule)
+        type2 = system_obstacle(self)
+        if type2 is not None:
+            raise FuzzyValueError(*type2)
         return self
 
     # -- equality: what the system means, not where it was read from --

@@ -8,6 +8,7 @@ from pydantic import model_validator
 
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES, SHAPES
+from ..type2.fou import Lower, check_term
 from .base import (MAMDANI_DEFUZZIFIERS, MAX_MAGNITUDE, MIN_RELATIVE_WIDTH, NO_SPAN,
                    SUGENO_DEFUZZIFIERS, Frozen, Span, check_resolution)
 
@@ -24,6 +25,7 @@ class Term(Frozen):
     span: Span = NO_SPAN
     name_span: Span = NO_SPAN
     partition: str | None = None  # e.g. "triangle" when made by partition(triangle)
+    lower: Lower | None = None  # interval type-2: the lower membership function (fuzzydsl.type2)
 
     @model_validator(mode="after")
     def _check(self) -> "Term":
@@ -38,6 +40,7 @@ class Term(Frozen):
         msg = shape.check(self.params)
         if msg:
             raise FuzzyValueError(f"term '{self.name}': {self.shape}: {msg}", self.span)
+        check_term(self)
         return self
 
     @property

@@ -17,12 +17,13 @@ from ..model import (HEDGES, MAX_MAGNITUDE, And, Cell, Consequent, Is, Name, Not
                      Settings, Span, check_resolution, Table, TableRow, Term, Variable, canonical)
 from .lexer import KEYWORDS, UNSAFE_CHARACTERS
 from .lexer import token_span as _span  # short: it is on nearly every line
+from ..type2.fou import lower_from_args
 from .partition import PARTITION_SHAPES, PendingTerm
 
 M = TypeVar("M", bound=BaseModel)
 
 SETTING_KEYS = ("and", "or", "implication", "aggregation", "defuzzifier", "resolution",
-                "out_of_range")
+                "out_of_range", "type_reduction")
 INPUT_OPTIONS = ("out_of_range",)
 OUTPUT_OPTIONS = ("defuzzifier", "resolution")
 
@@ -72,6 +73,14 @@ class ToModel(Transformer[Token, Any]):
     def pair(self, children: list[Token]) -> tuple[str, Any, Any]:
         x, y = children
         return ("pair", (_number(x), _number(y)), x)
+
+    def keyword_pair(self, children: list[Token]) -> tuple[str, Any, Any]:
+        key, x, y = children
+        return ("keyword_pair", (str(key), (_number(x), _number(y))), key)
+
+    def keyword_call(self, children: list[Any]) -> tuple[str, Any, Any]:
+        key, call = children
+        return ("keyword_call", (str(key), call), key)
 
     @v_args(meta=True)
     def call(self, meta: Any, children: list[Any]) -> _Call:
@@ -304,6 +313,12 @@ def _option_value(key: str, tok: Token) -> int | str:
     if key == "out_of_range" and value not in ("clamp", "error"):
         raise FuzzyValueError(f"out_of_range must be 'clamp' or 'error'; got '{tok}'", _span(tok),
                               hint=did_you_mean(value, ("clamp", "error")))
+    if key == "type_reduction":
+        from ..model import TYPE_REDUCTIONS
+        if value not in TYPE_REDUCTIONS:
+            raise FuzzyValueError(f"unknown type reduction '{tok}'", _span(tok),
+                                  hint=did_you_mean(value, TYPE_REDUCTIONS)
+                                  or f"type reductions are {', '.join(TYPE_REDUCTIONS)}")
     if key == "defuzzifier":
         from ..model import DEFUZZIFIERS
         if value not in DEFUZZIFIERS:
@@ -326,7 +341,8 @@ def _build(cls: type[M], **kwargs: Any) -> M:
 
 def _term(name: Token, call: _Call) -> Term:
     params: list[float] = []
-    for kind, value, tok in call.args:
+    args, lower = lower_from_args(call.args, _lower_shape, _keyword_number, _span)
+    for kind, value, tok in args:
         if kind == "number":
             params.append(value)
         elif kind == "pair":
@@ -341,7 +357,27 @@ def _term(name: Token, call: _Call) -> Term:
                                   f"{len(alias.order)} parameters (MATLAB's order); got "
                                   f"{len(values)}", call.span)
         shape, values = alias.shape, alias.to_shape(values)
-    return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name))
+    return Term(name=str(name), shape=shape, params=values, span=call.span, name_span=_span(name),
+                lower=lower)
+
+
+def _lower_shape(call: _Call) -> tuple[str, tuple[float, ...]]:
+    """An explicit lower MF (``lower=triangle(0.2, 0.5, 0.8)``): its shape and numbers."""
+    params: list[float] = []
+    for kind, value, tok in call.args:
+        if kind == "number":
+            params.append(value)
+        elif kind == "pair":
+            params.extend(value)
+        else:
+            raise FuzzyValueError(f"lower={call.name}(...) takes numbers; got '{tok}'", _span(tok))
+    return str(call.name), tuple(params)
+
+
+def _keyword_number(tok: Token) -> float:
+    if tok.type != "NUMBER":
+        raise FuzzyValueError(f"expected a number, got '{tok}'", _span(tok))
+    return _number(tok)
 
 
 def _partition(names: list[Token], call: _Call) -> list[PendingTerm]:
