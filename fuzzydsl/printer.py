@@ -32,7 +32,8 @@ INDENT = "    "
 # system settings in their canonical order: (key as written, Settings field)
 SETTING_ORDER = (("and", "and_"), ("or", "or_"), ("implication", "implication"),
                  ("aggregation", "aggregation"), ("defuzzifier", "defuzzifier"),
-                 ("resolution", "resolution"), ("out_of_range", "out_of_range"))
+                 ("resolution", "resolution"), ("out_of_range", "out_of_range"),
+                 ("type_reduction", "type_reduction"))
 
 _UNIT = re.compile(r"[A-Za-z%°µ][A-Za-z0-9%°µ/^*.·-]*")
 _KEYWORDS = {"system", "input", "output", "unit", "default", "rules", "if", "then", "is", "and",
@@ -140,6 +141,8 @@ def variable_header(v: Variable) -> str:
 def _partition_matches(terms: Sequence[Term], lo: float, hi: float) -> bool:
     from .text.partition import partition_term
 
+    if any(t.lower is not None for t in terms):
+        return False  # partition(...) makes type-1 terms
     tag = terms[0].partition or ""
     shape, _, rest = tag.partition(",")
     shoulders = "false" not in rest
@@ -186,7 +189,26 @@ def _call(term: Term) -> str:
         args = ", ".join(f"({number(p[k])}, {number(p[k + 1])})" for k in range(0, len(p), 2))
     else:
         args = ", ".join(number(x) for x in p)
+    if term.lower is not None:  # interval type-2 (fuzzydsl.type2): MATLAB's name-value pairs
+        args += _lower_args(term)
     return f"{term.shape}({args})"
+
+
+def _lower_args(term: Term) -> str:
+    lw = term.lower
+    assert lw is not None
+    parts = []
+    if lw.shape is not None:
+        inner = ", ".join(number(x) for x in lw.params)
+        parts.append(f"lower={lw.shape}({inner})")
+    if lw.scale != 1.0 or lw.is_identity:
+        parts.append(f"lower_scale={number(lw.scale)}")
+    left, right = lw.lag
+    if left != right:
+        parts.append(f"lower_lag=({number(left)}, {number(right)})")
+    elif left != 0.0:
+        parts.append(f"lower_lag={number(left)}")
+    return "".join(", " + part for part in parts)
 
 
 def term_def(group: Sequence[Term]) -> tuple[str, str]:

@@ -6,5 +6,6 @@ import line below.
 """
 
 from . import avoidance, fuzzy_pi, pi, rule_nav, straight, two_fuzzy_pi  # noqa: F401
+from . import type2  # noqa: F401  (interval type-2 avoidance, issue 16)
 
-__all__ = ["avoidance", "fuzzy_pi", "pi", "rule_nav", "straight", "two_fuzzy_pi"]
+__all__ = ["avoidance", "fuzzy_pi", "pi", "rule_nav", "straight", "two_fuzzy_pi", "type2"]
