@@ -32,42 +32,61 @@ Array = NDArray[np.float64]
 
 
 class Sums:
-    """Prefix sums of one batch: the numerator and denominator of either end at any k."""
+    """Prefix and suffix sums of one batch: the numerator and denominator of either end at any
+    switch point k. Both are sums of the points' own products, never a total minus a prefix: a
+    tiny degree next to large ones would cancel away (1 + 1e-216 − 1 = 0) and its point, the
+    only one with weight at some k, would vanish."""
 
     def __init__(self, x: Array, lo: Array, hi: Array) -> None:
         n = lo.shape[1]
         x = np.broadcast_to(x, lo.shape)
         self.x = x
-        delta = hi - lo
-        zero = np.zeros((1, n))
-        self.px_delta = np.concatenate([zero, np.cumsum(x * delta, axis=0)])  # (R + 1, N)
-        self.p_delta = np.concatenate([zero, np.cumsum(delta, axis=0)])
-        self.x_lo, self.s_lo = np.sum(x * lo, axis=0), np.sum(lo, axis=0)
-        self.x_hi, self.s_hi = np.sum(x * hi, axis=0), np.sum(hi, axis=0)
+        self.pre_xhi, self.pre_hi = _prefix(x * hi), _prefix(hi)
+        self.pre_xlo, self.pre_lo = _prefix(x * lo), _prefix(lo)
+        self.suf_xhi, self.suf_hi = _suffix(x * hi), _suffix(hi)
+        self.suf_xlo, self.suf_lo = _suffix(x * lo), _suffix(lo)
         self.cols = np.arange(n)
         self.R = lo.shape[0]
+        #: what rounding can move a centroid by: a few ulps of the largest |x| of the column
+        self.tol = 8 * np.finfo(np.float64).eps * np.max(np.abs(x), axis=0)
 
     def left(self, k: NDArray[np.intp]) -> Array:
         """Σxw/Σw with hi on the k leftmost points, lo on the rest (+inf where Σw = 0)."""
-        num = self.x_lo + self.px_delta[k, self.cols]
-        den = self.s_lo + self.p_delta[k, self.cols]
+        c = self.cols
+        num = self.pre_xhi[k, c] + self.suf_xlo[k, c]
+        den = self.pre_hi[k, c] + self.suf_lo[k, c]
         return _ratio(num, den, np.inf)
 
     def right(self, k: NDArray[np.intp]) -> Array:
         """Σxw/Σw with lo on the k leftmost points, hi on the rest (−inf where Σw = 0)."""
-        num = self.x_hi - self.px_delta[k, self.cols]
-        den = self.s_hi - self.p_delta[k, self.cols]
+        c = self.cols
+        num = self.pre_xlo[k, c] + self.suf_xhi[k, c]
+        den = self.pre_lo[k, c] + self.suf_hi[k, c]
         return _ratio(num, den, -np.inf)
 
-    def below(self, y: Array) -> NDArray[np.intp]:
-        """How many points lie at or left of y, per column (where the switch goes)."""
-        return np.asarray(np.sum(self.x <= y, axis=0), dtype=np.intp)
+    def below(self, y: Array, strict: bool) -> NDArray[np.intp]:
+        """How many points lie left of y (``strict``) or at or left of it, per column: where
+        the switch goes. A point exactly at y moves neither end in exact arithmetic; both ends
+        give it its lower degree, so that a centroid rounded onto a point cannot keep the
+        point's upper degree that exact arithmetic would have dropped."""
+        below = self.x < y if strict else self.x <= y
+        return np.asarray(np.sum(below, axis=0), dtype=np.intp)
 
     def point(self, k: NDArray[np.intp]) -> Array:
         """x of the (k+1)-th point per column (+inf past the last)."""
         inside = k < self.R
         xs = self.x[np.minimum(k, self.R - 1), self.cols]
         return np.where(inside, xs, np.inf)
+
+
+def _prefix(a: Array) -> Array:
+    """(R + 1, N): row k is the sum of the first k rows."""
+    return np.concatenate([np.zeros((1, a.shape[1])), np.cumsum(a, axis=0)])
+
+
+def _suffix(a: Array) -> Array:
+    """(R + 1, N): row k is the sum of the rows from k on (row R: 0)."""
+    return np.concatenate([np.cumsum(a[::-1], axis=0)[::-1], np.zeros((1, a.shape[1]))])
 
 
 def _ratio(num: Array, den: Array, empty: float) -> Array:
@@ -78,13 +97,16 @@ def _ratio(num: Array, den: Array, empty: float) -> Array:
 def _fixed_point(s: Sums, k: NDArray[np.intp], side: Callable[[NDArray[np.intp]], Array]) -> Array:
     """Iterate k ← (points at or left of y(k)) until it stops moving (at most R + 1 steps:
     the sequence of centroids is monotone, Mendel 2001)."""
+    strict = side == s.left  # yl: hi strictly left of y; yr: hi strictly right of it
     y = side(k)
     for _ in range(s.R + 2):
-        k_new = s.below(y)
+        k_new = s.below(y, strict)
         y_new = side(k_new)
-        # a switch that leaves no weight (a lone point exactly at y given its lower degree 0)
-        # is no candidate: the centroid is where it was
-        moved = (k_new != k) & (np.isfinite(y_new) | ~np.isfinite(y))
+        # Each move of k improves the end (Mendel's proof); one that does not is rounding (a
+        # centroid rounded onto a point), and a switch that leaves no weight is no candidate:
+        # either way the end is where it was.
+        better = (y_new < y + s.tol) if strict else (y_new > y - s.tol)
+        moved = (k_new != k) & ((np.isfinite(y_new) & better) | ~np.isfinite(y))
         if not moved.any():
             break
         k = np.where(moved, k_new, k)
@@ -95,8 +117,8 @@ def _fixed_point(s: Sums, k: NDArray[np.intp], side: Callable[[NDArray[np.intp]]
 def karnik_mendel(s: Sums, lo: Array, hi: Array) -> tuple[Array, Array]:
     theta = 0.5 * (lo + hi)
     start = _ratio(np.sum(s.x * theta, axis=0), np.sum(theta, axis=0), np.inf)
-    k = s.below(start)
-    return _fixed_point(s, k, s.left), _fixed_point(s, k, s.right)
+    return (_fixed_point(s, s.below(start, True), s.left),
+            _fixed_point(s, s.below(start, False), s.right))
 
 
 def ekm(s: Sums, lo: Array, hi: Array) -> tuple[Array, Array]:
@@ -124,11 +146,16 @@ def _walk_up(s: Sums, side: Callable[[NDArray[np.intp]], Array]) -> Array:
     y = side(k)
     going = np.ones(n, dtype=bool)
     for _ in range(s.R):
-        going &= s.point(k) < y
+        # a tie goes on: the next point at y leaves y where it is in exact arithmetic, and
+        # rounding may have put y onto a point it lies strictly beyond
+        going &= s.point(k) <= y
         if not going.any():
             break
         y_new = side(k + going)
-        going &= np.isfinite(y_new) | ~np.isfinite(y)  # no step onto a switch with no weight
+        # no step onto a switch with no weight, and none that makes the end worse (only
+        # rounding can: in exact arithmetic a step taken here never does)
+        worse = (y_new > y + s.tol) if side == s.left else (y_new < y - s.tol)
+        going &= (np.isfinite(y_new) & ~worse) | ~np.isfinite(y)
         k = k + going
         y = np.where(going, y_new, y)
     return y
@@ -140,11 +167,11 @@ def _walk_down(s: Sums) -> Array:
     y = s.right(k)
     going = np.ones(n, dtype=bool)
     for _ in range(s.R):
-        going &= (k > 0) & (s.x[np.maximum(k - 1, 0), s.cols] > y)
+        going &= (k > 0) & (s.x[np.maximum(k - 1, 0), s.cols] >= y)
         if not going.any():
             break
         y_new = s.right(k - going)
-        going &= np.isfinite(y_new) | ~np.isfinite(y)
+        going &= (np.isfinite(y_new) & (y_new >= y - s.tol)) | ~np.isfinite(y)
         k = k - going
         y = np.where(going, y_new, y)
     return y
