@@ -7,6 +7,7 @@ import re
 from dataclasses import dataclass, field
 
 from ...errors import FuzzyError, FuzzySyntaxError, FuzzyValueError
+from ...type2 import fis as fis2
 from ...model import (And, Consequent, Expression, Is, Or, Rule, Settings, Span, System, Term,
                       Variable)
 from ..common import (Kind, LOST, NOTE, NUMBER, Imported, Loss, Namer, UnsupportedError,
@@ -156,7 +157,7 @@ class _Reader:
         if system is None:
             raise FuzzySyntaxError("no [System] section: is this a .fis file?", Span(1, 1, 1, 2))
         known = {"name", "type", "version", "numinputs", "numoutputs", "numrules", "andmethod",
-                 "ormethod", "impmethod", "aggmethod", "defuzzmethod"}
+                 "ormethod", "impmethod", "aggmethod", "defuzzmethod", "typereductionmethod"}
         for key, e in system.entries.items():
             if key not in known:
                 self.losses.append(Loss(f"[System] field '{e.key}' has no meaning in fuzzydsl and "
@@ -165,12 +166,16 @@ class _Reader:
         raw_name = self._string(name_e) if name_e else "fis"
         name = self.namer(raw_name, (), "system", name_e.value_span if name_e else None)
         type_e = self._need(system, "Type")
-        kind = self._string(type_e).lower()
+        kind, self.type2 = fis2.read_kind(self._string(type_e).lower())
         if kind not in ("mamdani", "sugeno"):
             raise UnsupportedError(f"FIS type '{kind}' is not supported; fuzzydsl reads 'mamdani' "
                                    "and 'sugeno' systems", type_e.value_span)
         sugeno = kind == "sugeno"
         settings = self._settings(system, sugeno)
+        tr = system.entries.get("typereductionmethod")
+        if tr is not None and self.type2:  # interval type-2 (fuzzydsl.type2.fis)
+            settings = settings.model_copy(update={"type_reduction": fis2.read_reduction(
+                self._string(tr), tr.value_span)})
 
         n_in = self._count(system, "NumInputs", by_name, "input")
         n_out = self._count(system, "NumOutputs", by_name, "output")
@@ -283,7 +288,8 @@ class _Reader:
             raise FuzzySyntaxError(f"{e.key} takes 'name':'type',[params]; got '{e.value}'",
                                    e.value_span)
         raw_name, mf_type, vec, rest = m.groups()
-        if rest.strip():
+        lower = fis2.read_lower(rest, e.value_span, self._vector) if self.type2 else None
+        if rest.strip() and not self.type2:
             # Seen in hand-edited files: a trailing ", 2" after the vector. MATLAB rejects it.
             raise FuzzySyntaxError(f"unexpected '{rest.strip()}' after the parameters of {e.key}",
                                    e.value_span)
@@ -318,9 +324,10 @@ class _Reader:
             raise FuzzyValueError(f"{t} takes {count} parameters; got {len(params)}",
                                   e.value_span)
         return Term(name=name, shape=shape, params=tuple(float(v) for v in mapping(params)),
-                    span=e.value_span, name_span=e.value_span)
+                    span=e.value_span, name_span=e.value_span, lower=lower)
 
     _dropped = 0
+    type2 = False  # Type='mamdanitype2' / 'sugenotype2'
 
     def _rules(self, sec: _Section, inputs: list[Variable], outputs: list[Variable]) -> list[Rule]:
         rules: list[Rule] = []

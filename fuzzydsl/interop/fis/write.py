@@ -4,6 +4,7 @@ and lists what it can say only approximately."""
 from __future__ import annotations
 
 from ...model import And, Expression, Is, Not, Rule, Span, System, Term, Variable
+from ...type2 import fis as fis2
 from ..common import (LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num,
                       resampled_difference)
 from .names import (AGG_METHODS, AND_METHODS, DUALS, IMP_METHODS, MAMDANI_DEFUZZ, MATLAB_RESOLUTION,
@@ -56,10 +57,11 @@ class _Writer:
             if v.doc:  # like the units: a comment MATLAB ignores and our importer reads
                 out.append(f"% description {v.name}: {' '.join(v.doc.split())}")
         out += ["[System]", f"Name='{self._name(s.name, s.name_span, 'system')}'",
-                f"Type='{'sugeno' if sugeno else 'mamdani'}'", "Version=2.0",
+                f"Type='{fis2.type_name(s, sugeno)}'", "Version=2.0",
                 f"NumInputs={len(s.inputs)}", f"NumOutputs={len(s.outputs)}",
                 f"NumRules={len(rule_lines)}", f"AndMethod='{and_m}'", f"OrMethod='{or_m}'",
-                f"ImpMethod='{imp_m}'", f"AggMethod='{agg_m}'", f"DefuzzMethod='{dm}'", ""]
+                f"ImpMethod='{imp_m}'", f"AggMethod='{agg_m}'", f"DefuzzMethod='{dm}'",
+                *fis2.system_type(s, sugeno), ""]
         for i, v in enumerate(s.inputs, 1):
             out += self._variable(f"Input{i}", v)
             mode = v.out_of_range or st.out_of_range
@@ -99,6 +101,8 @@ class _Writer:
         if v.is_sugeno:
             return
         res = self.s.resolution_of(v)
+        if res is None and fis2.is_type2(self.s):
+            res = MATLAB_RESOLUTION  # type-2 outputs are type-reduced on 101 samples, as MATLAB's
         if res != MATLAB_RESOLUTION:
             what = "the exact centroid" if res in (None, "exact") and method == "centroid" else (
                 f"{res} samples" if isinstance(res, int) else f"{MATLAB_RESOLUTION} samples")
@@ -126,8 +130,11 @@ class _Writer:
                  f"Range=[{num(v.low)} {num(v.high)}]", f"NumMFs={len(v.terms)}"]
         for i, t in enumerate(v.terms, 1):
             mf, params = self._mf(v, t)
+            lower, loss = fis2.lower_vector(self.s, t)  # type-2: [LowerScale LowerLag]
+            if loss is not None:
+                self.losses.append(Loss(loss, t.span, LOST))
             lines.append(f"MF{i}='{self._name(t.name, t.name_span, 'term')}':'{mf}',"
-                         f"[{' '.join(num(p) for p in params)}]")
+                         f"[{' '.join(num(p) for p in params)}]{lower}")
         return lines + [""]
 
     def _mf(self, v: Variable, t: Term) -> tuple[str, tuple[float, ...]]:
