@@ -34,12 +34,11 @@ from ..membership import evaluate as membership
 from ..model import And, Expression, Is, Not, Or, System, Variable
 from ..model.system import Matrix
 from .fou import first_type2_term, is_type2, lower_mu
-from .reduce import reduce, reduce_unsorted
+from .plan import OutputPlan
 
 Array = NDArray[np.float64]
 Pair = tuple[Array, Array]
 CHUNK = 1024  # points per block: (samples × points) sets stay small
-DEFAULT_RESOLUTION = 101  # MATLAB's NumSamplePoints
 
 
 @dataclass
@@ -55,7 +54,8 @@ class Interval:
 class Type2Engine:
     """Evaluate an interval type-2 system on batches of points (module docstring)."""
 
-    def __init__(self, system: System, *, resolution: int | None = None) -> None:
+    def __init__(self, system: System, *, resolution: int | None = None,
+                 backend: str = "numpy") -> None:
         self.system = system
         self.method = system.settings.type_reduction
         self.input_names = tuple(v.name for v in system.inputs)
@@ -66,7 +66,13 @@ class Type2Engine:
                       warns_when_clamped(system, v)) for v in system.inputs)
         self._rules = system.rules
         self._weights = np.array([r.weight for r in system.rules], dtype=float)
-        self._outputs = [_OutputPlan(system, o, resolution) for o in system.outputs]
+        self._outputs = [OutputPlan(system, o, resolution) for o in system.outputs]
+        self._kernel: Any = None  # backend "c": the generated C (fuzzydsl.type2.c) via ctypes
+        if backend == "c":
+            from ..compile.native import NativeKernel  # builds fuzzydsl.type2.c's C, once
+            self._kernel = NativeKernel(system)
+        elif backend != "numpy":
+            raise ValueError(f"unknown backend {backend!r}; expected numpy or c")
 
     # -- public API ----------------------------------------------------------------------------
 
@@ -85,6 +91,10 @@ class Type2Engine:
             res = self.evaluate(matrix[0], firing=firing)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
         X, shape, scalar = self.read_inputs(cast(Inputs, inputs))
+        if self._kernel is not None and not firing:
+            y = self._kernel(X)  # (N, n_outputs)
+            return Evaluation({name: float(y[0, j]) if scalar else y[:, j].reshape(shape)
+                               for j, name in enumerate(self.output_names)})
         values, fired, (_, hi) = self._run(X)
         result: dict[str, Value] = {}
         fallback: dict[str, Any] = {}
@@ -173,68 +183,12 @@ def _antecedent(e: Expression, degrees: dict[tuple[str, str], Pair], tnorm: norm
     return norms.fold(norm, [p[0] for p in parts]), norms.fold(norm, [p[1] for p in parts])
 
 
-class _OutputPlan:
-    """One output: which rules conclude which of its terms, its samples (Mamdani) or its rule
-    outputs' coefficients (Sugeno)."""
-
-    def __init__(self, system: System, out: Variable, resolution: int | None) -> None:
-        self.name = out.name
-        self.sugeno = out.is_sugeno
-        self.fallback = out.default if out.default is not None else 0.5 * (out.low + out.high)
-        index = {t.name: k for k, t in enumerate(out.terms)}
-        pairs = [(r, index[c.term]) for r, rule in enumerate(system.rules)
-                 for c in rule.consequents if c.variable == out.name]
-        self.rules = np.array([r for r, _ in pairs], dtype=np.intp)
-        self.terms = np.array([t for _, t in pairs], dtype=np.intp)
-        self.implication = norms.TNORMS[system.settings.implication]
-        self.aggregation = norms.AGGREGATIONS[system.settings.aggregation]
-        n_in = len(system.inputs)
-        if self.sugeno:
-            coef = np.zeros((len(out.terms), n_in + 1))
-            for k, t in enumerate(out.terms):
-                if t.shape == "constant":
-                    coef[k, -1] = t.params[0]
-                else:
-                    coef[k] = t.params
-            self.coef = coef
-            return
-        res = resolution or system.resolution_of(out)
-        n = res if isinstance(res, int) else DEFAULT_RESOLUTION
-        self.x = np.linspace(out.low, out.high, n)
-        self.upper = np.array([membership(t.shape, t.params, self.x) for t in out.terms])
-        self.lower = np.array([lower_mu(t, self.x, u) for t, u in zip(out.terms, self.upper)])
-
-    def reduce(self, lo: Array, hi: Array, X: Array, method: str
-               ) -> tuple[Array, Array, NDArray[np.bool_]]:
-        n = X.shape[1]
-        if len(self.rules) == 0:
-            nan = np.full(n, np.nan)
-            return nan, nan, np.zeros(n, dtype=bool)
-        flo, fhi = lo[self.rules], hi[self.rules]
-        if self.sugeno:
-            c = self.coef[self.terms]
-            z = c[:, :-1] @ X + c[:, -1:]
-            return reduce_unsorted(z, flo, fhi, method)
-        top = np.zeros((len(self.x), n))
-        bottom = np.zeros((len(self.x), n))
-        for k, t in enumerate(self.terms):
-            top = self.aggregation(top, self.implication(fhi[k][None, :], self.upper[t][:, None]))
-            bottom = self.aggregation(bottom, self.implication(flo[k][None, :],
-                                                               self.lower[t][:, None]))
-        return reduce(self.x, bottom, top, method)
-
-
 def _claims(system: System) -> bool:
     return is_type2(system)
 
 
 def _build(system: System, backend: str) -> Type2Engine:
-    if backend != "numpy":
-        term = first_type2_term(system)
-        raise FuzzyValueError(f"interval type-2 system '{system.name}': the {backend} backend "
-                              "evaluates type-1 systems only", term.span if term else None,
-                              path=system.path)
-    return Type2Engine(system)
+    return Type2Engine(system, backend=backend)
 
 
 def _why(system: System) -> tuple[str, Span] | None:
@@ -242,9 +196,9 @@ def _why(system: System) -> tuple[str, Span] | None:
     if term is None:
         return None
     return (f"'{system.name}' is an interval type-2 system (term '{term.name}' has a lower "
-            "membership function): the type-1 engine and the backends built on it (lookup "
-            "tables, C, fixed point, fuzzylite and FCL export) cannot evaluate it; "
-            "System.evaluate and fuzzydsl.type2.engine.Type2Engine do", term.span)
+            "membership function): the type-1 engine and what is built on it (lookup tables, "
+            "C lut mode, fixed point) cannot evaluate it; System.evaluate (the type-2 engine) "
+            "and C exact mode (fuzzyc compile --target c) do", term.span)
 
 
 register_system_kind(_claims, _build, _why)

@@ -97,6 +97,10 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     All three give the same results (the benchmark's side-by-side rows and the tests' check)."""
     if firing not in ("auto", "sparse", "dense"):
         raise CompileError(f"firing must be auto, sparse or dense; got {firing!r}")
+    from ...type2.fou import is_type2
+    if is_type2(system):  # interval type-2: its own generator, the same API (fuzzydsl.type2.c)
+        from ...type2.c import generate as generate_type2
+        return generate_type2(system, float_type=float_type, mode=mode)
     if float_type not in ("double", "float"):
         raise CompileError(f"--float must be float or double; got {float_type!r}")
     if mode not in ("exact", "lut"):
