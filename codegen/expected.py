@@ -15,6 +15,12 @@ import numpy as np
 
 import fuzzydsl
 from fuzzydsl.compile.c import _Gen
+from fuzzydsl.compile.names import unique_idents
+from fuzzydsl.type2.fou import is_type2
+
+
+def _type2_cname(system: fuzzydsl.System) -> str:
+    return unique_idents([system.name] + [v.name for v in system.inputs + system.outputs])[0]
 
 
 def _num(v: float) -> str:
@@ -28,7 +34,9 @@ def main(paths: list[str]) -> None:
            " * point; FZ_FALLBACK(system, (no-rule values)) per system. */"]
     for path in paths:
         system = fuzzydsl.load(path)
-        cname = _Gen(system, "double", "exact").sys_cname
+        # an interval type-2 system has its own generator (fuzzydsl.type2.c), the same names
+        cname = (_type2_cname(system) if is_type2(system)
+                 else _Gen(system, "double", "exact").sys_cname)
         lo = np.array([v.low for v in system.inputs])
         hi = np.array([v.high for v in system.inputs])
         pts = [lo + (hi - lo) * np.array(c) for c in itertools.product((0.0, 1.0), repeat=len(lo))]
@@ -46,7 +54,8 @@ def main(paths: list[str]) -> None:
                                   else float(res[v.name][k]))
                              for v, s in zip(system.outputs, spans))
             out.append(f"FZ_CASE({cname}, ({ins}), ({outs}), ({span}))")
-        fb = ", ".join(_num(o.fallback) for o in system.engine.ir.outputs)
+        fb = ", ".join(_num(o.default if o.default is not None else 0.5 * (o.low + o.high))
+                       for o in system.outputs)
         out.append(f"FZ_FALLBACK({cname}, ({fb}))")
     print("\n".join(out))
 

@@ -7,6 +7,7 @@
 
 #include "angular_pi.h"
 #include "avoidance.h"
+#include "avoidance_type2.h"
 #include "fuzzy_pi.h"
 #include "nav_heading.h"
 #include "nav_speed.h"
@@ -78,6 +79,8 @@ static void expect(const char *sys, int line, int k, double got, double want, do
 #define FZ_angular_pi_N_OUTPUTS_ FZ_ANGULAR_PI_N_OUTPUTS
 #define FZ_avoidance_N_INPUTS_ FZ_AVOIDANCE_N_INPUTS
 #define FZ_avoidance_N_OUTPUTS_ FZ_AVOIDANCE_N_OUTPUTS
+#define FZ_avoidance_type2_N_INPUTS_ FZ_AVOIDANCE_TYPE2_N_INPUTS
+#define FZ_avoidance_type2_N_OUTPUTS_ FZ_AVOIDANCE_TYPE2_N_OUTPUTS
 #define FZ_nav_heading_N_INPUTS_ FZ_NAV_HEADING_N_INPUTS
 #define FZ_nav_heading_N_OUTPUTS_ FZ_NAV_HEADING_N_OUTPUTS
 #define FZ_nav_speed_N_INPUTS_ FZ_NAV_SPEED_N_INPUTS
@@ -85,6 +88,7 @@ static void expect(const char *sys, int line, int k, double got, double want, do
 FZ_SYSTEM(fuzzy_pi)
 FZ_SYSTEM(angular_pi)
 FZ_SYSTEM(avoidance)
+FZ_SYSTEM(avoidance_type2)
 FZ_SYSTEM(nav_heading)
 FZ_SYSTEM(nav_speed)
 

@@ -77,8 +77,8 @@ class Engine:
         if backend != "numpy" and backend not in BACKENDS:
             known = ", ".join(["numpy", *BACKENDS])
             raise ValueError(f"unknown backend {backend!r}; expected one of {known}")
-        for claims, _, why in SYSTEM_KINDS:
-            reason = why(system) if claims(system) else None
+        for claims, _, refusal in SYSTEM_KINDS:
+            reason = refusal(system) if claims(system) else None
             if reason is not None:
                 raise FuzzyValueError(reason[0], reason[1], path=system.path)
         self.system = system

@@ -20,7 +20,8 @@ import re
 from dataclasses import dataclass
 
 from ..membership import SHAPES
-from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS, System)
+from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS,
+                     TYPE_REDUCTIONS, System)
 from ..text.lexer import lexable
 from ..text.partition import PARTITION_SHAPES
 from ..text.transform import SETTING_KEYS
@@ -106,7 +107,7 @@ def _keywords(*words: str) -> list[Item]:
 def _values(key: str) -> list[Item]:
     table = {"and": TNORMS, "or": SNORMS, "implication": TNORMS, "aggregation": AGGREGATIONS,
              "defuzzifier": DEFUZZIFIERS, "resolution": ("exact", "101", "201"),
-             "out_of_range": OUT_OF_RANGE}
+             "out_of_range": OUT_OF_RANGE, "type_reduction": TYPE_REDUCTIONS}
     return [Item(v, "value", key) for v in table.get(key, ())]
 
 

@@ -19,7 +19,7 @@ import re
 from typing import Callable
 
 from ..errors import FuzzySyntaxError, FuzzyValueError, Span
-from ..model import System, Term
+from ..model import System, Term, span_of
 from .fou import Lower, is_type2
 
 #: TypeReductionMethod ↔ type_reduction
@@ -43,8 +43,7 @@ def read_reduction(value: str, span: Span) -> str:
     return method
 
 
-def read_lower(rest: str, span: Span, vector: Callable[[str, Span, str], list[float]]
-               ) -> Lower | None:
+def read_lower(rest: str, span: Span, vector: Callable[..., list[float]]) -> Lower | None:
     """The lower MF vector that may follow an MF's parameters (``rest`` is what follows them)."""
     if not rest.strip():
         return None
@@ -57,7 +56,7 @@ def read_lower(rest: str, span: Span, vector: Callable[[str, Span, str], list[fl
         raise FuzzyValueError(f"a type-2 MF's lower vector is [LowerScale LowerLag] or "
                               f"[LowerScale LowerLag LowerLag]; got {len(v)} numbers", span)
     lag = (v[1], v[1]) if len(v) == 2 else (v[1], v[2])
-    return Lower(scale=v[0], lag=lag, span=span)
+    return Lower(scale=v[0], lag=lag, span=span_of(span))
 
 
 def system_type(system: System, sugeno: bool) -> list[str]:

@@ -108,9 +108,9 @@ def lower_mu(term: "Term", x: Array, upper: Array | None = None) -> Array:
     if upper is None:
         upper = membership(term.shape, term.params, x)
     if lw is None or lw.is_identity:
-        return upper
+        return np.asarray(upper, dtype=np.float64)
     if lw.shape is not None:
-        return lw.scale * membership(lw.shape, lw.params, x)
+        return np.asarray(lw.scale * membership(lw.shape, lw.params, x), dtype=np.float64)
     left, right = lw.lag
     lag: Array | float = left
     if left != right:

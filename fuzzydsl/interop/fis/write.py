@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from ...model import And, Expression, Is, Not, Rule, Span, System, Term, Variable
 from ...type2 import fis as fis2
+from ...type2.fou import is_type2
 from ..common import (LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num,
                       resampled_difference)
 from .names import (AGG_METHODS, AND_METHODS, DUALS, IMP_METHODS, MAMDANI_DEFUZZ, MATLAB_RESOLUTION,
@@ -101,7 +102,7 @@ class _Writer:
         if v.is_sugeno:
             return
         res = self.s.resolution_of(v)
-        if res is None and fis2.is_type2(self.s):
+        if res is None and is_type2(self.s):
             res = MATLAB_RESOLUTION  # type-2 outputs are type-reduced on 101 samples, as MATLAB's
         if res != MATLAB_RESOLUTION:
             what = "the exact centroid" if res in (None, "exact") and method == "centroid" else (
