@@ -61,6 +61,7 @@ import numpy as np
 
 from .errors import FuzzyValueError
 from .membership import SHAPES
+from .type2.fou import refusal
 from .model import (EXACT_AGGREGATIONS, EXACT_IMPLICATIONS, HEDGES, And, Expression, Is,
                     Not, Or, System, Variable, exact_obstacle)
 
@@ -316,6 +317,9 @@ def _cancel_double_not(codes: list[int]) -> list[int]:
 
 def lower(system: System) -> IR:
     """Lower a validated model to arrays (see the module docstring for the layout)."""
+    type2 = refusal(system)  # the IR holds type-1 terms only; fuzzydsl.type2 evaluates the rest
+    if type2 is not None:
+        raise FuzzyValueError(type2[0], type2[1], path=system.path)
     inputs = []
     for v in system.inputs:
         shape_ids, params, n_params = _term_arrays(v)

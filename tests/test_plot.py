@@ -24,7 +24,16 @@ from fuzzydsl.cli import main
 from fuzzydsl.membership import evaluate as membership
 
 ROOT = Path(__file__).resolve().parents[1]
-RULES = sorted((ROOT / "rules").glob("*.fz"))
+def _type2(path: Path) -> bool:
+    """Interval type-2 rule bases (rules/avoidance_type2.fz) are refused by this backend,
+    located; tests/type2/ checks them through the type-2 engine, C exact mode and .fis."""
+    from fuzzydsl.parser import parse
+    from fuzzydsl.type2.fou import is_type2
+
+    return is_type2(parse(path.read_text(encoding="utf-8")))
+
+
+RULES = sorted(p for p in (ROOT / "rules").glob("*.fz") if not _type2(p))
 SYSTEMS = sorted((ROOT / "tests" / "systems").glob("*.fz"))
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

@@ -287,7 +287,8 @@ def engine_of(system: System) -> Engine:
     """The system's cached reference engine, typed as such (``System.engine`` is an
     ``Evaluator``: the model does not know this class)."""
     e = system.engine
-    assert isinstance(e, Engine)
+    if not isinstance(e, Engine):
+        return Engine(system)  # a system of another kind (type-2): its located refusal
     return e
 
 

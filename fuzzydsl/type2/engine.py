@@ -33,7 +33,7 @@ from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, rea
 from ..membership import evaluate as membership
 from ..model import And, Expression, Is, Not, Or, System, Variable
 from ..model.system import Matrix
-from .fou import first_type2_term, is_type2, lower_mu
+from .fou import is_type2, lower_mu, refusal
 from .plan import OutputPlan
 
 Array = NDArray[np.float64]
@@ -192,13 +192,7 @@ def _build(system: System, backend: str) -> Type2Engine:
 
 
 def _why(system: System) -> tuple[str, Span] | None:
-    term = first_type2_term(system)
-    if term is None:
-        return None
-    return (f"'{system.name}' is an interval type-2 system (term '{term.name}' has a lower "
-            "membership function): the type-1 engine and what is built on it (lookup tables, "
-            "C lut mode, fixed point) cannot evaluate it; System.evaluate (the type-2 engine) "
-            "and C exact mode (fuzzyc compile --target c) do", term.span)
+    return refusal(system)
 
 
 register_system_kind(_claims, _build, _why)

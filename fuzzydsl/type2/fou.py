@@ -133,6 +133,18 @@ def first_type2_term(system: "System") -> "Term | None":
     return next((t for t in terms_of(system) if t.lower is not None), None)
 
 
+def refusal(system: "System") -> tuple[str, Span] | None:
+    """Why the type-1 pipeline (its engine, the IR, lookup tables, C lut mode, fixed point) cannot
+    take this system, located at its first type-2 term; None for a type-1 system."""
+    term = first_type2_term(system)
+    if term is None:
+        return None
+    return (f"'{system.name}' is an interval type-2 system (term '{term.name}' has a lower "
+            "membership function): the type-1 engine and what is built on it (lookup tables, "
+            "C lut mode, fixed point, plots) cannot evaluate it; System.evaluate (the type-2 "
+            "engine), fuzzyc eval and C exact mode (fuzzyc compile --target c) do", term.span)
+
+
 def system_obstacle(system: "System") -> tuple[str, Span] | None:
     """Why a type-2 system cannot be evaluated as written, with where: MATLAB's type-2 systems
     defuzzify Mamdani outputs by the centroid of the type-reduced set on samples and Sugeno

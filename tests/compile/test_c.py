@@ -31,7 +31,16 @@ from fuzzydsl.compile.errors import CompileError
 from fuzzydsl.compile.lut import compile_lut
 
 ROOT = Path(__file__).resolve().parents[2]
-RULES = sorted((ROOT / "rules").glob("*.fz"))
+def _type2(path: Path) -> bool:
+    """Interval type-2 rule bases (rules/avoidance_type2.fz) are refused by this backend,
+    located; tests/type2/ checks them through the type-2 engine, C exact mode and .fis."""
+    from fuzzydsl.parser import parse
+    from fuzzydsl.type2.fou import is_type2
+
+    return is_type2(parse(path.read_text(encoding="utf-8")))
+
+
+RULES = sorted(p for p in (ROOT / "rules").glob("*.fz") if not _type2(p))
 SYSTEMS = sorted((ROOT / "tests" / "systems").glob("*.fz"))
 ALL = RULES + SYSTEMS
 CC = shutil.which("cc") or shutil.which("gcc")

@@ -12,7 +12,16 @@ from fuzzydsl.compile.lut import compile_lut, load_lut, measure
 from fuzzydsl.errors import FuzzyFileError, FuzzyValueError
 
 ROOT = Path(__file__).resolve().parents[2]
-ALL = sorted((ROOT / "rules").glob("*.fz")) + sorted((ROOT / "tests" / "systems").glob("*.fz"))
+def _type2(path: Path) -> bool:
+    """Interval type-2 rule bases (rules/avoidance_type2.fz) are refused by this backend,
+    located; tests/type2/ checks them through the type-2 engine, C exact mode and .fis."""
+    from fuzzydsl.parser import parse
+    from fuzzydsl.type2.fou import is_type2
+
+    return is_type2(parse(path.read_text(encoding="utf-8")))
+
+
+ALL = sorted(p for p in (ROOT / "rules").glob("*.fz") if not _type2(p)) + sorted((ROOT / "tests" / "systems").glob("*.fz"))
 
 ERROR_MODE = """
 system strict { out_of_range = error }

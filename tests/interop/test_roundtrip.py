@@ -20,7 +20,6 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from interop_semantics import meaning  # noqa: E402
 
-from fuzzydsl.engine import Engine  # noqa: E402
 from fuzzydsl.interop import fcl, fis, fll  # noqa: E402
 from fuzzydsl.interop.common import LOST, UnsupportedError  # noqa: E402
 from fuzzydsl.ir import exact_obstacle  # noqa: E402
@@ -39,8 +38,8 @@ REFUSED = {
             "s07_hamacher": "AndMethod", "s08_nilpotent": "AndMethod", "s09_sum": "DefuzzMethod",
             "s10_hedges": "hedge", "s11_sugeno_constant": "DefuzzMethod",
             "s12_sugeno_linear": "DefuzzMethod", "s13_sampled": "DefuzzMethod"},
-    "fcl": {},
-    "fll": {},
+    "fcl": {"avoidance_type2": "type-2"},  # interval type-2: only .fis holds it
+    "fll": {"avoidance_type2": "type-2"},
 }
 
 
@@ -50,7 +49,8 @@ def points(system: System, n: int = 400, seed: int = 7) -> dict[str, np.ndarray]
 
 
 def outputs(system: System, at: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    return {k: np.asarray(v) for k, v in Engine(system).evaluate(at).items()}
+    # system.evaluate: the engine the system's kind needs (type-1, or fuzzydsl.type2's)
+    return {k: np.asarray(v) for k, v in system.evaluate(at).items()}
 
 
 def expected_after(fmt: str, s: System) -> System:

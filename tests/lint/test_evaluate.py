@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzydsl.type2.fou import is_type2
+
 from fuzzydsl import load, loads
 from fuzzydsl.lint.evaluate import firing
 
@@ -24,7 +26,9 @@ rules {
 """
 
 
-@pytest.mark.parametrize("system", [load(p) for p in sorted(RULES.glob("*.fz"))] + [loads(HEDGED)],
+# interval type-2 rule bases have no type-1 engine to match (tests/type2/ checks their firing)
+@pytest.mark.parametrize("system", [s for s in (load(p) for p in sorted(RULES.glob("*.fz")))
+                                    if not is_type2(s)] + [loads(HEDGED)],
                          ids=lambda s: s.name)
 def test_firing_matches_the_engine(system):
     rng = np.random.default_rng(1)

@@ -7,10 +7,12 @@ from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Or, Span, System, Term, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, clamp_is_invisible, num
 from .names import FL_SHAPES, HEDGES, METHOD_OUT, SNORM_OUT, TNORM_OUT
+from ...type2.interop import refuse_type2
 
 
 def dumps(system: System) -> Exported:
     """The model as FCL text; raises UnsupportedError (at the .fz span) for what FCL cannot say."""
+    refuse_type2(system, "FCL")  # IEC 61131-7 has no type-2 terms
     s, st = system, system.settings
     losses: list[Loss] = [Loss(f"the description of '{v.name}' is dropped: FCL has no place for "
                                "it; it changes no number", v.span, NOTE)

@@ -29,6 +29,7 @@ from ...model import And, Expression, Is, Not, Rule, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
 from .names import (DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
                     SNORM_NAMES, TNORM_NAMES)
+from ...type2.interop import refuse_type2
 
 
 class FllExportError(ValueError):
@@ -171,6 +172,7 @@ def _expr(system: System, e: Expression, negate: bool, top: bool = False) -> str
 def dumps(system: System) -> Exported:
     """``to_fll`` plus what FLL says only approximately, as losses; what it cannot say at all is
     an UnsupportedError at the system."""
+    refuse_type2(system, "FLL")  # fuzzylite has no type-2 terms
     try:
         text = to_fll(system)
     except FllExportError as exc:
