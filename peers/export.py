@@ -33,7 +33,14 @@ SK_RULE_POINTS = 30_000  # scikit-fuzzy points × rules per system: about a minu
 
 
 def sources() -> list[Path]:
-    return sorted((ROOT / "tests" / "systems").glob("*.fz")) + sorted((ROOT / "rules").glob("*.fz"))
+    # Interval type-2 rule bases (rules/avoidance_type2.fz) are left out: fuzzylite and
+    # scikit-fuzzy have no type-2 systems (FLL export refuses them); tests/type2/ checks them
+    # against pyit2fls and an independent reference instead.
+    from fuzzydsl.parser import parse
+    from fuzzydsl.type2.fou import is_type2
+
+    paths = sorted((ROOT / "tests" / "systems").glob("*.fz")) + sorted((ROOT / "rules").glob("*.fz"))
+    return [p for p in paths if not is_type2(parse(p.read_text(encoding="utf-8")))]
 
 
 def skfuzzy_supports(system: System) -> bool:

@@ -13,7 +13,8 @@ fi
 # networkx, packaging: scikit-fuzzy imports them but does not declare them.
 # scipy: skfuzzy imports it at import time; numpy<2 is what pyfuzzylite 8.0.6 supports.
 "$venv/bin/python" -m pip install --quiet \
-    "pyfuzzylite==8.0.6" "scikit-fuzzy==0.5.0" "networkx" "packaging" "numpy<2" "scipy"
+    "pyfuzzylite==8.0.6" "scikit-fuzzy==0.5.0" "networkx" "packaging" "numpy<2" "scipy" \
+    "pyit2fls==0.9.0" "matplotlib"  # interval type-2 peer (tests/type2/test_pyit2fls.py)
 "$venv/bin/python" - <<'PY'
 import fuzzylite, skfuzzy, numpy
 print(f"peers venv ready: pyfuzzylite {fuzzylite.__version__}, scikit-fuzzy {skfuzzy.__version__}, numpy {numpy.__version__}")

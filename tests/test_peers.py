@@ -54,6 +54,7 @@ import pytest
 
 import fuzzydsl
 from fuzzydsl.model import System
+from fuzzydsl.type2.fou import is_type2
 
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "tests" / "reference"
@@ -273,7 +274,9 @@ def test_fallback_where_fuzzylite_fires_nothing(name: str) -> None:
 def test_reference_covers_every_system_and_stays_small() -> None:
     names = {e["name"] for e in MANIFEST}
     files = sorted((ROOT / "tests" / "systems").glob("*.fz")) + sorted((ROOT / "rules").glob("*.fz"))
-    assert {fuzzydsl.load(p).name for p in files} <= names, "run peers/regenerate.sh"
+    systems = [fuzzydsl.load(p) for p in files]
+    # fuzzylite has no type-2 systems: peers/export.py leaves them out (tests/type2/ checks them)
+    assert {s.name for s in systems if not is_type2(s)} <= names, "run peers/regenerate.sh"
     total = sum(p.stat().st_size for p in REF.iterdir())
     assert total < 4_000_000, f"tests/reference is {total / 1e6:.1f} MB"
 
