@@ -1,8 +1,8 @@
 """The type-2 engine against pyit2fls 0.9.0 (in the peers venv, ``bash peers/setup.sh``) on
 shared random Mamdani systems: triangles with explicit or lagged lower triangles (pyit2fls's own
 ``tri_mf``, so the lag is checked against a shape written independently), min/prod and
-max/probor, Karnik-Mendel and EIASC. pyit2fls's KM stops within 1e-6 (its ``isclose``), so the
-tolerance is 1e-5 of the output range."""
+max/probor, Karnik-Mendel and EIASC. pyit2fls's KM may stop within 1e-6 (its ``isclose``); on
+these 340 points both agree with ours to 1e-15, and the test holds them to 1e-9 of the range."""
 
 from __future__ import annotations
 
@@ -99,6 +99,6 @@ def test_the_engine_agrees_with_pyit2fls() -> None:
             got = system.engine.interval({k: np.array([v]) for k, v in point.items()})["y"]
             if not got.fired[0]:
                 continue
-            assert abs(got.yl[0] - pl) <= 1e-5 and abs(got.yr[0] - pr) <= 1e-5, (spec, point)
+            assert abs(got.yl[0] - pl) <= 1e-9 and abs(got.yr[0] - pr) <= 1e-9, (spec, point)
             compared += 1
     assert compared >= 200  # most points fire: the comparison is not vacuous
