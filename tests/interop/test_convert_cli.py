@@ -126,6 +126,12 @@ def test_every_rule_base_converts_and_back(target: str, tmp_path: Path) -> None:
     for src in sorted((ROOT / "rules").glob("*.fz")):
         mid = tmp_path / f"{src.stem}.{target}"
         r = fuzzyc("convert", str(src), str(mid), "--allow-lossy")
+        from fuzzydsl.parser import parse
+        from fuzzydsl.type2.fou import is_type2
+
+        if is_type2(parse(src.read_text(encoding="utf-8"))):  # interval type-2: .fis only
+            assert r.returncode == 1 and "type-2" in r.stderr and not mid.exists(), r.stderr
+            continue
         assert r.returncode == 0, r.stderr
         back = tmp_path / f"{src.stem}.fz"
         r = fuzzyc("convert", str(mid), str(back), "--allow-lossy")

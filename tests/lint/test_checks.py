@@ -35,6 +35,7 @@ CASES = [
     ("fz306_ruspini.fz", "FZ306", 4, 7, {"e": pytest.approx(-0.5, abs=0.01)}),
     ("fz307_spike.fz", "FZ307", 6, 9, {"e": 0.0}),  # gaussian(0, 0.0001)
     ("fz307_spike.fz", "FZ307", 8, 12, None),  # sigmoid(0, 0): flat
+    ("fz320_lower_above.fz", "FZ320", 6, 28, {"e": pytest.approx(0.2, abs=1e-12)}),  # type-2
     ("fz401_contradiction.fz", "FZ401", 17, 5, None),
     ("fz402_duplicate.fz", "FZ402", 13, 5, None),
     ("fz403_subsumed.fz", "FZ403", 15, 5, None),
