@@ -66,11 +66,12 @@ def _sim(spec: SweepSpec) -> dict[str, Any]:
 
 
 def _place(f: ScenesFamily, rng: np.random.Generator, d: float, ux: float, uy: float,
-           count: int, sizes: list[float], shapes: list[str]) -> list[dict[str, Any]] | None:
+           count: int, sizes: list[float], shapes: list[str],
+           body_radius: float = BODY_RADIUS_MM) -> list[dict[str, Any]] | None:
     """Obstacles with pairwise free gaps ≥ f.gap (circumscribed circles), clear of start and target."""
     placed: list[tuple[float, float, float]] = []
     out: list[dict[str, Any]] = []
-    clear_end = BODY_RADIUS_MM + 50.0
+    clear_end = body_radius + 50.0
     for j in range(count):
         rad = sizes[j] * (math.sqrt(2.0) if shapes[j] == "square" else 1.0)
         for _ in range(200):
@@ -91,15 +92,16 @@ def _place(f: ScenesFamily, rng: np.random.Generator, d: float, ux: float, uy: f
     return out
 
 
-def _feasible(f: ScenesFamily) -> bool:
+def _feasible(f: ScenesFamily, body_radius: float = BODY_RADIUS_MM) -> bool:
     rng = np.random.default_rng(0)
     d = f.distance[0] if f.distance[0] > 0 else f.distance[1]
     n = f.obstacles[1]
-    return any(_place(f, rng, d, 1.0, 0.0, n, [f.size[1]] * n, [f.shapes[-1]] * n) is not None for _ in range(20))
+    return any(_place(f, rng, d, 1.0, 0.0, n, [f.size[1]] * n, [f.shapes[-1]] * n, body_radius) is not None
+               for _ in range(20))
 
 
-def try_place(f: ScenesFamily) -> bool:
-    return _feasible(f)
+def try_place(f: ScenesFamily, body_radius: float = BODY_RADIUS_MM) -> bool:
+    return _feasible(f, body_radius)
 
 
 def _perturb(spec: SweepSpec, rng: np.random.Generator, d: dict[str, Any], drawn: Drawn, dt: float) -> None:
@@ -147,7 +149,7 @@ def build(spec: SweepSpec, index: int) -> tuple[dict[str, Any], Drawn]:
                 n = int(rng.integers(f.obstacles[0], f.obstacles[1] + 1))
                 sz = [_u(rng, f.size) for _ in range(n)]
                 shp = [str(rng.choice(f.shapes)) for _ in range(n)]
-                placed = _place(f, rng, dist, ux, uy, n, sz, shp)
+                placed = _place(f, rng, dist, ux, uy, n, sz, shp, spec.body_radius_mm)
                 if placed is None:
                     continue
                 obst = placed
@@ -157,6 +159,8 @@ def build(spec: SweepSpec, index: int) -> tuple[dict[str, Any], Drawn]:
         d = {"name": f"{f.kind}{index:06d}", "start": {"x": 0.0, "y": 0.0, "phi": sh},
              "target": {"x": dist * ux, "y": dist * uy, "phi": head}, "obstacles": obst, "simulation": _sim(spec)}
         drawn.update(distance=dist, bearing=bear, heading=head, start_heading=sh, obstacles=len(obst))
+    if spec.robot is not None:  # the spec's [robot] over the file's
+        d["robot"] = {**d.get("robot", {}), **spec.robot_overrides()}
     dt = float(d.get("simulation", {}).get("dt", 0.05))
     _perturb(spec, rng, d, drawn, dt)
     drawn.setdefault("distance", math.hypot(d["target"]["x"] - d.get("start", {}).get("x", 0.0),

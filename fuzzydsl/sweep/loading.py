@@ -9,7 +9,7 @@ from typing import Any
 from ..sim.scenario import ScenarioIssue, _line_of
 from ..sim.spec_files import read_spec_text, validated
 from .families import scenario_files, try_place
-from .spec import BODY_RADIUS_MM, ScenariosFamily, ScenesFamily, SpecError, SweepSpec
+from .spec import ScenariosFamily, ScenesFamily, SpecError, SweepSpec
 
 __all__ = ["load_spec", "parse_spec"]
 
@@ -34,11 +34,11 @@ def _check_feasible(spec: SweepSpec, text: str) -> None:
     for i, f in enumerate(spec.families):
         loc: tuple[Any, ...] = ("families", i)
         if isinstance(f, ScenesFamily):
-            if f.gap < 2 * BODY_RADIUS_MM:
+            if f.gap < 2 * spec.body_radius_mm:
                 issues.append(ScenarioIssue(f"families[{i}].gap", f"a gap of {f.gap:g} mm is narrower than the robot "
-                                            f"({2 * BODY_RADIUS_MM:g} mm across): no scene would be passable",
+                                            f"({2 * spec.body_radius_mm:g} mm across): no scene would be passable",
                                             _line_of(text, loc + ("gap",))))
-            elif not try_place(f):
+            elif not try_place(f, spec.body_radius_mm):
                 issues.append(ScenarioIssue(f"families[{i}].obstacles",
                                             f"cannot place {f.obstacles[1]} obstacles of size up to {f.size[1]:g} mm "
                                             f"with a {f.gap:g} mm gap within along {f.along} and offset {f.offset}: "

@@ -39,6 +39,10 @@
     start_error = [0.0, 0.0]      # σ of the start position (mm) and heading (deg) error
 
     [simulation]                  # as in a scenario file (tolerance, max_time, dt, ...)
+
+    [robot]                       # as in a scenario file, for every run (scenario files too)
+    body_radius = 200.0           # mm; also the clearance kept at start and target when
+                                  # placing obstacles, and the gap's lower bound
 """
 
 from __future__ import annotations
@@ -50,6 +54,7 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from ..sim.scenario import SimulationSpec
+from ..sim.scenario_schema import RobotSpec
 from ..sim.spec_files import SpecFileError
 
 from .. import data
@@ -184,6 +189,7 @@ class SweepSpec(_Strict):
     perturbation: PerturbationDist = PerturbationDist()
     simulation: SimulationSpec = SimulationSpec()
     sensors: dict[str, Any] = Field(default_factory=dict)
+    robot: RobotSpec | None = None
     _source: str = PrivateAttr(default="<spec>")
     _base: Path = PrivateAttr(default_factory=Path.cwd)
 
@@ -194,6 +200,15 @@ class SweepSpec(_Strict):
     @property
     def base(self) -> Path:
         return self._base
+
+    @property
+    def body_radius_mm(self) -> float:
+        """The robot's body radius the runs use (mm): ``[robot] body_radius``, else the default."""
+        return self.robot.body_radius if self.robot is not None else BODY_RADIUS_MM
+
+    def robot_overrides(self) -> dict[str, Any]:
+        """The ``[robot]`` keys the spec sets, as a scenario's ``[robot]`` table."""
+        return self.robot.model_dump(exclude_unset=True) if self.robot is not None else {}
 
 
 def spec_for_folder(folder: str | Path, controllers: list[str]) -> SweepSpec:
