@@ -1,0 +1,81 @@
+"""A short memory of where the IR beams hit, read back as voltages: the blind wedges filled in.
+
+The nine Sharp sensors look 40° apart through 10° cones, so a 10-20 cm obstacle can sit between
+two beams, unseen, while it closes in on the body (the contacts of issue 15's scenes). The
+obstacles are static and the controller knows its pose (odometry), so every hit a beam reports
+is a world point that stays valid: :class:`BatchIRMemory` keeps the last ``points`` of them per
+run and, each period, gives sensor i the larger of its own reading and the voltage of the
+nearest remembered point inside its 40° sector (distance from the body circle, through the same
+distance → voltage table). The avoidance rule base then sees an obstacle for as long as it is
+near, whichever beam saw it last. Nothing is decided here: this is sensing; the decisions stay
+in the rule base that reads these voltages.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .batch_api import BatchController, BatchObservation, BoolArray, FloatArray, Out
+from .sensors import N_IR, distance_to_voltage, voltage_to_distance
+
+#: A reading above this (V; ≈ 0.35 m on the API table) is a hit worth remembering; the floor
+#: with noise (0.31 V ± 0.5 %) never reaches it.
+SEEN_VOLTAGE = 0.39
+_SECTOR = 2.0 * math.pi / N_IR
+
+
+class BatchIRMemory:
+    """``inner`` (a batched controller reading ``obs.ir``) fed with remembered hits as well."""
+
+    def __init__(self, inner: BatchController, body_radius: float, points: int = 48) -> None:
+        self.inner, self.r, self.m = inner, float(body_radius), int(points)
+        self.reset(0)
+
+    def reset(self, n: int) -> None:
+        self.inner.reset(n)
+        self.px = np.zeros((n, self.m))
+        self.py = np.zeros((n, self.m))
+        self.valid = np.zeros((n, self.m), dtype=bool)
+        self.slot = np.zeros(n, dtype=np.int64)
+
+    def keep(self, mask: BoolArray) -> None:
+        self.inner.keep(mask)
+        self.px, self.py, self.valid, self.slot = self.px[mask], self.py[mask], self.valid[mask], self.slot[mask]
+
+    def remember(self, obs: BatchObservation) -> None:
+        """Store this period's hits (world points: the sensor's origin plus its reading along its beam)."""
+        rows = np.arange(obs.n)
+        for i in range(N_IR):
+            v = obs.ir[:, i]
+            hit = v > SEEN_VOLTAGE
+            if not hit.any():
+                continue
+            j = rows[hit]
+            a = obs.phi[j] + i * _SECTOR
+            reach = self.r + voltage_to_distance(v[j])
+            s = self.slot[j]
+            self.px[j, s] = obs.x[j] + reach * np.cos(a)
+            self.py[j, s] = obs.y[j] + reach * np.sin(a)
+            self.valid[j, s] = True
+            self.slot[j] = (s + 1) % self.m
+
+    def recalled(self, obs: BatchObservation) -> FloatArray:
+        """(n, 9) voltages of the nearest remembered point in each sensor's sector."""
+        dx, dy = self.px - obs.x[:, None], self.py - obs.y[:, None]
+        gap = np.where(self.valid, np.hypot(dx, dy) - self.r, np.inf)
+        sector = np.round((np.arctan2(dy, dx) - obs.phi[:, None]) / _SECTOR).astype(np.int64) % N_IR
+        near = np.stack([np.where(sector == i, gap, np.inf).min(axis=1) for i in range(N_IR)], axis=1)
+        return distance_to_voltage(np.maximum(near, 0.0))
+
+    def __call__(self, obs: BatchObservation) -> Out:
+        self.remember(obs)
+        if self.valid.any():
+            obs = _with_ir(obs, np.maximum(obs.ir, self.recalled(obs)))
+        return self.inner(obs)
+
+
+def _with_ir(obs: BatchObservation, ir: FloatArray) -> BatchObservation:
+    return BatchObservation(obs.k, obs.t, obs.dt, obs.x, obs.y, obs.phi, obs.target_x, obs.target_y,
+                            obs.target_phi, ir, obs.bumper, obs.velocity)
