@@ -1,6 +1,6 @@
 """Section 5 of the paper: a goal controller handing over to ``rules/avoidance.fz`` near
-obstacles (``avoidance``), and ``best``: ``straight`` inside blended avoidance. One-run and
-batched."""
+obstacles (``avoidance``), and ``best_geometric`` (``best`` before issue 15): ``straight`` inside
+blended avoidance. One-run and batched. Today's ``best`` is :mod:`~fuzzydsl.sim.rule_nav`."""
 
 from __future__ import annotations
 
@@ -77,7 +77,7 @@ class Avoidance:
     @classmethod
     def from_params(cls, params: Mapping[str, Any], robot: RobotParams) -> Avoidance:
         p = AvoidanceParams.model_validate(dict(params))
-        if p.goal in ("avoidance", "best"):
+        if p.goal in ("avoidance", "best", "best_geometric", "rules_best"):
             raise ValueError(f"goal controller {p.goal!r} already avoids obstacles")
         return cls(p, make_controller(p.goal, p.goal_params, robot))
 
@@ -190,7 +190,7 @@ class BatchAvoidance(State):
         return vx, vy, om, mode
 
 
-#: Defaults of ``best``: the straight-line controller inside blended avoidance.
+#: Defaults of ``best_geometric``: the straight-line controller inside blended avoidance.
 BEST_DEFAULTS: dict[str, Any] = {
     "goal": "straight",
     "goal_params": {"turn_from": 0.5},
@@ -202,7 +202,7 @@ BEST_DEFAULTS: dict[str, Any] = {
 
 
 def best_params(params: Mapping[str, Any]) -> dict[str, Any]:
-    """``best``'s parameters: the user's over :data:`BEST_DEFAULTS` (goal_params merged too)."""
+    """``best_geometric``'s parameters: the user's over :data:`BEST_DEFAULTS` (goal_params merged too)."""
     merged = {**BEST_DEFAULTS, **dict(params)}
     merged["goal_params"] = {**BEST_DEFAULTS["goal_params"], **dict(params).get("goal_params", {})}
     return merged
@@ -210,7 +210,7 @@ def best_params(params: Mapping[str, Any]) -> dict[str, Any]:
 
 def _avoidance_params(params: Mapping[str, Any]) -> AvoidanceParams:
     p = AvoidanceParams.model_validate(dict(params))
-    if p.goal in ("avoidance", "best"):
+    if p.goal in ("avoidance", "best", "best_geometric", "rules_best"):
         raise ValueError(f"goal controller {p.goal!r} already avoids obstacles")
     return p
 
@@ -227,11 +227,11 @@ def _batch_avoidance(params: Mapping[str, Any], robot: RobotParams) -> BatchCont
     return BatchAvoidance(p, make_batch_controller(p.goal, p.goal_params, robot))
 
 
-@register_controller("best")
+@register_controller("best_geometric")
 def _make_best(params: Mapping[str, Any], robot: RobotParams) -> Controller:
     return _make_avoidance(best_params(params), robot)
 
 
-@register_batch_controller("best")
+@register_batch_controller("best_geometric")
 def _batch_best(params: Mapping[str, Any], robot: RobotParams) -> BatchController:
     return _batch_avoidance(best_params(params), robot)

@@ -103,7 +103,7 @@ SETS: dict[str, ExperimentSet] = {
                                QUADRANTS, "fuzzy_pi", "quadrants"),
     "obstacles": ExperimentSet("obstacles", "Sections 5.2 and 6 — obstacles, two fuzzy-PI + fuzzy avoidance",
                                OBSTACLES, "avoidance", "obstacles"),
-    "best": ExperimentSet("best", "Ours — straight line, scheduled rotation, blended travel-frame avoidance",
+    "best": ExperimentSet("best", "Ours — speed and heading from rules/nav_*.fz, blended travel-frame IR avoidance",
                           TARGETS + QUADRANTS + OBSTACLES, "best", "best"),
 }
 

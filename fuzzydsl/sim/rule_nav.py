@@ -1,4 +1,4 @@
-"""``rules_best``: a go-to-goal controller whose decisions come from ``.fz`` rule bases.
+"""``best`` (also ``rules_best``): a go-to-goal controller whose decisions come from ``.fz`` rule bases.
 
 Speed from ``nav_speed.fz`` (distance to the goal and how far the heading lags its reference),
 turn rate from ``nav_heading.fz`` (that heading error and the distance), avoidance from the IR
@@ -27,6 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .avoidance import AvoidanceParams, BatchAvoidance
 from .batch_api import BatchController, BatchObservation
+from .ir_memory import BatchIRMemory
 from .controllers import Command, Controller, Observation, register_controller
 from .registry import register_batch_controller
 from .robot import RobotParams
@@ -38,6 +39,8 @@ BoolArray = npt.NDArray[np.bool_]
 Out = tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]
 #: Grid of the navigation rule bases' lookup tables (nodes per input, breakpoints included).
 NAV_POINTS = 81
+#: Saturation of the speed rules' k input (rad/m): the schedule's turn per metre driven.
+K_MAX = 10.0
 
 
 class RuleNavParams(BaseModel):
@@ -47,11 +50,13 @@ class RuleNavParams(BaseModel):
     heading: str = "nav_heading.fz"
     backend: str = "grid"
     # the heading schedule as tuned by examples/tune/navigation.toml (its start: 0.05, 0.8)
-    turn_from: float = Field(default=0.0395871, ge=0, le=1)
-    finish: float = Field(default=0.881718, gt=0, le=1)
+    turn_from: float = Field(default=0.00119794, ge=0, le=1)
+    finish: float = Field(default=0.935457, gt=0, le=1)
     v_max: float = Field(default=0.3, gt=0)
     omega_max: float = Field(default=1.0, gt=0)
     ablate: bool = False
+    # remembered IR hits fill the sensors' blind wedges (sim/ir_memory.py); points per run
+    memory: int = Field(default=48, ge=0, le=1000)
 
 
 def _eval(rb: Any, inputs: Mapping[str, FloatArray], name: str) -> FloatArray:
@@ -68,7 +73,7 @@ class BatchRuleNav:
         self.heading_rb = load_rule_base(p.heading, p.backend, NAV_POINTS)  # type: ignore[arg-type]
         if p.ablate:
             mid = {"d": np.array([1.0]), "e": np.array([0.0])}
-            self.v_const = float(_eval(self.speed_rb, mid, "v")[0])
+            self.v_const = float(_eval(self.speed_rb, {**mid, "k": np.array([0.0])}, "v")[0])
             self.w_const = float(_eval(self.heading_rb, mid, "w")[0])
         self.reset(0)
 
@@ -110,7 +115,8 @@ class BatchRuleNav:
             v = np.full(obs.n, self.v_const)
             w_fb = np.full(obs.n, self.w_const)
         else:
-            v = _eval(self.speed_rb, {"d": dd, "e": np.abs(e)}, "v")
+            k = np.minimum(np.abs(slope), K_MAX)
+            v = _eval(self.speed_rb, {"d": dd, "e": np.abs(e), "k": k}, "v")
             w_fb = _eval(self.heading_rb, {"e": e, "d": dd}, "w")
         v = np.clip(v, 0.0, self.p.v_max)
         w = np.clip(w_fb + slope * v, -self.p.omega_max, self.p.omega_max)
@@ -130,14 +136,16 @@ AVOID_DEFAULTS: dict[str, Any] = {"rules": "avoidance.fz", "blend": True, "blend
 _NAV_KEYS = set(RuleNavParams.model_fields)
 
 
+@register_batch_controller("best")
 @register_batch_controller("rules_best")
 def make_batch(params: Mapping[str, Any], robot: RobotParams) -> BatchController:
-    """``rules_best`` for n runs: the rule navigator inside the IR rule base's avoidance layer."""
+    """``best`` for n runs: the rule navigator inside the IR rule base's avoidance layer."""
     params = dict(params)
     nav = RuleNavParams.model_validate({k: v for k, v in params.items() if k in _NAV_KEYS})
     avoid = AvoidanceParams.model_validate({**AVOID_DEFAULTS, "goal": "straight",
                                             **{k: v for k, v in params.items() if k not in _NAV_KEYS}})
-    return BatchAvoidance(avoid, BatchRuleNav(nav))
+    layer = BatchAvoidance(avoid, BatchRuleNav(nav))
+    return BatchIRMemory(layer, robot.body_radius, nav.memory) if nav.memory else layer
 
 
 class OneRun:
@@ -161,6 +169,7 @@ class OneRun:
         return Command(float(vx[0]), float(vy[0]), float(w[0]), int(mode[0]))
 
 
+@register_controller("best")
 @register_controller("rules_best")
 def _make(params: Mapping[str, Any], robot: RobotParams) -> Controller:
     return OneRun(params, robot)

@@ -1,4 +1,5 @@
-"""The paper's fuzzy controllers: eqs. (7)-(9), the Table 2/3 findings, our best controller."""
+"""The paper's fuzzy controllers: eqs. (7)-(9), the Table 2/3 findings, our best controller
+(the rule-based navigator of sim/rule_nav.py)."""
 
 import math
 from pathlib import Path
@@ -115,7 +116,7 @@ def test_grid_backend_is_the_compiled_lut_and_agrees_with_the_engine():
 @pytest.mark.parametrize("name", ["fuzzy_pi", "two_fuzzy_pi", "best"])
 def test_engine_and_grid_backends_give_the_same_trajectory(name):
     sc = load_scenario(SCENARIOS / "target_3500_2000_phi40.toml")
-    params = {"backend": "engine"} if name != "best" else {"goal_params": {"backend": "engine"}}
+    params = {"backend": "engine"}  # best: the nav rule bases (its avoidance base is on the engine already)
     a = run_scenario(sc, make_controller(name, {}, sc.robot_params()))
     b = run_scenario(sc, make_controller(name, params, sc.robot_params()))
     n = min(a.n, b.n)
