@@ -100,7 +100,9 @@ def test_unchanged_value_keeps_its_spelling() -> None:
     path = ROOT / "examples" / "tune" / "nav_speed.start.fz"
     text = path.read_text(encoding="utf-8")
     system = fuzzydsl.loads(text, str(path))
-    assert apply(text, [resolve(system, text, "v.Cruise.a")], [0.2]) == text
+    p = resolve(system, text, "v.Cruise.a")
+    assert apply(text, [p], [p.x0]) == text  # the value it has, written as it is
+    assert apply(text, [p], [p.x0 / 2]) != text
 
 
 @pytest.mark.parametrize("path, why", [
