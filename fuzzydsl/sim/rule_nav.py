@@ -1,9 +1,12 @@
 """``best`` (also ``rules_best``): a go-to-goal controller whose decisions come from ``.fz`` rule bases.
 
-Speed from ``nav_speed.fz`` (distance to the goal and how far the heading lags its reference),
-turn rate from ``nav_heading.fz`` (that heading error and the distance), avoidance from the IR
-rule base ``avoidance.fz`` (the :class:`~fuzzydsl.sim.avoidance.BatchAvoidance` wrapper
-of ``best``, same blending). What is left outside the rules is geometry, not decisions:
+Speed from ``nav_speed.fz`` (distance to the goal, how far the heading lags its reference, and
+k, how sharply the heading schedule turns per metre driven), turn rate from ``nav_heading.fz``
+(that heading error and the distance), avoidance from the IR rule base ``avoidance.fz`` (the
+:class:`~fuzzydsl.sim.avoidance.BatchAvoidance` wrapper of ``best_geometric``, same blending),
+whose voltages are the sensors' own or, where larger, those of remembered hits
+(:mod:`~fuzzydsl.sim.ir_memory`, ``memory`` points per run; 0 turns it off). What is left
+outside the rules is geometry and sensing, not decisions:
 
 * the robot drives along the straight line to the goal (world-frame direction, turned into the
   robot frame at the heading it will have after this period, so rotation does not bend the path);
