@@ -327,11 +327,15 @@ def test_sugeno_bound_catches_a_moved_term(tmp_path: Path) -> None:
 
 def test_sugeno_corners_hand_computed(tmp_path: Path) -> None:
     """Where one rule fires alone, the C gives that term's value: read off the .fz by hand."""
-    speed = load(str(ROOT / "rules" / "nav_speed.fz"))  # v in [0, 0.3]
+    speed = load(str(ROOT / "rules" / "nav_speed.fz"))  # v in [0, 0.3]; inputs d, e, k
     rows = run_codes(build(speed, generate_fixed(speed), tmp_path),
-                     np.array([[F.CODE_MAX, 0], [F.CODE_MAX, F.CODE_MAX], [0, 0]]))
-    # d = 3, e = 0: Far/Small, Fast = 0.3; e = 3.2: FastTurn = 0.2; d = 0: Creep = a·0 = 0
-    assert rows[:, 0].tolist() == [65535, round(0.2 / 0.3 * 65535), 0]
+                     np.array([[F.CODE_MAX, 0, 0], [F.CODE_MAX, F.CODE_MAX, 0], [F.CODE_MAX, 0, F.CODE_MAX],
+                               [0, 0, 0]]))
+    # d = 3, e = 0, k = 0: Far/Small/Gentle, Cruise; e = 3.2: Far/Large, Lagging; k = 10:
+    # Far/Small/Sharp, Turning; d = 0, e = 0: Near/Small, Creep = a·0 + c = c
+    v = {t.name: t.params for t in speed.outputs[0].terms}
+    want = np.array([v["Cruise"][0], v["Lagging"][0], v["Turning"][0], v["Creep"][-1]]) / 0.3 * 65535
+    assert np.all(np.abs(rows[:, 0] - want) <= 0.5)
     heading = load(str(ROOT / "rules" / "nav_heading.fz"))  # w in [-1, 1]
     (tmp_path / "h").mkdir()
     rows = run_codes(build(heading, generate_fixed(heading), tmp_path / "h"),
