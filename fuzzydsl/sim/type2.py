@@ -1,6 +1,7 @@
 """The paper's avoider with uncertain sensors: ``rules/avoidance_type2.fz`` (interval type-2)
 in place of ``rules/avoidance.fz``, as ``avoidance_type2`` (the paper's controller) and
-``best_type2`` (``best``'s blended, travel-frame form). One-run and batched.
+``best_geometric_type2`` (``best_geometric``'s blended, travel-frame form; ``best`` is now the
+rule-based navigator, whose avoidance is not swapped here). One-run and batched.
 
 Type-2 systems run on the reference engine only (no lookup table or C yet), so ``backend`` is
 ``engine`` unless the parameters say otherwise."""
@@ -33,11 +34,11 @@ def _batch(params: Mapping[str, Any], robot: RobotParams) -> BatchController:
     return _batch_avoidance(type2_params(params), robot)
 
 
-@register_controller("best_type2")
+@register_controller("best_geometric_type2")
 def _make_best(params: Mapping[str, Any], robot: RobotParams) -> Controller:
     return _make_avoidance(best_params(type2_params(params)), robot)
 
 
-@register_batch_controller("best_type2")
+@register_batch_controller("best_geometric_type2")
 def _batch_best(params: Mapping[str, Any], robot: RobotParams) -> BatchController:
     return _batch_avoidance(best_params(type2_params(params)), robot)
