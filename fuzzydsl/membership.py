@@ -13,6 +13,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from . import formula as _formula
+
 Array = np.ndarray
 Evaluator = Callable[..., Array]
 
@@ -257,6 +259,60 @@ def points(x: Array, *xy: float) -> Array:
     return np.where(j < 0, ys[0], np.where(inside, inner, at_vertex))
 
 
+def arc(x: Array, start: float, end: float) -> Array:
+    """A quarter circle (fuzzylite Arc) centred at ``end`` with radius |end − start|: 0 at
+    ``start``, rising (start < end) or falling (start > end) to 1 at ``end``, 0 before ``start``
+    and 1 beyond ``end``. fuzzylite writes μ = √(r² − (x − end)²)/|r|; with u = (x − start)/(end −
+    start) clipped to [0, 1] that is √(u(2 − u)), which is exactly 0 at the foot (no r² − r²)."""
+    u = np.clip((np.asarray(x, dtype=float) - start) / (end - start), 0.0, 1.0)
+    result: Array = np.sqrt(u * (2.0 - u))
+    return result
+
+
+def binary(x: Array, start: float, direction: float) -> Array:
+    """1 from ``start`` on in the direction of ``direction``: x ≥ start when direction > start,
+    x ≤ start when direction < start, else 0 (fuzzylite Binary, whose files write the direction
+    as inf or -inf; any finite number beyond ``start`` says the same)."""
+    x = np.asarray(x, dtype=float)
+    result: Array = ((x >= start) if direction > start else (x <= start)).astype(float)
+    return result
+
+
+def concave(x: Array, inflection: float, end: float) -> Array:
+    """fuzzylite Concave: 1 from ``end`` on (away from ``inflection``), ½ at ``inflection``, and
+    (e − i)/((e − i) + (e − x)) on the approach side, tending to 0 but never reaching it. Rising
+    when inflection < end, falling when inflection > end; one formula serves both, since
+    (i − e)/(i − 2e + x) is the same quotient with both signs flipped."""
+    x = np.asarray(x, dtype=float)
+    w = end - inflection
+    d = end - x
+    approach = d * w > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        result: Array = np.where(approach, w / (w + d), 1.0)
+    return result
+
+
+def semi_ellipse(x: Array, start: float, end: float) -> Array:
+    """The upper half of an ellipse over [start, end] with height 1 (fuzzylite SemiEllipse):
+    √(r² − (x − c)²)/r, r and c the half-width and centre, computed as 2√(t·u) with t, u the
+    fractions (x − start)/w and (end − x)/w of the width w: exactly 0 at both ends."""
+    x = np.asarray(x, dtype=float)
+    w = end - start
+    t = (x - start) / w
+    u = (end - x) / w
+    inside = (x >= start) & (x <= end)
+    result: Array = np.where(inside, 2.0 * np.sqrt(np.clip(t * u, 0.0, None)), 0.0)
+    return result
+
+
+def function(x: Array, key: float) -> Array:
+    """A function term (fuzzylite Function) of the input x: the formula registered under
+    ``key`` (see fuzzydsl/formula.py), clipped to [0, 1] and 0 where it is undefined."""
+    f = _formula.lookup(key)
+    x = np.asarray(x, dtype=float)
+    return np.broadcast_to(_formula.degree(_formula.evaluate(f.root, {"x": x})), x.shape).copy()
+
+
 def constant(x: Array, value: float) -> Array:
     """Takagi-Sugeno constant consequent z = value (evaluated by the engine, not as a shape)."""
     return np.full_like(x, value, dtype=float)
@@ -324,6 +380,20 @@ def _ramp_poly(p: Sequence[float], lo: float, hi: float) -> tuple[Array, Array]:
 
 def _points_poly(p: Sequence[float], lo: float, hi: float) -> tuple[Array, Array]:
     return _poly_from_vertices(list(p[0::2]), list(p[1::2]), lo, hi)
+
+
+def _binary_poly(p: Sequence[float], lo: float, hi: float) -> tuple[Array, Array]:
+    s, d = p
+    return _poly_from_vertices([s, s], [0.0, 1.0] if d > s else [1.0, 0.0], lo, hi)
+
+
+def _differ(i: int, j: int, text: str) -> Callable[[Sequence[float]], str | None]:
+    def check(p: Sequence[float]) -> str | None:
+        if p[i] == p[j]:
+            return f"{text}; got {_fmt(p)}"
+        return None
+
+    return check
 
 
 def _check_points(p: Sequence[float]) -> str | None:
@@ -396,6 +466,17 @@ SHAPES: dict[str, Shape] = {
         Shape("singleton", ("value",), singleton, singleton.__doc__ or ""),
         Shape("points", ("x1", "y1", "x2", "y2", "..."), points, points.__doc__ or "",
               _check_points, _points_poly, variadic=True),
+        Shape("arc", ("start", "end"), arc, arc.__doc__ or "",
+              _differ(0, 1, "start and end must differ (the arc's radius is |end - start|)")),
+        Shape("binary", ("start", "direction"), binary, binary.__doc__ or "",
+              _differ(0, 1, "direction must lie above start (rising) or below it (falling)"),
+              _binary_poly),
+        Shape("concave", ("inflection", "end"), concave, concave.__doc__ or "",
+              _differ(0, 1, "inflection and end must differ (the shape is 1/2 at the "
+                      "inflection and 1 at the end)")),
+        Shape("semi_ellipse", ("start", "end"), semi_ellipse, semi_ellipse.__doc__ or "",
+              _strict(0, 1, "start < end")),
+        Shape("function", ("formula",), function, function.__doc__ or ""),
         Shape("constant", ("value",), constant, constant.__doc__ or "", sugeno=True),
         Shape("linear", ("c1", "...", "c0"), linear, linear.__doc__ or "", _check_linear,
               variadic=True, sugeno=True),

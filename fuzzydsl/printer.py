@@ -181,6 +181,8 @@ def term_groups(v: Variable) -> list[list[Term]]:
 
 
 def _call(term: Term) -> str:
+    if term.shape == "function":  # the formula's canonical text (fuzzydsl/formula.py)
+        return f"function({term.formula})"
     p = term.params
     if term.shape == "points" and len(p) % 2 == 0:
         args = ", ".join(f"({number(p[k])}, {number(p[k + 1])})" for k in range(0, len(p), 2))

@@ -75,6 +75,8 @@ def _steps(shape: str, p: tuple[float, ...]) -> list[float]:
     if shape == "trapezoid":
         a, b, c, d = p
         return ([a] if a == b else []) + ([d] if c == d else [])
+    if shape == "binary":
+        return [p[0]]
     if shape == "points":
         xs, ys = p[0::2], p[1::2]
         return [xs[k] for k in range(len(xs) - 1) if xs[k] == xs[k + 1] and ys[k] != ys[k + 1]]

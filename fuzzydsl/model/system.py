@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
+from .. import formula as formulas
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..evaluation import Evaluation, Inputs
 from ..membership import SHAPES
@@ -256,6 +257,10 @@ class System(Frozen):
                                       f"'{out.name}': {why}", span,
                                       hint="give a number of samples, e.g. resolution = 101")
         for t in out.terms:
+            if t.shape == "function" and t.is_sugeno:  # z of the inputs (fuzzydsl/formula.py)
+                formulas.check(t.formula_tree, [v.name for v in self.inputs],
+                              f"a Takagi-Sugeno function term of '{out.name}' reads the inputs "
+                              f"({', '.join(v.name for v in self.inputs)})")
             if t.shape == "linear" and len(t.params) != len(self.inputs) + 1:
                 raise FuzzyValueError(
                     f"linear term '{t.name}' needs {len(self.inputs) + 1} coefficients (one per "

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Iterable, Literal
+from typing import Any, Iterable, Literal
 
 from pydantic import model_validator
 
+from .. import formula as formulas
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES, SHAPES
 from .base import (MAMDANI_DEFUZZIFIERS, MAX_MAGNITUDE, MIN_RELATIVE_WIDTH, NO_SPAN,
@@ -24,9 +25,35 @@ class Term(Frozen):
     span: Span = NO_SPAN
     name_span: Span = NO_SPAN
     partition: str | None = None  # e.g. "triangle" when made by partition(triangle)
+    # function terms (shape "function"): the formula's canonical text, where it is written, and
+    # its tree (spans as written); params is then (key,), see fuzzydsl/formula.py
+    formula: str | None = None
+    formula_span: Span = NO_SPAN
+    formula_tree: Any = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _formula(cls, data: Any) -> Any:
+        """Parse and register a function term's formula; its key becomes the one parameter."""
+        if not isinstance(data, dict) or data.get("shape") != "function":
+            return data
+        data = dict(data)
+        text, tree = data.get("formula"), data.get("formula_tree")
+        at = data.get("formula_span") or data.get("span") or NO_SPAN
+        if tree is None:
+            if not isinstance(text, str):
+                raise FuzzyValueError("a function term needs a formula", data.get("span"))
+            tree = formulas.parse(text, at if at is not NO_SPAN else None)
+        formulas.check(tree, formulas.names_in(tree), "", MAX_MAGNITUDE)  # functions, arity
+        f = formulas.register(tree)
+        data.update(formula=f.text, formula_tree=tree, params=(f.key,))
+        return data
 
     @model_validator(mode="after")
     def _check(self) -> "Term":
+        if self.formula is not None and self.shape != "function":
+            raise FuzzyValueError(f"term '{self.name}': only function terms take a formula",
+                                  self.span)
         shape = SHAPES.get(self.shape)
         if shape is None:
             hint = did_you_mean(self.shape, [*SHAPES, *MATLAB_ALIASES])  # MATLAB names too
@@ -42,7 +69,14 @@ class Term(Frozen):
 
     @property
     def is_sugeno(self) -> bool:
+        if self.shape == "function":  # of the inputs: a Takagi-Sugeno consequent; of x: a shape
+            return bool(self.formula_names - {"x"})
         return SHAPES[self.shape].sugeno
+
+    @property
+    def formula_names(self) -> set[str]:
+        """The variable names a function term's formula reads (none for other shapes)."""
+        return formulas.names_in(self.formula_tree) if self.formula_tree is not None else set()
 
 
 class Variable(Frozen):
@@ -79,6 +113,14 @@ class Variable(Frozen):
             seen[t.name] = t
         if not self.terms:
             raise FuzzyValueError(f"'{self.name}' has no terms", self.name_span)
+        for t in self.terms:
+            if t.shape == "function" and self.kind == "input":
+                formulas.check(t.formula_tree, ["x"], f"the term of input '{self.name}' reads "
+                               "only x, the input's value")
+            if t.shape == "function" and "x" in t.formula_names and t.formula_names != {"x"}:
+                formulas.check(t.formula_tree, ["x"], f"'x' is the value of '{self.name}'; a "
+                               "formula reads either x (a membership function) or the inputs "
+                               "(a Takagi-Sugeno output), not both")
         if self.kind == "input":
             for t in self.terms:
                 if t.is_sugeno:

@@ -16,7 +16,8 @@ from .lexer import token_span as _span  # the name the rest of the parser knows 
 
 def _display(parser: Lark, terminal: str) -> str:
     """How to show an expected terminal to a user: the keyword itself, or what it stands for."""
-    friendly = {"NAME": "a name", "NUMBER": "a number", "STRING": "a quoted string",
+    friendly = {"NAME": "a name", "NUMBER": "a number", "F_NUMBER": "a number",
+                "STRING": "a quoted string",
                 "UNIT": "a unit", "_NEWLINE": "the end of the line", "$END": "the end of the file"}
     if terminal in friendly:
         return friendly[terminal]
@@ -31,7 +32,8 @@ def _display(parser: Lark, terminal: str) -> str:
 
 
 def _expected(parser: Lark, names: set[str]) -> list[str]:
-    order = sorted(names, key=lambda n: (n in ("NAME", "NUMBER", "STRING", "UNIT", "$END"), n))
+    order = sorted(names, key=lambda n: (n in ("NAME", "NUMBER", "F_NUMBER", "STRING", "UNIT",
+                                                     "$END"), n))
     return [_display(parser, n) for n in order]
 
 

@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 from lark import Token, Transformer, v_args
 from pydantic import BaseModel, ValidationError
 
+from .. import formula
 from ..errors import FuzzyNameError, FuzzySyntaxError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES
 from ..model import (HEDGES, MAX_MAGNITUDE, And, Cell, Consequent, Is, Name, Not, Or, Rule,
@@ -94,6 +95,23 @@ class ToModel(Transformer[Token, Any]):
                 f"{len(names)} names share one '{call.name}(...)'; only partition(...) makes "
                 "several terms", _join(names[0], names[-1]))
         return [_term(names[0], call)]
+
+    @v_args(meta=True)
+    def function_def(self, meta: Any, children: list[Any]) -> list[Term]:
+        """``name = function(formula)``: the formula's tree as written (fuzzydsl/formula.py)."""
+        *names, fn, tree = children
+        for n in names:
+            _not_keyword(n)
+        if len(names) > 1:
+            raise FuzzyValueError(f"{len(names)} names share one 'function(...)'; only "
+                                  "partition(...) makes several terms", _join(names[0], names[-1]))
+        root = formula.build(tree)
+        whole = _span(meta)  # from the first name: the term's span starts at 'function'
+        a = _span(fn)
+        span = Span(a.line, a.column, whole.end_line, whole.end_column, a.start, whole.end)
+        return [_build(Term, name=str(names[0]), shape="function", params=(), span=span,
+                       name_span=_span(names[0]), formula_tree=root, formula=formula.text(root),
+                       formula_span=_span(tree.meta))]
 
     # -- variables and the system block --
 

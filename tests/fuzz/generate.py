@@ -52,6 +52,9 @@ SMOOTH = ("gaussian", "gaussian2", "bell", "sigmoid", "sigmoid_difference", "sig
           "s_shape", "z_shape", "pi_shape", "cosine", "spike")
 SHAPES = PIECEWISE_LINEAR + SMOOTH + ("singleton",)
 PARTITION_SHAPES = ("triangle", "trapezoid", "gaussian", "cosine")
+# fuzzylite's edge and basic shapes added by issue 16; only the 'terms' profile (``seeded_terms``)
+# draws them, so every seed of the default corpus (and tests/fuzz/known.json) stays as it was
+TERMS16 = ("arc", "binary", "concave", "semi_ellipse")
 # What MATLAB's .fis (and so every exchange format) can carry: the 'portable' profile keeps to it
 # so that the round-trip checks compare systems instead of collecting refusals.
 PORTABLE_SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
@@ -231,6 +234,15 @@ def _shape_params(ch: Chooser, shape: str, a: _Anchors) -> tuple[tuple[float, ..
         p = [a.draw(), a.width()]
     elif shape == "singleton":
         p = [a.draw()]
+    elif shape in ("arc", "concave"):  # either direction; the two must differ
+        p = _strict(a, 2)
+        if ch.chance(0.5):
+            p.reverse()
+    elif shape == "binary":
+        start = a.draw()
+        p = [start, start + (a.hi - a.lo) * ch.choice((1.0, -1.0, 1e-3, -1e-3, 1e6, -1e6))]
+    elif shape == "semi_ellipse":
+        p = _strict(a, 2)
     else:
         raise ValueError(shape)
     return tuple(float(v) for v in p), pairs
@@ -283,7 +295,7 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
             sh = ch.choice(shapes)
             params, pairs = _shape_params(ch, sh, anchors)
             items.append(TermSpec("extra", sh, params, pairs))
-            pl = pl and sh in PIECEWISE_LINEAR
+            pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
         return tuple(items), pl
     n = ch.integer(1, max_terms)
     names = _term_names(ch, n, var_index, portable)
@@ -292,25 +304,27 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
         sh = ch.choice(shapes)
         params, pairs = _shape_params(ch, sh, anchors)
         items.append(TermSpec(name, sh, params, pairs))
-        pl = pl and sh in PIECEWISE_LINEAR
+        pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
     return tuple(items), pl
 
 
-def _input(ch: Chooser, i: int, portable: bool = False) -> VarSpec:
+def _input(ch: Chooser, i: int, portable: bool = False, extended: bool = False) -> VarSpec:
     lo, hi = _range(ch)
     if portable:
         shapes = ch.choice((PORTABLE_SHAPES, PORTABLE_PL, ("triangle", "trapezoid")))
         items, _ = _terms(ch, i, lo, hi, shapes, 5, portable)
         return VarSpec("input", f"x{i}", lo, hi, items)
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
+    if extended:
+        shapes = shapes + TERMS16
     items, _ = _terms(ch, i, lo, hi, shapes, 5)
     oor = ch.choice((None, None, None, "clamp", "error"))
     unit = ch.choice((None, None, "m", '"rad/s"', "%"))
     return VarSpec("input", f"x{i}", lo, hi, items, unit=unit, out_of_range=oor)
 
 
-def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = False
-            ) -> tuple[VarSpec, bool]:
+def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = False,
+            extended: bool = False) -> tuple[VarSpec, bool]:
     lo, hi = _range(ch)
     name = f"y{o}"
     default = None
@@ -337,6 +351,8 @@ def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = F
         terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5, portable)
         return VarSpec("output", name, lo, hi, terms, default=default), pl
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
+    if extended:  # binary is piecewise linear (a step), the others smooth
+        shapes = shapes + TERMS16
     terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5)
     defuzz = ch.choice((None, None, None) + MAMDANI)
     return VarSpec("output", name, lo, hi, terms, default=default, defuzzifier=defuzz), pl
@@ -442,17 +458,18 @@ def _op(ch: Chooser, name: str) -> str:
     return name
 
 
-def generate(ch: Chooser, portable: bool = False) -> SystemSpec:
-    """A random valid system; ``portable`` keeps to what MATLAB's .fis can say (see above)."""
+def generate(ch: Chooser, portable: bool = False, extended: bool = False) -> SystemSpec:
+    """A random valid system; ``portable`` keeps to what MATLAB's .fis can say (see above);
+    ``extended`` also draws the shapes of ``TERMS16``."""
     n_in = ch.integer(1, 4)
-    inputs = [_input(ch, i, portable) for i in range(n_in)]
+    inputs = [_input(ch, i, portable, extended) for i in range(n_in)]
     n_out = ch.integer(1, 3)
     all_sugeno = ch.chance(0.25)
     outputs: list[VarSpec] = []
     pl: list[bool] = []
     for o in range(n_out):
         sugeno = all_sugeno if portable else (all_sugeno or ch.chance(0.15))
-        v, linear = _output(ch, o, n_in, sugeno, portable)
+        v, linear = _output(ch, o, n_in, sugeno, portable, extended)
         outputs.append(v)
         pl.append(linear)
 
@@ -558,3 +575,9 @@ def systems() -> Any:
 def seeded(seed: int) -> SystemSpec:
     """The system of one seed; every fourth seed (3, 7, ...) keeps to the portable profile."""
     return generate(RandomChooser(seed), portable=seed % 4 == 3)
+
+
+def seeded_terms(seed: int) -> SystemSpec:
+    """The 'terms' profile: the default generator with issue 16's shapes in every shape list, on
+    its own seeds (seed + 1_000_000: a different stream from the default corpus's)."""
+    return generate(RandomChooser(1_000_000 + seed), extended=True)

@@ -86,6 +86,18 @@ class Firing(GenBase):
         if shape == "spike":
             return (f"{n.fn('exp')}(-{n.fn('fabs')}({n(10.0)} * ({x} - {n(p[0])}) / "
                     f"{n(p[1])}))")
+        if shape == "binary":  # membership.binary: closed at start, towards the direction
+            op = ">=" if p[1] > p[0] else "<="
+            return f"({x} {op} {n(p[0])} ? {n(1)} : {n(0)})"
+        if shape == "arc":  # membership.arc: sqrt(u(2 - u)), u = clip((x - start)/(end - start))
+            self.needs.add("arc")
+            return f"fz_arc({x}, {n(p[0])}, {self._signed_width(p[0], p[1])})"
+        if shape == "semi_ellipse":  # membership.semi_ellipse: 2 sqrt(t u) on [start, end]
+            self.needs.add("semi_ellipse")
+            return f"fz_semi_ellipse({x}, {n(p[0])}, {n(p[1])}, {self._width(p[0], p[1])})"
+        if shape == "concave":  # membership.concave: w/(w + (end - x)) on the approach side
+            self.needs.add("concave")
+            return f"fz_concave({x}, {n(p[1])}, {self._signed_width(p[0], p[1])})"
         var = self.system.inputs[i]
         raise CompileError(f"cannot generate C for the '{shape}' membership function of "
                            f"'{var.name}'.{var.terms[t].name}", path=self.system.path)
@@ -111,6 +123,10 @@ class Firing(GenBase):
             # a float difference that overflows is refused by num() with the true width
             return self.num(width if math.isfinite(width) else q - p)
         return self.num(q - p)
+
+    def _signed_width(self, p: float, q: float) -> str:
+        """q − p of either sign, taken in the target type as ``_width``."""
+        return self._width(p, q) if q >= p else f"(-{self._width(q, p)})"
 
     def hedge(self, name: str, e: str) -> str:
         n = self.num

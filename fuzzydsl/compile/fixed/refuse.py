@@ -31,6 +31,9 @@ from ..errors import SourceCompileError, located
 FIXED_HEDGES = ("very", "extremely", "any", "not")
 FIXED_AND = ("min", "prod", "bounded_difference")
 FIXED_OR = ("max", "probor", "bounded_sum")
+# what a smooth shape needs beyond + − × ÷ of codes (the default: exp or a power)
+_NEEDS = {"arc": "a square root", "semi_ellipse": "a square root",
+          "concave": "a division by the input"}
 HINT = "use --mode lut: the table is sampled by the engine and carries any shape and norm"
 
 
@@ -47,7 +50,7 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
             shape = SHAPES[term.shape]
             if not shape.piecewise_linear or shape.polyline is None:
                 return located(system, f"fixed point: term '{term.name}' of '{v.name}' is "
-                               f"{term.shape}, which needs exp or a power; the exact mode "
+                               f"{term.shape}, which needs {_NEEDS.get(term.shape, 'exp or a power')}; the exact mode "
                                "evaluates piecewise-linear shapes only", term.span, hint=HINT)
             xs, _ = shape.polyline(var.term_params(t), var.low, var.high)
             if _inner_jump(np.asarray(xs), var.low, var.high):

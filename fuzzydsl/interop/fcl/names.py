@@ -42,5 +42,8 @@ FL_SHAPES = {"Triangle": ("triangle", 3), "Trapezoid": ("trapezoid", 4),
              "SigmoidDifference": ("sigmoid_difference", 4),
              "SigmoidProduct": ("sigmoid_product", 4), "SShape": ("s_shape", 2),
              "ZShape": ("z_shape", 2), "PiShape": ("pi_shape", 4), "Cosine": ("cosine", 2),
-             "Spike": ("spike", 2), "Constant": ("constant", 1), "Linear": ("linear", -1)}
+             "Spike": ("spike", 2), "Constant": ("constant", 1), "Linear": ("linear", -1),
+             # fuzzylite's edge terms; Binary's direction is any number beyond its start
+             "Arc": ("arc", 2), "Binary": ("binary", 2), "Concave": ("concave", 2),
+             "SemiEllipse": ("semi_ellipse", 2)}
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")

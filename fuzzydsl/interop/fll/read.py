@@ -265,8 +265,10 @@ class _Reader:
         if cls not in SHAPES_BACK:
             raise UnsupportedError(f"unknown term class '{cls}'; fuzzydsl reads "
                                    f"{', '.join(SHAPES_BACK)}", cspan)
-        params = [number(w, s) for w, s in args]
         shape = SHAPES_BACK[cls]
+        if shape == "binary" and len(args) >= 2:
+            args = [args[0], (_binary_direction(args[0][0], args[1][0]), args[1][1]), *args[2:]]
+        params = [number(w, s) for w, s in args]
         if shape == "points":
             if len(params) % 2:
                 params, height = params[:-1], params[-1]
@@ -289,6 +291,8 @@ class _Reader:
         if len(params) != count:
             raise FuzzyValueError(f"{cls} takes {count} parameters (and an optional height); got "
                                   f"{len(params)}", span)
+        if shape == "semi_ellipse" and params[0] > params[1]:  # fuzzylite takes either order
+            params = [params[1], params[0]]
         if shape == "rectangle" and params[0] == params[1]:
             return Term(name=name, shape="singleton", params=(params[0],), span=span,
                         name_span=nspan)
@@ -441,3 +445,16 @@ class _Reader:
                     f"output '{o.name}': fuzzylite merges the rules that conclude "
                     f"{', '.join(shared[:3])} with {SNORM_NAMES[agg]} before weighting; fuzzydsl "
                     "weighs each rule (as with aggregation: none)", span, LOST))
+
+
+def _binary_direction(start: str, direction: str) -> str:
+    """fuzzylite writes Binary's direction as inf or -inf; only its side of start matters
+    (membership.binary), so an infinite one becomes start ± 1, which .fz numbers can hold."""
+    d = direction.lower().lstrip("+")
+    if d in ("inf", "-inf", "infinity", "-infinity"):
+        try:
+            s = float(start)
+        except ValueError:
+            return direction  # number() reports the start
+        return repr(s - 1.0 if d.startswith("-") else s + 1.0)
+    return direction

@@ -123,7 +123,10 @@ def _terms(var: Variable) -> Iterable[str]:
         if cls is None:
             raise FllExportError(f"term '{t.name}' of '{var.name}': FLL has no '{t.shape}' shape")
         params = (t.params[0], t.params[0]) if t.shape == "singleton" else t.params
-        yield f"  term: {_check_name(t.name, 'term')} {cls} {' '.join(num(p) for p in params)}"
+        text = [num(p) for p in params]
+        if t.shape == "binary":  # fuzzylite's own way to say the direction
+            text[1] = "inf" if t.params[1] > t.params[0] else "-inf"
+        yield f"  term: {_check_name(t.name, 'term')} {cls} {' '.join(text)}"
 
 
 def _rule(system: System, rule: Rule) -> str:

@@ -12,6 +12,10 @@ do (and listed in the fuzzer's report):
   the two factors (so when mean1 > mean2 both apply between them);
 - ``cosine`` is 0 outside [center − width/2, center + width/2] (closed);
 - ``singleton`` is 1 only at exactly ``value``.
+- ``arc``, ``binary``, ``concave``, ``semi_ellipse``: fuzzylite 8's formulas as its Arc, Binary,
+  Concave and SemiEllipse write them (r² − (x − c)² under the root, not the engine's factored
+  forms), with height 1: arc is 0 before ``start``, 1 beyond ``end`` (either direction); binary
+  is closed at ``start``; concave is 1 at and beyond ``end``; semi_ellipse is closed.
 
 ``breakpoints`` lists, for piecewise-linear shapes, the x where the slope may change: between
 consecutive breakpoints each of these shapes is one straight line.
@@ -22,7 +26,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Callable, Sequence
 
-from .numbers import HALF, ONE, ZERO, cos_2pi, exp, power
+from .numbers import HALF, ONE, ZERO, cos_2pi, exp, power, sqrt
 
 Params = Sequence[Fraction]
 
@@ -170,6 +174,38 @@ def singleton(x: Fraction, p: Params) -> Fraction:
     return ONE if x == p[0] else ZERO
 
 
+def arc(x: Fraction, p: Params) -> Fraction:
+    s, e = p
+    r = e - s
+    c = s + r
+    if (s < e and s <= x <= c) or (s > e and c <= x <= s):
+        return sqrt(r * r - (x - c) ** 2) / abs(r)
+    return ONE if (s > e and x < e) or (s < e and x > e) else ZERO
+
+
+def binary(x: Fraction, p: Params) -> Fraction:
+    s, d = p
+    return ONE if (d > s and x >= s) or (d < s and x <= s) else ZERO
+
+
+def concave(x: Fraction, p: Params) -> Fraction:
+    i, e = p
+    if i <= e and x < e:
+        return (e - i) / (2 * e - i - x)
+    if i >= e and x > e:
+        return (i - e) / (i - 2 * e + x)
+    return ONE
+
+
+def semi_ellipse(x: Fraction, p: Params) -> Fraction:
+    s, e = min(p), max(p)
+    r = (e - s) / 2
+    c = s + r
+    if s <= x <= e:
+        return sqrt(r * r - (x - c) ** 2) / r
+    return ZERO
+
+
 Shape = Callable[[Fraction, Params], Fraction]
 
 SHAPES: dict[str, Shape] = {
@@ -178,15 +214,18 @@ SHAPES: dict[str, Shape] = {
     "sigmoid": sigmoid, "sigmoid_difference": sigmoid_difference,
     "sigmoid_product": sigmoid_product, "s_shape": s_shape, "z_shape": z_shape,
     "pi_shape": pi_shape, "cosine": cosine, "spike": spike, "singleton": singleton,
+    "arc": arc, "binary": binary, "concave": concave, "semi_ellipse": semi_ellipse,
 }
 
-PIECEWISE_LINEAR = ("triangle", "trapezoid", "rectangle", "ramp", "points")
+PIECEWISE_LINEAR = ("triangle", "trapezoid", "rectangle", "ramp", "points", "binary")
 
 
 def breakpoints(shape: str, p: Params) -> list[Fraction]:
     """Where a piecewise-linear shape may bend or jump."""
     if shape == "points":
         return list(p[0::2])
+    if shape == "binary":
+        return [p[0]]
     if shape in PIECEWISE_LINEAR:
         return list(p)
     raise ValueError(f"{shape} is not piecewise-linear")
