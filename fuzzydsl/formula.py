@@ -242,18 +242,38 @@ def names_in(n: Node) -> set[str]:
 # --- text ----------------------------------------------------------------------------------------
 
 
-def number_text(v: float) -> str:
-    """The shortest text that reads back as v (no sign: the parser has none on numbers)."""
+def number_text(v: float, positional: bool = False) -> str:
+    """The shortest text that reads back as v (no sign: the parser has none on numbers);
+    ``positional`` never uses an exponent (fuzzylite splits 1e-05 at its minus sign)."""
     s = repr(float(v))
+    if positional and "e" in s:
+        s = np.format_float_positional(float(v), trim="-")
     if s.endswith(".0"):
         s = s[:-2]
     return s
 
 
-def text(n: Node) -> str:
+def text(n: Node, fuzzylite: bool = False) -> str:
     """Canonical text: single spaces around binary operators, parentheses only where the
-    precedence needs them; reads back as the same tree."""
-    return _text(n)
+    precedence needs them; reads back as the same tree. ``fuzzylite``: the text fuzzylite 8's
+    Function reads as the same formula: it has no unary minus (−a is written (0 - a)), no
+    constant e and no exponents in numbers."""
+    return _text(_for_fuzzylite(n) if fuzzylite else n, fuzzylite)
+
+
+def _for_fuzzylite(n: Node) -> Node:
+    if isinstance(n, Ref) and n.name == "e":
+        return Num(math.e, n.span)
+    if isinstance(n, Call):
+        return Call(n.name, tuple(_for_fuzzylite(a) for a in n.args), n.span, n.name_span)
+    if isinstance(n, Unary):
+        inner = _for_fuzzylite(n.operand)
+        # (0 - a) as an atom: the Call-free way to keep it grouped is a subtraction whose text
+        # _text parenthesises wherever precedence needs it
+        return inner if n.op == "+" else Binary("-", Num(0.0, n.span), inner, n.span)
+    if isinstance(n, Binary):
+        return Binary(n.op, _for_fuzzylite(n.left), _for_fuzzylite(n.right), n.span)
+    return n
 
 
 def _prec(n: Node) -> int:
@@ -264,20 +284,20 @@ def _prec(n: Node) -> int:
     return 5
 
 
-def _text(n: Node) -> str:
+def _text(n: Node, positional: bool = False) -> str:
     if isinstance(n, Num):
-        return number_text(n.value)
+        return number_text(n.value, positional)
     if isinstance(n, Ref):
         return n.name
     if isinstance(n, Call):
-        return f"{n.name}({', '.join(_text(a) for a in n.args)})"
+        return f"{n.name}({', '.join(_text(a, positional) for a in n.args)})"
     if isinstance(n, Unary):
-        inner = _text(n.operand)
+        inner = _text(n.operand, positional)
         if _prec(n.operand) < PRECEDENCE["neg"]:
             inner = f"({inner})"
         return f"{n.op}{inner}"
     p = PRECEDENCE[n.op]
-    left, right = _text(n.left), _text(n.right)
+    left, right = _text(n.left, positional), _text(n.right, positional)
     if n.op == "^":  # base an atom, exponent at the level of unary minus (right-assoc)
         if _prec(n.left) < 5:
             left = f"({left})"

@@ -17,7 +17,9 @@ Per input ``InputIR`` / per output ``OutputIR``
     inputs:  ``clamp``    True: clamp to [low, high]; False: out-of-range input is an error
     outputs: ``sugeno``   constant/linear terms; then ``coefficients`` (n_terms, n_inputs + 1)
                           float64 gives z = Σᵢ cᵢ·inputᵢ + c₀ (inputs in declaration order, the
-                          constant last; a ``constant(v)`` term is zeros + v)
+                          constant last; a ``constant(v)`` term is zeros + v; a ``function``
+                          term is zeros, its z the formula whose key is its one parameter,
+                          ``fuzzydsl.formula.lookup(key)``, of the inputs by name)
              ``defuzzifier``  canonical name; ``exact`` True → closed-form centroid, else
                           ``resolution`` samples (see ``fuzzydsl.defuzz`` for the sampling rule)
              ``default``  the declared no-rule value or NaN; ``fallback`` what is used when no
@@ -211,6 +213,8 @@ def _output(system: System, out: Variable) -> OutputIR:
         for i, t in enumerate(out.terms):
             if t.shape == "constant":
                 coefficients[i, -1] = t.params[0]
+            elif t.shape == "function":
+                pass  # z is its formula of the inputs (``term_params`` holds its key)
             else:
                 coefficients[i] = t.params
     resolution = system.resolution_of(out)

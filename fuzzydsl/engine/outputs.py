@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import defuzz, norms
+from .. import defuzz, formula, norms
 from ..defuzz import pairwise
 from ..ir import IR, OutputIR
 from ..membership import evaluate as membership
@@ -51,6 +51,10 @@ class OutputPlan:
             self.coef = out.coefficients[:, :-1]
             self.const = out.coefficients[:, -1:]
             self.sugeno_defuzz = defuzz.SUGENO[out.defuzzifier]
+            # function terms: z is a formula of the inputs by name (fuzzydsl/formula.py)
+            self.z_formulas = [(t, formula.lookup(out.term_params(t)[0]).root)
+                               for t in range(out.n_terms) if out.shape(t) == "function"]
+            self.input_names = ir.input_names
             return
         shapes = [(out.shape(t), out.term_params(t)) for t in range(out.n_terms)]
         if exact:
@@ -140,11 +144,18 @@ class OutputPlan:
             ufunc.reduce(src[a:b], axis=0, out=h[t])
         return h
 
+    def z_of(self, root: formula.Node, X: Array) -> Array:
+        """A function term's z at the points X (inputs × points)."""
+        values = {name: X[i] for i, name in enumerate(self.input_names)}
+        return np.broadcast_to(formula.evaluate(root, values), X.shape[1:])
+
     def evaluate(self, firing: Array, X: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
         """(values, valid) for the N points of a block; valid False where no rule fired."""
         if self.sugeno:
             W = self.levels(firing, "sum", ws)
             z = self.coef @ X + self.const
+            for t, root in self.z_formulas:
+                z[t] = self.z_of(root, X)
             return self.sugeno_defuzz(W, z)
         if self.exact:
             form = self.exact_form

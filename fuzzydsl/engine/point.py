@@ -136,11 +136,14 @@ def _sugeno(plan: OutputPlan, W: list[float], x: list[float]) -> tuple[float, bo
     """weighted_average / weighted_sum of the per-term summed strengths W at the point x."""
     den = 0.0
     num = 0.0
+    zf = dict(plan.z_formulas)
     for t, wt in enumerate(W):
         z = 0.0  # as coef @ X + const: the products in input order, then the constant
         for c, xi in zip(plan.coef[t].tolist(), x):
             z += c * xi
         z += float(plan.const[t, 0])
+        if t in zf:  # a function term: its formula at the point
+            z = float(plan.z_of(zf[t], np.asarray(x, dtype=float)[:, None])[0])
         den += wt
         num += wt * z
     if plan.out.defuzzifier == "weighted_sum":

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from ... import formula
 from ...ir import AND, MODIFIERS, OP_AND, OP_LOAD, OP_NOT, OR, PROGRAM
 from ..errors import CompileError
 from ..names import comment_text
@@ -86,6 +87,10 @@ class Firing(GenBase):
         if shape == "spike":
             return (f"{n.fn('exp')}(-{n.fn('fabs')}({n(10.0)} * ({x} - {n(p[0])}) / "
                     f"{n(p[1])}))")
+        if shape == "function":  # membership.function: the formula, clipped to a degree
+            self.needs.add("f_degree")
+            root = formula.lookup(p[0]).root
+            return f"fz_f_degree({formula.to_c(root, {'x': x}, n, n.fn, self.needs)})"
         if shape == "binary":  # membership.binary: closed at start, towards the direction
             op = ">=" if p[1] > p[0] else "<="
             return f"({x} {op} {n(p[0])} ? {n(1)} : {n(0)})"

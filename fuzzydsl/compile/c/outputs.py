@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ... import defuzz
+from ... import defuzz, formula
 from ..names import comment_text
 from .closed import closed_groups, closed_lines, usable
 from .firing import Firing
@@ -68,7 +68,14 @@ class Outputs(Firing):
             blk["kind"] = "sugeno"
             blk["levels"] = self.levels(plan, "sum", "W")
             zs = []
+            zf = dict(plan.z_formulas)
             for t in plan.present:
+                if int(t) in zf:  # a function term: its formula of the inputs, math.h
+                    self.where = (f"term '{out.name}'.{out.term_names[int(t)]}",
+                                  self.system.outputs[o].terms[int(t)].span)
+                    names = {name: f"x{i}" for i, name in enumerate(self.ir.input_names)}
+                    zs.append((int(t), formula.to_c(zf[int(t)], names, n, n.fn, self.needs)))
+                    continue
                 c = out.coefficients[t]
                 terms = [f"{n(c[i])} * x{i}" for i in range(self.ir.n_inputs) if c[i] != 0.0]
                 e = " + ".join(terms) if terms else None

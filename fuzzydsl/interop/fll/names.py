@@ -31,6 +31,7 @@ SHAPE_NAMES: dict[str, str] = {
     "spike": "Spike", "points": "Discrete", "constant": "Constant", "linear": "Linear",
     "singleton": "Rectangle",  # Rectangle v v: 1 on [v, v], 0 elsewhere
     "arc": "Arc", "binary": "Binary", "concave": "Concave", "semi_ellipse": "SemiEllipse",
+    "function": "Function",  # its formula is the rest of the line (read.py, write.py)
 }
 HEDGE_NAMES = ("very", "somewhat", "extremely", "seldom", "any", "not")
 # De Morgan pairs under the standard negation 1 − x: not(a T b) = (not a) S (not b) exactly.
@@ -54,6 +55,6 @@ PARAM_COUNT = {"triangle": 3, "trapezoid": 4, "rectangle": 2, "ramp": 2, "gaussi
                "gaussian2": 4, "bell": 3, "sigmoid": 2, "sigmoid_difference": 4,
                "sigmoid_product": 4, "s_shape": 2, "z_shape": 2, "pi_shape": 4, "cosine": 2,
                "spike": 2, "constant": 1, "arc": 2, "binary": 2, "concave": 2, "semi_ellipse": 2}
-UNSUPPORTED_TERMS = ("Function",)
+UNSUPPORTED_TERMS: tuple[str, ...] = ()
 # the hedges a rule may put before a term (HEDGE_NAMES less the leading "not")
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")

@@ -7,6 +7,7 @@ import math
 import re
 from typing import Any
 
+from ... import formula
 from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError
 from ...model import exact_obstacle
 from ...model import Rule, Settings, Span, System, Term, Variable
@@ -77,6 +78,7 @@ class _Reader:
         ins = [b for b in blocks if b.kind == "InputVariable"]
         outs = [b for b in blocks if b.kind == "OutputVariable"]
         n_inputs = len(ins)
+        self.output_raw = {b.head.value for b in outs}  # a Function may name them (refused)
         inputs = [self._variable(b, "input", taken, n_inputs) for b in ins]
         outputs = [self._variable(b, "output", taken, n_inputs) for b in outs]
         if not outputs:
@@ -260,6 +262,8 @@ class _Reader:
         (raw, nspan), (cls, cspan), *args = words
         name = self.namer(raw, taken, f"term of '{var}'", nspan)
         span = l.value_span
+        if cls == "Function":
+            return self._function(l, kind, name, cspan, nspan)
         if cls in UNSUPPORTED_TERMS:
             raise UnsupportedError(f"fuzzylite's {cls} term has no fuzzydsl shape", cspan)
         if cls not in SHAPES_BACK:
@@ -297,6 +301,31 @@ class _Reader:
             return Term(name=name, shape="singleton", params=(params[0],), span=span,
                         name_span=nspan)
         return Term(name=name, shape=shape, params=tuple(params), span=span, name_span=nspan)
+
+    def _function(self, l: Line, kind: str, name: str, cspan: Span, nspan: Span) -> Term:
+        """``term: name Function formula``: the rest of the line, read by fuzzydsl's formula
+        grammar (fuzzydsl/formula.py), located in the .fll line."""
+        rest = l.value[cspan.end_column - 1 - l.offset:]  # after the class word
+        lead = len(rest) - len(rest.lstrip())
+        text = rest.strip()
+        start = cspan.end_column - 1 + lead
+        at = line_span(l.line, start, start + len(text), l.line_start)
+        if not text:
+            raise FuzzySyntaxError("a Function term needs a formula", cspan)
+        root = formula.parse(text, at)
+        for ref in formula.walk(root):
+            if not isinstance(ref, formula.Ref) or ref.name in formula.CONSTANTS:
+                continue
+            if ref.name in self.output_raw:
+                raise UnsupportedError(f"the formula reads output '{ref.name}': fuzzydsl's "
+                                       "function terms read their own x or the inputs, and an "
+                                       "output's value is not known while the outputs are "
+                                       "computed", ref.span)
+            if ref.name != "x" and self.var_names.get(ref.name, ref.name) != ref.name:
+                raise UnsupportedError(f"the formula reads '{ref.name}', which fuzzydsl renames "
+                                       f"to '{self.var_names[ref.name]}'", ref.span)
+        return Term(name=name, shape="function", params=(), span=l.value_span, name_span=nspan,
+                    formula_tree=root, formula=formula.text(root), formula_span=at)
 
     @staticmethod
     def _height(h: float, span: Span) -> None:

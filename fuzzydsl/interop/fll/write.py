@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from typing import Iterable
 
+from ... import formula
 from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Rule, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
@@ -122,6 +123,10 @@ def _terms(var: Variable) -> Iterable[str]:
         cls = SHAPE_NAMES.get(t.shape)
         if cls is None:
             raise FllExportError(f"term '{t.name}' of '{var.name}': FLL has no '{t.shape}' shape")
+        if t.shape == "function":  # fuzzylite's own infix (no unary minus, no exponents)
+            text_ = formula.text(t.formula_tree, fuzzylite=True)
+            yield f"  term: {_check_name(t.name, 'term')} Function {text_}"
+            continue
         params = (t.params[0], t.params[0]) if t.shape == "singleton" else t.params
         text = [num(p) for p in params]
         if t.shape == "binary":  # fuzzylite's own way to say the direction
