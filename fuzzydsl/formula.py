@@ -377,6 +377,44 @@ def degree(raw: Array) -> Array:
     return result
 
 
+# --- discontinuities -------------------------------------------------------------------------
+
+#: what can make a formula jump: comparisons, rounding, remainders (division by a value that
+#: crosses 0 too, but that is a pole, found the same way)
+STEPPING = ("gt", "ge", "lt", "le", "eq", "neq", "floor", "ceil", "round", "fmod")
+
+
+def may_jump(n: Node) -> bool:
+    return any((isinstance(m, Call) and m.name in STEPPING) or
+               (isinstance(m, Binary) and m.op in ("%", "/")) for m in walk(n))
+
+
+def steps(f: Callable[[Array], Array], lo: float, hi: float, n: int = 4097,
+          tol: float = 1e-3) -> list[float]:
+    """Where f (vectorised) jumps on [lo, hi], found on n samples: a change above ``tol`` between
+    neighbours that stays when the interval is halved 60 times (a steep slope does not),
+    located to the last bisection's width. Sample-based: a step narrower than one sample may be
+    missed (the lookup table's measurement samples its steps, so a miss shows there)."""
+    xs = np.linspace(lo, hi, n)
+    ys = np.asarray(f(xs), dtype=float)
+    out: list[float] = []
+    for k in np.flatnonzero(np.abs(np.diff(ys)) > tol):
+        a, b = float(xs[k]), float(xs[k + 1])
+        ya, yb = float(ys[k]), float(ys[k + 1])
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            if not a < m < b:
+                break
+            ym = float(np.asarray(f(np.array([m])))[0])
+            if abs(ym - ya) > abs(yb - ym):
+                b, yb = m, ym
+            else:
+                a, ya = m, ym
+        if abs(yb - ya) > tol:
+            out.append(b)
+    return out
+
+
 # --- C -------------------------------------------------------------------------------------------
 
 

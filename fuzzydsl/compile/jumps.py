@@ -7,8 +7,10 @@ finds it only if it happens to land beside it. ``static_jumps(system, ir)`` list
 the language has:
 
 * an input term that steps: ``singleton`` (1 at one point only), the edges of a ``rectangle``,
-  a vertical side of a ``triangle``/``trapezoid``, a vertical step of ``points`` — inside the
-  input's range and read by some rule (under an ``any`` hedge a term is not read);
+  a vertical side of a ``triangle``/``trapezoid``, a vertical step of ``points``, the step of
+  ``binary``, a step of a ``function`` term (found by sampling its formula, when it has a
+  comparison, rounding, remainder or division) — inside the input's range and read by some
+  rule (under an ``any`` hedge a term is not read);
 * a discontinuous operator in use: ``drastic_product``/``nilpotent_minimum`` as ``and`` (rules
   with two operands or more) or as the implication (Mamdani outputs), ``drastic_sum``/
   ``nilpotent_maximum`` as ``or`` or as the aggregation (an output concluded by two rules or
@@ -83,6 +85,17 @@ def _steps(shape: str, p: tuple[float, ...]) -> list[float]:
     return []
 
 
+def _function_steps(key: float, lo: float, hi: float) -> list[float]:
+    """Steps of a function term's degree on the universe, found by sampling when its formula
+    can jump (``formula.steps``)."""
+    from .. import formula
+    from ..membership import function
+
+    if not formula.may_jump(formula.lookup(key).root):
+        return []
+    return formula.steps(lambda x: function(x, key), lo, hi)
+
+
 def _uses_connective(ir: IR, op_code: int, kind: int) -> bool:
     """Some rule combines two operands or more with this connective."""
     for r in range(ir.n_rules):
@@ -104,7 +117,9 @@ def static_jumps(system: Any, ir: IR) -> list[Jump]:
         for t, term in enumerate(var.terms):
             if (i, t) not in read:
                 continue
-            at = tuple(x for x in _steps(v.shape(t), v.term_params(t))
+            found = (_function_steps(v.term_params(t)[0], v.low, v.high)
+                     if v.shape(t) == "function" else _steps(v.shape(t), v.term_params(t)))
+            at = tuple(x for x in found
                        if (v.low <= x <= v.high if v.shape(t) == "singleton"
                            else v.low < x < v.high))
             if not at:

@@ -15,6 +15,7 @@ from fractions import Fraction
 from typing import Any
 
 from .failures import Failure
+from .reference import formula as reference_formula
 from .generate import ALIASES
 from .spec import (AndSpec, ExprSpec, IsSpec, NotSpec, OrSpec, ParenSpec, PartitionSpec,
                    RuleSpec, SystemSpec, TableSpec, TermSpec, VarSpec)
@@ -151,7 +152,15 @@ def check(spec: SystemSpec, system: Any) -> list[Failure]:
             # the parser computes partitions in doubles: a few roundings at the size of the ends
             tol = PARTITION_TOL * (vs.high - vs.low) + 8 * 2.0 ** -52 * max(abs(vs.low),
                                                                              abs(vs.high))
+            formulas = {it.name: it.formula for it in vs.items
+                        if isinstance(it, TermSpec) and it.formula is not None}
             for (name, shape, params, made), tm in zip(want_terms, vm.terms):
+                if shape == "function":  # the same tree, as the reference's own parser reads it
+                    if tm.shape != "function" or (reference_formula.parse(formulas[name])
+                                                  != reference_formula.parse(tm.formula)):
+                        fail(f"{vs.name}.{name}: wrote function({formulas[name]}), parsed "
+                             f"{tm.shape} {tm.formula}")
+                    continue
                 close = (len(params) == len(tm.params) and all(
                     (abs(float(p) - q) <= tol) if made else (Fraction(q) == p)
                     for p, q in zip(params, tm.params)))

@@ -28,6 +28,7 @@ import random
 from dataclasses import replace
 from typing import Any, Callable, Sequence, TypeVar
 
+from .spec import number
 from .spec import (AndSpec, Block, ExprSpec, IsSpec, NotSpec, OrSpec, ParenSpec, PartitionSpec,
                    RuleSpec, SystemSpec, TableSpec, TermSpec, VarSpec)
 
@@ -54,7 +55,7 @@ SHAPES = PIECEWISE_LINEAR + SMOOTH + ("singleton",)
 PARTITION_SHAPES = ("triangle", "trapezoid", "gaussian", "cosine")
 # fuzzylite's edge and basic shapes added by issue 16; only the 'terms' profile (``seeded_terms``)
 # draws them, so every seed of the default corpus (and tests/fuzz/known.json) stays as it was
-TERMS16 = ("arc", "binary", "concave", "semi_ellipse")
+TERMS16 = ("arc", "binary", "concave", "semi_ellipse", "function")
 # What MATLAB's .fis (and so every exchange format) can carry: the 'portable' profile keeps to it
 # so that the round-trip checks compare systems instead of collecting refusals.
 PORTABLE_SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
@@ -248,6 +249,56 @@ def _shape_params(ch: Chooser, shape: str, a: _Anchors) -> tuple[tuple[float, ..
     return tuple(float(v) for v in p), pairs
 
 
+def _fn(v: float) -> str:
+    """A number inside a formula: negative ones as a negation, which the grammar reads."""
+    text = number(abs(v))
+    return f"-{text}" if v < 0 or math.copysign(1.0, v) < 0 else text
+
+
+def _formula_of_x(ch: Chooser, a: _Anchors) -> str:
+    """A function input term: shapes written as formulas (well-conditioned, so that rounding
+    stays far below the checks' tolerance), with comparisons, min/max and transcendentals."""
+    c, w = a.draw(), max(a.width(), (a.hi - a.lo) * 1e-3)
+    lo, mid, hi = _strict(a, 3)
+    k = ch.integer(0, 8)
+    if k == 0:
+        return f"exp(-((x - {_fn(c)}) / {_fn(w)})^2)"
+    if k == 1:
+        return (f"lt(x, {_fn(mid)}) * (x - {_fn(lo)}) / ({_fn(mid)} - {_fn(lo)}) + "
+                f"ge(x, {_fn(mid)}) * ({_fn(hi)} - x) / ({_fn(hi)} - {_fn(mid)})")
+    if k == 2:
+        return f"max(0, min(1, (x - {_fn(c)}) / {_fn(w)}))"
+    if k == 3:
+        return f"1 / (1 + abs((x - {_fn(c)}) / {_fn(w)})**2)"
+    if k == 4:
+        return f"0.5 + 0.5 * tanh((x - {_fn(c)}) / {_fn(w)})"
+    if k == 5:
+        return f"sin(pi * (x - {_fn(lo)}) / ({_fn(hi)} - {_fn(lo)}))^2 * le(x, {_fn(hi)})"
+    if k == 6:
+        return f"sqrt(abs(x - {_fn(c)}) / {_fn(w)}) / (1 + sqrt(abs(x - {_fn(c)}) / {_fn(w)}))"
+    if k == 7:
+        return f"{_fn(_round(ch, ch.unit()))}"  # a constant degree
+    return f"gt(x, {_fn(c)}) * -(-1)"  # a step, written with unary minus twice
+
+
+def _formula_of_inputs(ch: Chooser, n_inputs: int, lo: float, hi: float) -> str:
+    """A Takagi-Sugeno function term: z of the inputs, of the size of the output's range."""
+    i, j = ch.integer(0, n_inputs - 1), ch.integer(0, n_inputs - 1)
+    base, size = _round(ch, lo + (hi - lo) * ch.unit()), (hi - lo) / 2
+    k = ch.integer(0, 5)
+    if k == 0:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * sin(x{i})"
+    if k == 1:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * tanh(x{i} - x{j})"
+    if k == 2:
+        return f"max(x{i}, {_fn(base)}) - min(x{j}, {_fn(base)}) + {_fn(base)}"
+    if k == 3:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * exp(-abs(x{i}))"
+    if k == 4:
+        return f"{_fn(base)} * (1 + 0 * x{i})"
+    return f"{_fn(base)} + fmod(x{i}, 1) - x{j} % 1"
+
+
 def _strict(a: _Anchors, n: int) -> list[float]:
     xs = sorted(a.draw() for _ in range(n))
     for i in range(1, n):
@@ -292,7 +343,7 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
         items.append(PartitionSpec(names, shape, shoulders))
         pl = shape in (None, "triangle", "trapezoid")
         if ch.chance(0.2):  # a partition plus an extra hand-written term
-            sh = ch.choice(shapes)
+            sh = ch.choice(tuple(s for s in shapes if s != "function"))
             params, pairs = _shape_params(ch, sh, anchors)
             items.append(TermSpec("extra", sh, params, pairs))
             pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
@@ -302,6 +353,10 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
     pl = True
     for name in names:
         sh = ch.choice(shapes)
+        if sh == "function":
+            items.append(TermSpec(name, "function", (), formula=_formula_of_x(ch, anchors)))
+            pl = False
+            continue
         params, pairs = _shape_params(ch, sh, anchors)
         items.append(TermSpec(name, sh, params, pairs))
         pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
@@ -337,6 +392,10 @@ def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = F
         n = ch.integer(1, 5)
         items: list[TermSpec] = []
         for k, tn in enumerate(_term_names(ch, n, 10 + o, portable)):
+            if extended and ch.chance(0.3):
+                items.append(TermSpec(tn, "function", (),
+                                      formula=_formula_of_inputs(ch, n_inputs, lo, hi)))
+                continue
             if ch.chance(0.5):
                 items.append(TermSpec(tn, "constant", (_round(ch, lo + (hi - lo) * ch.uniform(-0.2, 1.2)),)))
             else:

@@ -11,6 +11,7 @@ Nothing here imports ``fuzzydsl``: the spec is what a user writes, not what the 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from typing import Union
 
@@ -21,6 +22,7 @@ class TermSpec:
     shape: str
     params: tuple[float, ...]
     pairs: bool = False  # points written as (x, y) pairs instead of a flat list
+    formula: str | None = None  # function terms: the formula as written
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,10 @@ class VarSpec:
 
     @property
     def sugeno(self) -> bool:
-        return any(isinstance(t, TermSpec) and t.shape in ("constant", "linear") for t in self.items)
+        return any(isinstance(t, TermSpec) and (t.shape in ("constant", "linear") or (
+            t.shape == "function" and t.formula is not None
+            and re.search(r"\bx\d", t.formula) is not None))
+            for t in self.items)
 
 
 # Antecedents: a small tree mirroring the language (not the model).
@@ -208,6 +213,8 @@ def _variable(spec: SystemSpec, v: VarSpec) -> str:
 
 
 def _call(t: TermSpec) -> str:
+    if t.shape == "function":
+        return f"function({t.formula})"
     if t.shape == "points" and t.pairs:
         p = t.params
         inner = ", ".join(f"({number(p[i])}, {number(p[i + 1])})" for i in range(0, len(p), 2))

@@ -11,7 +11,7 @@ and made of + − × only:
 * ``and``/``or``: min, prod, bounded_difference / max, probor, bounded_sum (the drastic and
   nilpotent norms jump; einstein and hamacher need a division per operation);
 * Mamdani outputs with the exact centroid, ``aggregation = max`` and ``implication`` min or prod;
-* Takagi-Sugeno outputs (constant/linear terms, ``weighted_average`` or ``weighted_sum``) whose
+* Takagi-Sugeno outputs (constant/linear terms, not function terms; ``weighted_average`` or ``weighted_sum``) whose
   values stay within ±2^30 output codes (``sugeno``).
 
 Everything else compiles with ``--mode lut``: its table is sampled by the engine, so any shape,
@@ -33,7 +33,7 @@ FIXED_AND = ("min", "prod", "bounded_difference")
 FIXED_OR = ("max", "probor", "bounded_sum")
 # what a smooth shape needs beyond + − × ÷ of codes (the default: exp or a power)
 _NEEDS = {"arc": "a square root", "semi_ellipse": "a square root",
-          "concave": "a division by the input"}
+          "concave": "a division by the input", "function": "a formula evaluated in floating point"}
 HINT = "use --mode lut: the table is sampled by the engine and carries any shape and norm"
 
 
@@ -78,8 +78,8 @@ def exact_refusal(system: System, ir: IR) -> SourceCompileError | None:
             why = f"implication = {ir.implication} (the fixed-point centroid needs min or prod)"
         if why is not None:
             # a Sugeno output beyond int32 codes leaves its range, which lut codes cannot hold
-            hint = ("narrow the linear terms' slopes or widen the output's range" if out.sugeno
-                    else HINT)
+            hint = ("narrow the linear terms' slopes or widen the output's range"
+                    if out.sugeno and "function term" not in why else HINT)
             return located(system, f"fixed point: output '{decl.name}': {why}", decl.name_span,
                            hint=hint)
     return None
@@ -91,6 +91,11 @@ def _sugeno_refusal(ir: IR, o: int) -> str | None:
 
     if ir.outputs[o].defuzzifier not in ("weighted_average", "weighted_sum"):
         return f"the {ir.outputs[o].defuzzifier} defuzzifier is not a Takagi-Sugeno mean"
+    out = ir.outputs[o]
+    fn = [out.term_names[t] for t in range(out.n_terms) if out.shape(t) == "function"]
+    if fn:  # z of a formula: no bound on its error in integers
+        return (f"function term '{fn[0]}' computes z by a formula, which integers cannot "
+                "evaluate with a bound (only constant and linear terms)")
     try:
         sugeno_output(ir, o, _rule_errors(ir, _inputs(ir)[1]))
     except SugenoRange as err:

@@ -37,6 +37,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import defuzz, operators, shapes
+from . import formula as formulas
 from .numbers import ONE, ZERO, Margin, q, tame
 
 MAMDANI = ("centroid", "bisector", "mom", "som", "lom")
@@ -76,18 +77,30 @@ class _Term:
     name: str
     shape: str
     params: tuple[Fraction, ...]
+    formula: Any = None  # function terms: the reference's own parse of the formula text
 
     def mu(self, x: Fraction) -> Fraction:
         """μ(x), exactly (the exact centroid integrates this)."""
+        if self.formula is not None:
+            return formulas.degree(formulas.evaluate(self.formula, {"x": x}))
         return shapes.mu(self.shape, self.params, x)
 
     def degree(self, x: Fraction) -> Fraction:
         """μ(x) as a degree: exact, then rounded once to the nearest double (see module doc)."""
-        return q(float(shapes.mu(self.shape, self.params, x)))
+        return q(float(self.mu(x)))
+
+    @property
+    def sugeno(self) -> bool:
+        """constant, linear, or a function of the inputs (not of x): docs/language.md"""
+        if self.formula is not None:
+            return bool(formulas.names(self.formula) - {"x"})
+        return self.shape in ("constant", "linear")
 
 
 def _terms(var: Any) -> list[_Term]:
-    return [_Term(t.name, t.shape, tuple(q(p) for p in t.params)) for t in var.terms]
+    return [_Term(t.name, t.shape, () if t.shape == "function" else tuple(q(p) for p in t.params),
+                  formulas.parse(t.formula) if t.shape == "function" else None)
+            for t in var.terms]
 
 
 class Reference:
@@ -109,7 +122,7 @@ class Reference:
         s = self.system.settings
         terms = _terms(o)
         lo, hi = q(o.low), q(o.high)
-        sugeno = o.terms[0].shape in ("constant", "linear")
+        sugeno = any(t.sugeno for t in terms)
         fallback = q(o.default) if o.default is not None else (lo + hi) / 2
         info: dict[str, Any] = {"name": o.name, "lo": lo, "hi": hi, "terms": terms,
                                 "fallback": fallback, "sugeno": sugeno}
@@ -227,6 +240,11 @@ class Reference:
             term = terms[t]
             if term.shape == "constant":
                 z = term.params[0]
+            elif term.formula is not None:
+                value = formulas.evaluate(term.formula, xs)
+                if not isinstance(value, Fraction):
+                    raise ValueError(f"function term '{t}' is not finite at {xs}")
+                z = value
             else:
                 z = sum((c * xs[n] for c, n in zip(term.params[:-1], order)), ZERO) + term.params[-1]
             if w > 0:
