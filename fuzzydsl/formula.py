@@ -77,8 +77,16 @@ Node = Union[Num, Ref, Call, Unary, Binary]
 CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e}
 
 
-def _cmp(f: Callable[[Array, Array], Array]) -> Callable[[Array, Array], Array]:
-    return lambda a, b: np.asarray(f(a, b), dtype=float)
+def _cmp(f: Callable[..., object]) -> Callable[[Array, Array], Array]:
+    def compare(a: Array, b: Array) -> Array:
+        return np.asarray(f(a, b), dtype=float)
+
+    return compare
+
+
+def _pick(cond: Array, a: Array, b: Array) -> Array:
+    result: Array = np.where(cond, a, b)
+    return result
 
 
 # name → (arity, numpy implementation, C function or None for a helper written by ``to_c``)
@@ -96,8 +104,8 @@ FUNCTIONS: dict[str, tuple[int, Callable[..., Array], str | None]] = {
     "pow": (2, np.float_power, "pow"), "atan2": (2, np.arctan2, "atan2"),
     "fmod": (2, np.fmod, "fmod"),
     # Python's min/max on two numbers, as fuzzylite calls them: the first unless the second wins
-    "min": (2, lambda a, b: np.where(b < a, b, a), None),
-    "max": (2, lambda a, b: np.where(b > a, b, a), None),
+    "min": (2, lambda a, b: _pick(b < a, b, a), None),
+    "max": (2, lambda a, b: _pick(b > a, b, a), None),
     "gt": (2, _cmp(np.greater), None), "ge": (2, _cmp(np.greater_equal), None),
     "lt": (2, _cmp(np.less), None), "le": (2, _cmp(np.less_equal), None),
     "eq": (2, _cmp(np.equal), None), "neq": (2, _cmp(np.not_equal), None),
@@ -132,7 +140,7 @@ def build(tree: object) -> Node:
         if rule == "formula":
             return walk(kids[0])
         if rule == "f_number":
-            return Num(float(kids[0]), _span(kids[0]))
+            return Num(float(str(kids[0])), _span(kids[0]))
         if rule == "f_name":
             return Ref(str(kids[0]), _span(kids[0]))
         if rule == "f_call":

@@ -32,7 +32,7 @@ def _groups(*types: _TokenType) -> object:
 _SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
            "sigmoid", "sigmoid_difference", "sigmoid_product", "s_shape", "z_shape", "pi_shape",
            "cosine", "spike", "singleton", "points", "constant", "linear", "partition",
-           "arc", "binary", "concave", "semi_ellipse")
+           "arc", "binary", "concave", "semi_ellipse", "function")
 _HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
 _OPERATORS = ("min", "max", "prod", "product", "probor", "sum", "centroid", "bisector", "mom",
               "som", "lom", "weighted_average", "weighted_sum", "clamp", "error", "exact",

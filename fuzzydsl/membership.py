@@ -264,7 +264,8 @@ def arc(x: Array, start: float, end: float) -> Array:
     ``start``, rising (start < end) or falling (start > end) to 1 at ``end``, 0 before ``start``
     and 1 beyond ``end``. fuzzylite writes μ = √(r² − (x − end)²)/|r|; with u = (x − start)/(end −
     start) clipped to [0, 1] that is √(u(2 − u)), which is exactly 0 at the foot (no r² − r²)."""
-    u = np.clip((np.asarray(x, dtype=float) - start) / (end - start), 0.0, 1.0)
+    with np.errstate(over="ignore"):  # far from a narrow arc: clipped anyway
+        u = np.clip((np.asarray(x, dtype=float) - start) / (end - start), 0.0, 1.0)
     result: Array = np.sqrt(u * (2.0 - u))
     return result
 
@@ -286,7 +287,7 @@ def concave(x: Array, inflection: float, end: float) -> Array:
     x = np.asarray(x, dtype=float)
     w = end - inflection
     d = end - x
-    approach = d * w > 0.0
+    approach = (d > 0.0) if w > 0.0 else (d < 0.0)  # signs compared, not d·w (it underflows)
     with np.errstate(divide="ignore", invalid="ignore"):
         result: Array = np.where(approach, w / (w + d), 1.0)
     return result
@@ -298,10 +299,11 @@ def semi_ellipse(x: Array, start: float, end: float) -> Array:
     fractions (x − start)/w and (end − x)/w of the width w: exactly 0 at both ends."""
     x = np.asarray(x, dtype=float)
     w = end - start
-    t = (x - start) / w
-    u = (end - x) / w
-    inside = (x >= start) & (x <= end)
-    result: Array = np.where(inside, 2.0 * np.sqrt(np.clip(t * u, 0.0, None)), 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):  # far outside a narrow support
+        t = (x - start) / w
+        u = (end - x) / w
+        inside = (x >= start) & (x <= end)
+        result: Array = np.where(inside, 2.0 * np.sqrt(np.clip(t * u, 0.0, None)), 0.0)
     return result
 
 
@@ -310,7 +312,9 @@ def function(x: Array, key: float) -> Array:
     ``key`` (see fuzzydsl/formula.py), clipped to [0, 1] and 0 where it is undefined."""
     f = _formula.lookup(key)
     x = np.asarray(x, dtype=float)
-    return np.broadcast_to(_formula.degree(_formula.evaluate(f.root, {"x": x})), x.shape).copy()
+    result: Array = np.broadcast_to(_formula.degree(_formula.evaluate(f.root, {"x": x})),
+                                    x.shape).copy()
+    return result
 
 
 def constant(x: Array, value: float) -> Array:

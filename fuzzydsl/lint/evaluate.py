@@ -14,6 +14,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from .. import norms
+from .. import formula
 from ..membership import SHAPES
 from ..model import And, Expression, Is, Not, Rule, System, Term, Variable
 
@@ -41,6 +42,10 @@ def grid(var: Variable, n: int = 2001) -> Array:
         if t.is_sugeno:
             continue
         p = np.asarray(t.params, dtype=float)
+        if t.shape == "function":  # its steps, found by sampling (a formula has no parameters)
+            root = t.formula_tree
+            p = np.asarray(formula.steps(lambda v: mu(t, v), lo, hi) if formula.may_jump(root)
+                           else [], dtype=float)
         if t.shape == "points":
             p = p[0::2]
         extra = [p]

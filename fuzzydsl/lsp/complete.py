@@ -19,6 +19,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from ..formula import CONSTANTS, FUNCTIONS
 from ..membership import SHAPES
 from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS, System)
 from ..text.lexer import lexable
@@ -31,7 +32,7 @@ TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"?|->|[A-Za-z_][A-Za-z0-9_]*|[+-]?\d[\d.e
 @dataclass(frozen=True)
 class Item:
     label: str
-    kind: str  # "variable", "term", "keyword", "hedge", "shape", "value"
+    kind: str  # "variable", "term", "keyword", "hedge", "shape", "value", "function", "constant"
     detail: str = ""
 
 
@@ -59,6 +60,11 @@ def complete(text_before: str, system: System | None) -> list[Item]:
             return _values(low[-2])
         return [Item(k, "keyword", "system setting") for k in SETTING_KEYS]
     if block == "variable":
+        if _in_formula(words):  # inside function(...): its functions, x, constants, inputs
+            inputs = [v.name for v in system.inputs] if system is not None else []
+            return ([Item(f, "function", f"{FUNCTIONS[f][0]} argument(s)") for f in FUNCTIONS]
+                    + [Item(c, "constant", "constant") for c in CONSTANTS]
+                    + [Item(n, "variable", "value") for n in ["x", *inputs]])
         if low and low[-1] == "=":
             return ([Item(s, "shape", ", ".join(SHAPES[s].params)) for s in SHAPES]
                     + [Item("partition", "shape", "evenly spaced terms over the range")])
@@ -68,6 +74,19 @@ def complete(text_before: str, system: System | None) -> list[Item]:
     if block == "table":
         return _table_body(toks, start, system)
     return _rules(words, low, system)
+
+
+def _in_formula(words: list[str]) -> bool:
+    """The cursor is inside an open ``function(`` (its parentheses not yet closed)."""
+    if "function" not in words:
+        return False
+    last = len(words) - 1 - words[::-1].index("function")
+    depth = 0
+    for w in words[last + 1:]:
+        depth += (w == "(") - (w == ")")
+        if depth == 0 and w == ")":
+            return False
+    return depth > 0
 
 
 def _block(toks: list[str]) -> tuple[str | None, int]:

@@ -32,7 +32,8 @@ SEVERITY = {"error": T.DiagnosticSeverity.Error, "warning": T.DiagnosticSeverity
             "info": T.DiagnosticSeverity.Information}
 KIND = {"variable": T.CompletionItemKind.Variable, "term": T.CompletionItemKind.EnumMember,
         "keyword": T.CompletionItemKind.Keyword, "hedge": T.CompletionItemKind.Operator,
-        "shape": T.CompletionItemKind.Function, "value": T.CompletionItemKind.Value}
+        "shape": T.CompletionItemKind.Function, "value": T.CompletionItemKind.Value,
+        "function": T.CompletionItemKind.Function, "constant": T.CompletionItemKind.Constant}
 
 
 _ANSWERED = object()  # a request already answered with an error while it was being read

@@ -44,7 +44,7 @@ class Term(Frozen):
             if not isinstance(text, str):
                 raise FuzzyValueError("a function term needs a formula", data.get("span"))
             tree = formulas.parse(text, at if at is not NO_SPAN else None)
-        formulas.check(tree, formulas.names_in(tree), "", MAX_MAGNITUDE)  # functions, arity
+        formulas.check(tree, sorted(formulas.names_in(tree)), "", MAX_MAGNITUDE)  # functions, arity
         f = formulas.register(tree)
         data.update(formula=f.text, formula_tree=tree, params=(f.key,))
         return data

@@ -290,8 +290,9 @@ def _formula_of_inputs(ch: Chooser, n_inputs: int, lo: float, hi: float) -> str:
         return f"{_fn(base)} + {_fn(_round(ch, size))} * sin(x{i})"
     if k == 1:
         return f"{_fn(base)} + {_fn(_round(ch, size))} * tanh(x{i} - x{j})"
-    if k == 2:
-        return f"max(x{i}, {_fn(base)}) - min(x{j}, {_fn(base)}) + {_fn(base)}"
+    if k == 2:  # bounded by the size, and no cancellation of large values in float
+        return (f"{_fn(base)} + {_fn(_round(ch, size))} * (max(x{i}, x{j}) - min(x{i}, x{j}))"
+                f" / (1 + abs(x{i}) + abs(x{j}))")
     if k == 3:
         return f"{_fn(base)} + {_fn(_round(ch, size))} * exp(-abs(x{i}))"
     if k == 4:

@@ -55,6 +55,7 @@ def to_fll(system: System, *, resolution: int | None = None, name: str | None = 
     own sampled resolution, or 1000 where ours is exact.
     """
     s = system.settings
+    _no_x(system)
     lines = [f"Engine: {_check_name(name or system.name, 'system')}"]
     if system.doc:
         lines.append(f"  description: {_one_line(system.doc)}")
@@ -116,6 +117,17 @@ def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
             f"  default: {default}",
             "  lock-previous: false",
             *_terms(var)]
+
+
+def _no_x(system: System) -> None:
+    """fuzzylite's Function reserves 'x' (its own argument): an engine with function terms may
+    not have a variable of that name."""
+    if any(t.shape == "function" for v in system.inputs + system.outputs for t in v.terms):
+        for v in system.inputs + system.outputs:
+            if v.name == "x":
+                raise FllExportError(f"'{v.name}' cannot be written: fuzzylite's Function "
+                                     "reserves the name 'x' for its argument, so an engine with "
+                                     "function terms may not have a variable called x; rename it")
 
 
 def _terms(var: Variable) -> Iterable[str]:

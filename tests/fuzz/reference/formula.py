@@ -222,7 +222,7 @@ def evaluate(t: Tree, env: Mapping[str, Fraction]) -> Value:
     if kind == "ref":
         if t[1] in env:
             return env[t[1]]
-        return _back(_CTX.pi if t[1] == "pi" else _CTX.e)
+        return _back(+_CTX.pi if t[1] == "pi" else +_CTX.e)  # unary +: the constant as an mpf
     if kind == "neg":
         v = evaluate(t[1], env)
         return None if v is None else -v
