@@ -15,7 +15,7 @@ from typing import Any, Callable, Mapping, TypeVar
 
 import numpy as np
 
-from .. import lint, loading, membership, norms
+from .. import formula, lint, loading, membership, norms
 from ..engine import Engine
 from ..errors import FuzzyError, Span
 from ..lint import fixes as quickfix
@@ -185,7 +185,7 @@ def curves(text: str, path: str | None, points: int = CURVE_POINTS) -> dict[str,
         xs = np.linspace(v.low, v.high, points)
         terms = []
         for t in v.terms:
-            if _is_sugeno_term(t.shape):
+            if _is_sugeno_term(t.shape) or t.is_sugeno:  # a function of the inputs too
                 terms.append({"name": t.name, "shape": t.shape, "params": list(t.params),
                               "sugeno": True})
                 continue
@@ -273,7 +273,11 @@ def _sugeno(sys_: System, out: Variable, strengths: np.ndarray,
     spikes = []
     for t in out.terms:
         p = np.asarray(t.params, dtype=float)
-        z = float(p[0]) if t.shape == "constant" else float(p[:-1] @ x + p[-1])
+        if t.shape == "function":  # z is its formula of the inputs
+            root = formula.lookup(p[0]).root
+            z = float(formula.evaluate(root, {v.name: x[i] for i, v in enumerate(sys_.inputs)}))
+        else:
+            z = float(p[0]) if t.shape == "constant" else float(p[:-1] @ x + p[-1])
         spikes.append({"term": t.name, "z": z, "weight": weights[t.name]})
     return {"defuzzifier": sys_.defuzzifier_of(out), "spikes": spikes}
 

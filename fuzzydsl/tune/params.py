@@ -87,6 +87,9 @@ def _find_term(v: Variable, name: str) -> Term:
 
 
 def _index(part: str, term: Term) -> int:
+    if term.shape == "function":  # its one parameter is the formula's key, not a number written
+        raise PathError(f"function term '{term.name}' has no parameters to tune: its numbers "
+                        "are inside its formula")
     if part.isdigit():
         i = int(part)
     elif len(part) == 1 and part in _LETTERS:

@@ -16,6 +16,8 @@ Systems the FLL exporter refuses are skipped with its reason.
 
 from __future__ import annotations
 
+import re
+
 import json
 import subprocess
 import tempfile
@@ -51,6 +53,11 @@ def prepare(key: str, system: Any, pts: list[dict[str, float]]) -> tuple[dict | 
                   and all(v.out_of_range != "error" for v in system.inputs))]
     if not inside:
         return None, "no test point the engine accepts"
+    for v in system.inputs + system.outputs:
+        for t in v.terms:
+            if t.shape == "function" and re.search(r"\b(min|max)\(", t.formula or ""):
+                # fuzzylite 8 calls Python's min/max, which fail on the arrays it evaluates
+                return None, "pyfuzzylite 8's Function min/max cannot take arrays"
     try:
         fll = to_fll(system, resolution=RESOLUTION)
     except Exception as exc:  # noqa: BLE001 - the exporter's refusal is its reason

@@ -639,5 +639,44 @@ def seeded(seed: int) -> SystemSpec:
 
 def seeded_terms(seed: int) -> SystemSpec:
     """The 'terms' profile: the default generator with issue 16's shapes in every shape list, on
-    its own seeds (seed + 1_000_000: a different stream from the default corpus's)."""
-    return generate(RandomChooser(1_000_000 + seed), extended=True)
+    its own seeds (seed + 1_000_000: a different stream from the default corpus's), made
+    ``benign``, so that what it finds is about the terms."""
+    return benign(generate(RandomChooser(1_000_000 + seed), extended=True))
+
+
+BENIGN = {"and": ("min", "prod"), "or": ("max", "probor"), "implication": ("min", "prod"),
+          "aggregation": ("max", "sum"), "defuzzifier": ("centroid", "weighted_average",
+                                                         "weighted_sum")}
+CALM_HEDGES = {"seldom": "very", "somewhat": "extremely"}
+
+
+def benign(spec: SystemSpec) -> SystemSpec:
+    """The spec with Lipschitz operators only: min/prod and max/probor, implication min/prod,
+    aggregation max/sum, the centroid (or a Takagi-Sugeno mean), and no hedge whose slope is
+    unbounded (seldom → very, somewhat → extremely). The default corpus tests those operators
+    and their known issue-11 failures (threshold norms, stepped defuzzifiers, √ near 1); here
+    they would hide what the new terms do."""
+    def calm(e: ExprSpec) -> ExprSpec:
+        if isinstance(e, IsSpec):
+            return replace(e, hedges=tuple(CALM_HEDGES.get(h, h) for h in e.hedges))
+        if isinstance(e, (NotSpec, ParenSpec)):
+            return replace(e, operand=calm(e.operand))
+        return replace(e, operands=tuple(calm(o) for o in e.operands))
+
+    settings = []
+    for key, value in spec.settings:
+        allowed = BENIGN.get(key)
+        canon = next((k for k, names in ALIASES.items() if value.lower() in names), value.lower())
+        if allowed is not None and canon not in allowed:
+            value = allowed[sum(map(ord, value)) % 2] if key != "defuzzifier" else (
+                "centroid" if canon in MAMDANI else "weighted_average")
+        settings.append((key, value))
+    def own(d: str | None) -> str | None:
+        canon = next((k for k, names in ALIASES.items() if (d or "").lower() in names),
+                     (d or "").lower())
+        return None if canon in MAMDANI else d
+
+    outputs = tuple(replace(o, defuzzifier=own(o.defuzzifier)) for o in spec.outputs)
+    blocks = tuple(tuple(replace(it, antecedent=calm(it.antecedent)) if isinstance(it, RuleSpec)
+                         else it for it in block) for block in spec.blocks)
+    return spec.with_(settings=tuple(settings), outputs=outputs, blocks=blocks)

@@ -19,9 +19,7 @@ pytestmark = pytest.mark.skipif(BASE is None, reason="pyfuzzylite examples not u
 
 # What we refuse, by file, and a word of why: each is a construct the model cannot express.
 REFUSED = {
-    "all_terms.fll": "Concave", "arc.fll": "Arc", "binary.fll": "Binary",
-    "concave.fll": "Concave", "function.fll": "Function", "semi_ellipse.fll": "SemiEllipse",
-    "approximation.fll": "Function", "laundry.fll": "chained",
+    "approximation.fll": "reads output", "laundry.fll": "chained",
     "simple_dimmer_chained.fll": "chained", "simple_dimmer_inverse.fll": "chained",
     "juggler.fll": "empty", "slcp1.fll": "no terms", "slcpp1.fll": "no terms",
     "sltbu_fl.fll": "no terms", "sugeno_tip_calculator.fll": "hedge on a consequent",
@@ -52,4 +50,4 @@ def test_example(fll: Path) -> None:
 def test_counts() -> None:
     results = [fx.check(f, max_rows=50) for f in files()]
     assert len(results) == 61
-    assert sum(r.imported for r in results) == 45
+    assert sum(r.imported for r in results) == 51

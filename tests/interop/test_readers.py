@@ -197,7 +197,7 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
 
 
 @pytest.mark.parametrize("body, line, col, words", [
-    ("InputVariable: x\n  range: 0 1\n  term: a Concave 0.5 0.2\n", 3, 11, "Concave"),
+    ("InputVariable: x\n  range: 0 1\n  term: a Wavy 0.5 0.2\n", 3, 11, "Wavy"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1 0.5\n", 3, 28, "height 0.5"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
      "OutputVariable: y\n  range: 0 1\n  defuzzifier: Centroid\n  aggregation: Maximum\n"

@@ -1,0 +1,83 @@
+"""The differential corpus of issue 16's terms: random systems of the 'terms' profile
+(``generate.seeded_terms``: the default generator with arc, binary, concave, semi_ellipse and
+function terms in every shape list, on seeds of its own, with Lipschitz operators only, see
+``generate.benign``), each through every check of the default corpus (``test_differential``):
+parser against what was written, engine against the exact reference, generated C (double and
+float), the lookup table's recorded bound, the .fis/.fcl/.fll round trips and pyfuzzylite.
+
+The default corpus and tests/fuzz/known.json are untouched by this profile (its seeds draw from
+another stream). ``FUZZDSL_TERMS_SYSTEMS`` sets the corpus size; ``KNOWN`` lists the cases that
+fail for reasons outside the terms, each with its reason (``xfail(strict=True)``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from tests.fuzz import check_c, check_peers  # noqa: E402
+from tests.fuzz.generate import seeded_terms  # noqa: E402
+from tests.fuzz.run import Case, make_case, run_cases  # noqa: E402
+
+SYSTEMS = int(os.environ.get("FUZZDSL_TERMS_SYSTEMS", "16"))
+C_EVERY = 2
+LUT_EVERY = 4
+FAMILIES = ("spec", "engine", "c", "lut", "interop", "peer")
+OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
+             "c": ("c-double", "c-float"), "lut": ("lut",), "interop": ("fis", "fcl", "fll"),
+             "peer": ("peer",)}
+
+# (seed, family) -> why it fails for a reason that is not the new terms (see the report of the
+# h-terms branch for how each was traced)
+KNOWN: dict[tuple[int, str], str] = {}
+
+
+@pytest.fixture(scope="module")
+def corpus() -> dict[int, Case]:
+    cases = [make_case(s, seeded_terms(s).with_(name=f"t{s}")) for s in range(SYSTEMS)]
+    done = run_cases(cases, lut_every=LUT_EVERY, c_every=C_EVERY)
+    return {c.seed: c for c in done}
+
+
+def _params() -> list:
+    out = []
+    for seed in range(SYSTEMS):
+        for fam in FAMILIES:
+            if fam == "c" and seed % C_EVERY:
+                continue
+            if fam == "lut" and seed % LUT_EVERY:
+                continue
+            marks = []
+            if (seed, fam) in KNOWN:
+                marks.append(pytest.mark.xfail(strict=True, reason=KNOWN[(seed, fam)]))
+            out.append(pytest.param(seed, fam, id=f"terms-{fam}-{seed}", marks=marks))
+    return out
+
+
+@pytest.mark.parametrize("seed, family", _params())
+def test_terms_system(corpus: dict[int, Case], seed: int, family: str) -> None:
+    if family == "peer":
+        why = check_peers.available()
+        if why:
+            pytest.skip(why)
+    if family == "c" and check_c.CC is None:
+        pytest.skip("no C compiler (gcc or cc) on this machine")
+    case = corpus[seed]
+    mine = [f for f in case.failures if f.check in OF_FAMILY[family]]
+    if family != "spec" and any(f.check == "load" for f in case.failures):
+        pytest.fail("the generated system does not load: see the spec test")
+    assert not mine, "\n".join(str(f)[:400] for f in mine[:5]) + "\n" + case.text
+
+
+def test_the_profile_draws_every_new_term() -> None:
+    from tests.fuzz.spec import render
+
+    text = "".join(render(seeded_terms(s)) for s in range(SYSTEMS))
+    for word in ("arc(", "binary(", "concave(", "semi_ellipse(", "function("):
+        assert word in text, word
