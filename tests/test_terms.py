@@ -235,6 +235,38 @@ def test_generated_c_matches_the_engine(real: str, tmp_path: Path) -> None:
                                np.array(xs)[bad][:3], got[bad][:3], want[bad][:3])
 
 
+EVERY_FUNCTION = ("sin(u) + cos(u) + tan(u) + asin(u) + acos(u) + atan(u) + sinh(u) + cosh(u) + "
+                  "tanh(u) + asinh(u) + acosh(1 + u) + atanh(u / 2) + exp(u) + log(1 + u) + "
+                  "log10(1 + u) + log1p(u) + sqrt(u) + abs(u - 0.5) + fabs(0.5 - u) + floor(3 * u)"
+                  " + ceil(3 * u) + round(4 * u) + pow(u, 2.5) + atan2(u, 0.5) + fmod(u, 0.3) + "
+                  "u % 0.3 + min(u, 0.4) + max(u, 0.6) + gt(u, 0.5) + ge(u, 0.5) + lt(u, 0.5) + "
+                  "le(u, 0.5) + eq(u, 0.5) + neq(u, 0.5) + e - pi + u^2 + u**-1 * 0.01 + -u^2 + "
+                  "2^3^0.5")
+SUGENO_ALL = ("system all { defuzzifier = weighted_sum }\ninput u [0.01, 1] { a = triangle(0, 0, 2) }"
+              f"\noutput z [-100, 100] default 0 {{ f = function({EVERY_FUNCTION}) }}\n"
+              "rules { if u is a then z is f }\n")
+
+
+@pytest.mark.skipif(check_c.CC is None, reason="no C compiler (gcc or cc) on this machine")
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_every_function_in_c_matches_the_engine_and_the_reference(real: str,
+                                                                   tmp_path: Path) -> None:
+    system = _load(SUGENO_ALL)
+    rng = random.Random(3)
+    xs = sorted({float(np.float32(rng.uniform(0.01, 1))) for _ in range(50)} | {0.5, 0.25})
+    tree = ref_formula.parse(EVERY_FUNCTION)
+    ours = np.asarray(system.evaluate({"u": np.array(xs)})["z"])
+    for xv, o in zip(xs, ours):
+        want = ref_formula.evaluate(tree, {"u": Fraction(xv)}) * (1 - Fraction(xv) / 2)  # μ_a
+        assert abs(float(o) - float(want)) <= 1e-12 * max(1.0, abs(float(want))), (xv, o)
+    built, fails, refused = check_c.build([("k", system)], real, tmp_path)
+    assert not fails and not refused, (fails, refused)
+    got = np.array([row[0] for row in check_c.evaluate(built, {"k": [{"u": v} for v in xs]})["k"]
+                    ["values"]])
+    tol = 1e-12 if real == "double" else 1e-4
+    assert np.all(np.abs(got - ours) <= tol * np.maximum(1.0, np.abs(ours))), (got - ours)
+
+
 @pytest.mark.skipif(check_c.CC is None, reason="no C compiler")
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 @pytest.mark.parametrize("real", ["double", "float"])
@@ -249,6 +281,7 @@ def test_generated_c_is_warning_free(cc: str, real: str, tmp_path: Path) -> None
     text = _system(_c_cases(12) + [("function", "function(x % 0.5 + min(x, 0.2) - max(0, x) "
                                                 "+ fmod(x, 0.3) + floor(x) * round(x))")])
     files = generate_c(_load(text), float_type=real, mode="exact")
+    files.update(generate_c(_load(SUGENO_ALL), float_type=real, mode="exact"))
     write_c(files, tmp_path)
     for name in files:
         if name.endswith(".c"):

@@ -178,9 +178,18 @@ def float_spec(spec: Any) -> Any:
 
     f = lambda x: float(np.float32(x)) if x is not None else None  # noqa: E731
 
+    def formula(text: str | None) -> str | None:  # the numbers inside a function term's formula
+        import re
+
+        if text is None:
+            return None
+        return re.sub(r"(?<![\w.])(\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)",
+                      lambda m: repr(f(float(m.group()))), text)
+
     def var(v: Any) -> Any:
         items = tuple(it if isinstance(it, PartitionSpec) else
-                      replace(it, params=tuple(f(p) for p in it.params)) for it in v.items)
+                      replace(it, params=tuple(f(p) for p in it.params),
+                              formula=formula(it.formula)) for it in v.items)
         lo, hi = f(v.low), f(v.high)
         if not lo < hi:  # a range narrower than a float: keep the doubles
             lo, hi = v.low, v.high

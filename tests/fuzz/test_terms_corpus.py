@@ -35,7 +35,15 @@ OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
 
 # (seed, family) -> why it fails for a reason that is not the new terms (see the report of the
 # h-terms branch for how each was traced)
-KNOWN: dict[tuple[int, str], str] = {}
+KNOWN: dict[tuple[int, str], str] = {
+    (10, "peer"): "pyfuzzylite's Arc computes r² − (x − c)², which cancels to 0 at x1 = 5e-324 "
+                  "next to arc(0, 1.000001)'s start; the exact degree is √(2x/r) ≈ 3e-162 > 0, "
+                  "as the engine computes and the reference confirms, so the rule fires here "
+                  "and not in fuzzylite",
+    (14, "c"): "float C: 'not x2 is t1' is 1 − μ with μ (a cosine partition term) within 1e-13 of "
+               "1, which float rounds to 1, so the rule that dominates the output loses its "
+               "strength; no new term is involved (issue 11's float class)",
+}
 
 
 @pytest.fixture(scope="module")
