@@ -276,8 +276,7 @@ def _for_fuzzylite(n: Node) -> Node:
         return Call(n.name, tuple(_for_fuzzylite(a) for a in n.args), n.span, n.name_span)
     if isinstance(n, Unary):
         inner = _for_fuzzylite(n.operand)
-        # (0 - a) as an atom: the Call-free way to keep it grouped is a subtraction whose text
-        # _text parenthesises wherever precedence needs it
+        # −a as 0 − a: _text parenthesises it wherever the precedence needs (2 * (0 - a))
         return inner if n.op == "+" else Binary("-", Num(0.0, n.span), inner, n.span)
     if isinstance(n, Binary):
         return Binary(n.op, _for_fuzzylite(n.left), _for_fuzzylite(n.right), n.span)
@@ -340,8 +339,10 @@ def key_of(canonical: str) -> float:
 def register(root: Node) -> Formula:
     t = text(root)
     f = Formula(t, root, key_of(t))
-    _REGISTRY.setdefault(f.key, f)
-    return _REGISTRY[f.key]
+    known = _REGISTRY.setdefault(f.key, f)
+    if known.text != t:  # two formulas on one 48-bit key: never silently evaluate the other
+        raise ValueError(f"formula key collision between '{known.text}' and '{t}'")
+    return known
 
 
 def lookup(key: float) -> Formula:

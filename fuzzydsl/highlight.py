@@ -81,6 +81,7 @@ class FzLexer(RegexLexer):
             (_NAME, Name),
             (_NUMBER, Number),
             (r"->|\\|/|=", Operator),
+            (r"\*\*|[+*%^]", Operator),  # a function term's formula
             (r"-", Punctuation),  # a '-' table cell: no rule here, on purpose
             (r"[{}\[\](),]", Punctuation),
         ],

@@ -378,7 +378,10 @@ def test_highlight_and_completion_know_the_new_forms() -> None:
     from fuzzydsl.highlight import FzLexer
     from fuzzydsl.lsp.complete import complete
 
-    toks = list(FzLexer().get_tokens("a = arc(0, 1)\nb = function(sin(x))\n"))
+    toks = list(FzLexer().get_tokens("a = arc(0, 1)\nb = function(sin(x) ^ 2 ** 1 % 3 * -x + 1)\n"))
+    from pygments.token import Error
+
+    assert not [v for t, v in toks if t is Error]
     builtins = {v for t, v in toks if t is Name.Builtin}
     assert {"arc", "function"} <= builtins
     labels = {i.label for i in complete("input x [0, 1] {\n  a = ", None)}
@@ -396,3 +399,18 @@ def test_lookup_table_and_fixed_point_name_the_steps() -> None:
              for j in static_jumps(s, lower(s))}
     at = sorted(v for a in found.values() for v in a)
     assert at[0] == 0.25 and abs(at[1] - 0.625) <= 1e-12, found
+
+
+def test_a_pickled_system_evaluates_its_formulas_in_another_process(tmp_path: Path) -> None:
+    import pickle
+    import subprocess
+
+    text = _system([("", "function(0.5 + 0.5 * sin(7 * x))")])
+    (tmp_path / "s.pkl").write_bytes(pickle.dumps(_load(text)))  # before its engine is cached
+    want = float(_load(text).evaluate({"u": 0.3})["y0"])
+    code = ("import pickle, sys; s = pickle.loads(open(sys.argv[1], 'rb').read()); "
+            "print(repr(float(s.evaluate({'u': 0.3})['y0'])))")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "s.pkl")], capture_output=True,
+                       text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert float(r.stdout) == want

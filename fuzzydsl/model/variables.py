@@ -73,6 +73,13 @@ class Term(Frozen):
             return bool(self.formula_names - {"x"})
         return SHAPES[self.shape].sugeno
 
+    def __setstate__(self, state: Any) -> None:
+        """Unpickled in another process (a sweep's workers): register the formula there too,
+        since its key is all the engine reads."""
+        super().__setstate__(state)
+        if self.formula_tree is not None:
+            formulas.register(self.formula_tree)
+
     @property
     def formula_names(self) -> set[str]:
         """The variable names a function term's formula reads (none for other shapes)."""
