@@ -414,3 +414,13 @@ def test_a_pickled_system_evaluates_its_formulas_in_another_process(tmp_path: Pa
                        text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert float(r.stdout) == want
+
+
+def test_fll_export_refuses_a_variable_named_x_beside_function_terms() -> None:
+    from fuzzydsl.interop.fll import to_fll
+
+    text = _system([("", "function(x)")]).replace("input u", "input x").replace("if u is",
+                                                                               "if x is")
+    with pytest.raises(FuzzyError) as err:
+        to_fll(_load(text))
+    assert "reserves the name 'x'" in err.value.render() and "t.fz:2:7" in err.value.render()

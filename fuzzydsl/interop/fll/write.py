@@ -125,9 +125,10 @@ def _no_x(system: System) -> None:
     if any(t.shape == "function" for v in system.inputs + system.outputs for t in v.terms):
         for v in system.inputs + system.outputs:
             if v.name == "x":
-                raise FllExportError(f"'{v.name}' cannot be written: fuzzylite's Function "
-                                     "reserves the name 'x' for its argument, so an engine with "
-                                     "function terms may not have a variable called x; rename it")
+                raise UnsupportedError(f"'{v.name}' cannot be written: fuzzylite's Function "
+                                       "reserves the name 'x' for its argument, so an engine "
+                                       "with function terms may not have a variable called x; "
+                                       "rename it", v.name_span)
 
 
 def _terms(var: Variable) -> Iterable[str]:
