@@ -423,4 +423,4 @@ def test_fll_export_refuses_a_variable_named_x_beside_function_terms() -> None:
                                                                                "if x is")
     with pytest.raises(FuzzyError) as err:
         to_fll(_load(text))
-    assert "reserves the name 'x'" in err.value.render() and "t.fz:2:7" in err.value.render()
+    assert "reserves the name 'x'" in err.value.render() and ":2:7:" in err.value.render()
