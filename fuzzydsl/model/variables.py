@@ -9,6 +9,7 @@ from pydantic import model_validator
 from .. import formula as formulas
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES, SHAPES
+from ..type2.fou import Lower, check_term
 from .base import (MAMDANI_DEFUZZIFIERS, MAX_MAGNITUDE, MIN_RELATIVE_WIDTH, NO_SPAN,
                    SUGENO_DEFUZZIFIERS, Frozen, Span, check_resolution)
 
@@ -25,6 +26,7 @@ class Term(Frozen):
     span: Span = NO_SPAN
     name_span: Span = NO_SPAN
     partition: str | None = None  # e.g. "triangle" when made by partition(triangle)
+    lower: Lower | None = None  # interval type-2: the lower membership function (fuzzydsl.type2)
     # function terms (shape "function"): the formula's canonical text, where it is written, and
     # its tree (spans as written); params is then (key,), see fuzzydsl/formula.py
     formula: str | None = None
@@ -65,6 +67,7 @@ class Term(Frozen):
         msg = shape.check(self.params)
         if msg:
             raise FuzzyValueError(f"term '{self.name}': {self.shape}: {msg}", self.span)
+        check_term(self)
         return self
 
     @property
