@@ -28,6 +28,7 @@ import random
 from dataclasses import replace
 from typing import Any, Callable, Sequence, TypeVar
 
+from .spec import number
 from .spec import (AndSpec, Block, ExprSpec, IsSpec, NotSpec, OrSpec, ParenSpec, PartitionSpec,
                    RuleSpec, SystemSpec, TableSpec, TermSpec, VarSpec)
 
@@ -52,6 +53,9 @@ SMOOTH = ("gaussian", "gaussian2", "bell", "sigmoid", "sigmoid_difference", "sig
           "s_shape", "z_shape", "pi_shape", "cosine", "spike")
 SHAPES = PIECEWISE_LINEAR + SMOOTH + ("singleton",)
 PARTITION_SHAPES = ("triangle", "trapezoid", "gaussian", "cosine")
+# fuzzylite's edge and basic shapes added by issue 16; only the 'terms' profile (``seeded_terms``)
+# draws them, so every seed of the default corpus (and tests/fuzz/known.json) stays as it was
+TERMS16 = ("arc", "binary", "concave", "semi_ellipse", "function")
 # What MATLAB's .fis (and so every exchange format) can carry: the 'portable' profile keeps to it
 # so that the round-trip checks compare systems instead of collecting refusals.
 PORTABLE_SHAPES = ("triangle", "trapezoid", "rectangle", "ramp", "gaussian", "gaussian2", "bell",
@@ -231,9 +235,69 @@ def _shape_params(ch: Chooser, shape: str, a: _Anchors) -> tuple[tuple[float, ..
         p = [a.draw(), a.width()]
     elif shape == "singleton":
         p = [a.draw()]
+    elif shape in ("arc", "concave"):  # either direction; the two must differ
+        p = _strict(a, 2)
+        if ch.chance(0.5):
+            p.reverse()
+    elif shape == "binary":
+        start = a.draw()
+        p = [start, start + (a.hi - a.lo) * ch.choice((1.0, -1.0, 1e-3, -1e-3, 1e6, -1e6))]
+    elif shape == "semi_ellipse":
+        p = _strict(a, 2)
     else:
         raise ValueError(shape)
     return tuple(float(v) for v in p), pairs
+
+
+def _fn(v: float) -> str:
+    """A number inside a formula: negative ones as a negation, which the grammar reads."""
+    text = number(abs(v))
+    return f"-{text}" if v < 0 or math.copysign(1.0, v) < 0 else text
+
+
+def _formula_of_x(ch: Chooser, a: _Anchors) -> str:
+    """A function input term: shapes written as formulas (well-conditioned, so that rounding
+    stays far below the checks' tolerance), with comparisons, min/max and transcendentals."""
+    c, w = a.draw(), max(a.width(), (a.hi - a.lo) * 1e-3)
+    lo, mid, hi = _strict(a, 3)
+    k = ch.integer(0, 8)
+    if k == 0:
+        return f"exp(-((x - {_fn(c)}) / {_fn(w)})^2)"
+    if k == 1:
+        return (f"lt(x, {_fn(mid)}) * (x - {_fn(lo)}) / ({_fn(mid)} - {_fn(lo)}) + "
+                f"ge(x, {_fn(mid)}) * ({_fn(hi)} - x) / ({_fn(hi)} - {_fn(mid)})")
+    if k == 2:
+        return f"max(0, min(1, (x - {_fn(c)}) / {_fn(w)}))"
+    if k == 3:
+        return f"1 / (1 + abs((x - {_fn(c)}) / {_fn(w)})**2)"
+    if k == 4:
+        return f"0.5 + 0.5 * tanh((x - {_fn(c)}) / {_fn(w)})"
+    if k == 5:
+        return f"sin(pi * (x - {_fn(lo)}) / ({_fn(hi)} - {_fn(lo)}))^2 * le(x, {_fn(hi)})"
+    if k == 6:
+        return f"sqrt(abs(x - {_fn(c)}) / {_fn(w)}) / (1 + sqrt(abs(x - {_fn(c)}) / {_fn(w)}))"
+    if k == 7:
+        return f"{_fn(_round(ch, ch.unit()))}"  # a constant degree
+    return f"gt(x, {_fn(c)}) * -(-1)"  # a step, written with unary minus twice
+
+
+def _formula_of_inputs(ch: Chooser, n_inputs: int, lo: float, hi: float) -> str:
+    """A Takagi-Sugeno function term: z of the inputs, of the size of the output's range."""
+    i, j = ch.integer(0, n_inputs - 1), ch.integer(0, n_inputs - 1)
+    base, size = _round(ch, lo + (hi - lo) * ch.unit()), (hi - lo) / 2
+    k = ch.integer(0, 5)
+    if k == 0:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * sin(x{i})"
+    if k == 1:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * tanh(x{i} - x{j})"
+    if k == 2:  # bounded by the size, and no cancellation of large values in float
+        return (f"{_fn(base)} + {_fn(_round(ch, size))} * (max(x{i}, x{j}) - min(x{i}, x{j}))"
+                f" / (1 + abs(x{i}) + abs(x{j}))")
+    if k == 3:
+        return f"{_fn(base)} + {_fn(_round(ch, size))} * exp(-abs(x{i}))"
+    if k == 4:
+        return f"{_fn(base)} * (1 + 0 * x{i})"
+    return f"{_fn(base)} + fmod(x{i}, 1) - x{j} % 1"
 
 
 def _strict(a: _Anchors, n: int) -> list[float]:
@@ -280,37 +344,43 @@ def _terms(ch: Chooser, var_index: int, lo: float, hi: float, shapes: Sequence[s
         items.append(PartitionSpec(names, shape, shoulders))
         pl = shape in (None, "triangle", "trapezoid")
         if ch.chance(0.2):  # a partition plus an extra hand-written term
-            sh = ch.choice(shapes)
+            sh = ch.choice(tuple(s for s in shapes if s != "function"))
             params, pairs = _shape_params(ch, sh, anchors)
             items.append(TermSpec("extra", sh, params, pairs))
-            pl = pl and sh in PIECEWISE_LINEAR
+            pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
         return tuple(items), pl
     n = ch.integer(1, max_terms)
     names = _term_names(ch, n, var_index, portable)
     pl = True
     for name in names:
         sh = ch.choice(shapes)
+        if sh == "function":
+            items.append(TermSpec(name, "function", (), formula=_formula_of_x(ch, anchors)))
+            pl = False
+            continue
         params, pairs = _shape_params(ch, sh, anchors)
         items.append(TermSpec(name, sh, params, pairs))
-        pl = pl and sh in PIECEWISE_LINEAR
+        pl = pl and sh in PIECEWISE_LINEAR + ("binary",)
     return tuple(items), pl
 
 
-def _input(ch: Chooser, i: int, portable: bool = False) -> VarSpec:
+def _input(ch: Chooser, i: int, portable: bool = False, extended: bool = False) -> VarSpec:
     lo, hi = _range(ch)
     if portable:
         shapes = ch.choice((PORTABLE_SHAPES, PORTABLE_PL, ("triangle", "trapezoid")))
         items, _ = _terms(ch, i, lo, hi, shapes, 5, portable)
         return VarSpec("input", f"x{i}", lo, hi, items)
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
+    if extended:
+        shapes = shapes + TERMS16
     items, _ = _terms(ch, i, lo, hi, shapes, 5)
     oor = ch.choice((None, None, None, "clamp", "error"))
     unit = ch.choice((None, None, "m", '"rad/s"', "%"))
     return VarSpec("input", f"x{i}", lo, hi, items, unit=unit, out_of_range=oor)
 
 
-def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = False
-            ) -> tuple[VarSpec, bool]:
+def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = False,
+            extended: bool = False) -> tuple[VarSpec, bool]:
     lo, hi = _range(ch)
     name = f"y{o}"
     default = None
@@ -323,6 +393,10 @@ def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = F
         n = ch.integer(1, 5)
         items: list[TermSpec] = []
         for k, tn in enumerate(_term_names(ch, n, 10 + o, portable)):
+            if extended and ch.chance(0.3):
+                items.append(TermSpec(tn, "function", (),
+                                      formula=_formula_of_inputs(ch, n_inputs, lo, hi)))
+                continue
             if ch.chance(0.5):
                 items.append(TermSpec(tn, "constant", (_round(ch, lo + (hi - lo) * ch.uniform(-0.2, 1.2)),)))
             else:
@@ -337,6 +411,8 @@ def _output(ch: Chooser, o: int, n_inputs: int, sugeno: bool, portable: bool = F
         terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5, portable)
         return VarSpec("output", name, lo, hi, terms, default=default), pl
     shapes = ch.choice((SHAPES, PIECEWISE_LINEAR, PIECEWISE_LINEAR, ("triangle", "trapezoid")))
+    if extended:  # binary is piecewise linear (a step), the others smooth
+        shapes = shapes + TERMS16
     terms, pl = _terms(ch, 10 + o, lo, hi, shapes, 5)
     defuzz = ch.choice((None, None, None) + MAMDANI)
     return VarSpec("output", name, lo, hi, terms, default=default, defuzzifier=defuzz), pl
@@ -442,17 +518,18 @@ def _op(ch: Chooser, name: str) -> str:
     return name
 
 
-def generate(ch: Chooser, portable: bool = False) -> SystemSpec:
-    """A random valid system; ``portable`` keeps to what MATLAB's .fis can say (see above)."""
+def generate(ch: Chooser, portable: bool = False, extended: bool = False) -> SystemSpec:
+    """A random valid system; ``portable`` keeps to what MATLAB's .fis can say (see above);
+    ``extended`` also draws the shapes of ``TERMS16``."""
     n_in = ch.integer(1, 4)
-    inputs = [_input(ch, i, portable) for i in range(n_in)]
+    inputs = [_input(ch, i, portable, extended) for i in range(n_in)]
     n_out = ch.integer(1, 3)
     all_sugeno = ch.chance(0.25)
     outputs: list[VarSpec] = []
     pl: list[bool] = []
     for o in range(n_out):
         sugeno = all_sugeno if portable else (all_sugeno or ch.chance(0.15))
-        v, linear = _output(ch, o, n_in, sugeno, portable)
+        v, linear = _output(ch, o, n_in, sugeno, portable, extended)
         outputs.append(v)
         pl.append(linear)
 
@@ -558,3 +635,48 @@ def systems() -> Any:
 def seeded(seed: int) -> SystemSpec:
     """The system of one seed; every fourth seed (3, 7, ...) keeps to the portable profile."""
     return generate(RandomChooser(seed), portable=seed % 4 == 3)
+
+
+def seeded_terms(seed: int) -> SystemSpec:
+    """The 'terms' profile: the default generator with issue 16's shapes in every shape list, on
+    its own seeds (seed + 1_000_000: a different stream from the default corpus's), made
+    ``benign``, so that what it finds is about the terms."""
+    return benign(generate(RandomChooser(1_000_000 + seed), extended=True))
+
+
+BENIGN = {"and": ("min", "prod"), "or": ("max", "probor"), "implication": ("min", "prod"),
+          "aggregation": ("max", "sum"), "defuzzifier": ("centroid", "weighted_average",
+                                                         "weighted_sum")}
+CALM_HEDGES = {"seldom": "very", "somewhat": "extremely"}
+
+
+def benign(spec: SystemSpec) -> SystemSpec:
+    """The spec with Lipschitz operators only: min/prod and max/probor, implication min/prod,
+    aggregation max/sum, the centroid (or a Takagi-Sugeno mean), and no hedge whose slope is
+    unbounded (seldom → very, somewhat → extremely). The default corpus tests those operators
+    and their known issue-11 failures (threshold norms, stepped defuzzifiers, √ near 1); here
+    they would hide what the new terms do."""
+    def calm(e: ExprSpec) -> ExprSpec:
+        if isinstance(e, IsSpec):
+            return replace(e, hedges=tuple(CALM_HEDGES.get(h, h) for h in e.hedges))
+        if isinstance(e, (NotSpec, ParenSpec)):
+            return replace(e, operand=calm(e.operand))
+        return replace(e, operands=tuple(calm(o) for o in e.operands))
+
+    settings = []
+    for key, value in spec.settings:
+        allowed = BENIGN.get(key)
+        canon = next((k for k, names in ALIASES.items() if value.lower() in names), value.lower())
+        if allowed is not None and canon not in allowed:
+            value = allowed[sum(map(ord, value)) % 2] if key != "defuzzifier" else (
+                "centroid" if canon in MAMDANI else "weighted_average")
+        settings.append((key, value))
+    def own(d: str | None) -> str | None:
+        canon = next((k for k, names in ALIASES.items() if (d or "").lower() in names),
+                     (d or "").lower())
+        return None if canon in MAMDANI else d
+
+    outputs = tuple(replace(o, defuzzifier=own(o.defuzzifier)) for o in spec.outputs)
+    blocks = tuple(tuple(replace(it, antecedent=calm(it.antecedent)) if isinstance(it, RuleSpec)
+                         else it for it in block) for block in spec.blocks)
+    return spec.with_(settings=tuple(settings), outputs=outputs, blocks=blocks)

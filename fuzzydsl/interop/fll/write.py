@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from typing import Iterable
 
+from ... import formula
 from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Rule, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
@@ -55,6 +56,7 @@ def to_fll(system: System, *, resolution: int | None = None, name: str | None = 
     own sampled resolution, or 1000 where ours is exact.
     """
     s = system.settings
+    _no_x(system)
     lines = [f"Engine: {_check_name(name or system.name, 'system')}"]
     if system.doc:
         lines.append(f"  description: {_one_line(system.doc)}")
@@ -118,13 +120,32 @@ def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
             *_terms(var)]
 
 
+def _no_x(system: System) -> None:
+    """fuzzylite's Function reserves 'x' (its own argument): an engine with function terms may
+    not have a variable of that name."""
+    if any(t.shape == "function" for v in system.inputs + system.outputs for t in v.terms):
+        for v in system.inputs + system.outputs:
+            if v.name == "x":
+                raise UnsupportedError(f"'{v.name}' cannot be written: fuzzylite's Function "
+                                       "reserves the name 'x' for its argument, so an engine "
+                                       "with function terms may not have a variable called x; "
+                                       "rename it", v.name_span)
+
+
 def _terms(var: Variable) -> Iterable[str]:
     for t in var.terms:
         cls = SHAPE_NAMES.get(t.shape)
         if cls is None:
             raise FllExportError(f"term '{t.name}' of '{var.name}': FLL has no '{t.shape}' shape")
+        if t.shape == "function":  # fuzzylite's own infix (no unary minus, no exponents)
+            text_ = formula.text(t.formula_tree, fuzzylite=True)
+            yield f"  term: {_check_name(t.name, 'term')} Function {text_}"
+            continue
         params = (t.params[0], t.params[0]) if t.shape == "singleton" else t.params
-        yield f"  term: {_check_name(t.name, 'term')} {cls} {' '.join(num(p) for p in params)}"
+        text = [num(p) for p in params]
+        if t.shape == "binary":  # fuzzylite's own way to say the direction
+            text[1] = "inf" if t.params[1] > t.params[0] else "-inf"
+        yield f"  term: {_check_name(t.name, 'term')} {cls} {' '.join(text)}"
 
 
 def _rule(system: System, rule: Rule) -> str:
