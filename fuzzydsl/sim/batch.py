@@ -27,8 +27,7 @@ the same floats, bit for bit, as on each run alone.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Literal, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -36,12 +35,14 @@ import numpy.typing as npt
 from .batch_api import BatchController, BatchObservation, ScalarBatch
 from .metrics import Metrics, measured
 from .noise import standard_normal
+from .recording import Rec, trajectory
 from .robot import RobotParams
 from .runs import (DEFAULT_APERTURE, DEFAULT_RAYS, Perturbation, Run, RunConfig, SensorModel, StopReason,
                    wrap)
 from .scene import Scene
 from .sensors import FLOOR_VOLTAGE, IR_HEADINGS, MAX_RANGE_M, N_IR
 from .trajectory import MODE_STOPPED, REASONS, Trajectory
+from . import batch_native, step_native
 from .voltage import voltage
 
 __all__ = ["BatchController", "BatchObservation", "DEFAULT_APERTURE", "DEFAULT_RAYS", "MODE_STOPPED",
@@ -52,34 +53,43 @@ FloatArray = npt.NDArray[np.float64]
 _STALL_ANGLE = math.radians(0.05)
 
 
-@dataclass(slots=True)
-class _Rec:
-    """Trajectory buffers (steps, runs, ...) when recording is on."""
-
-    pose: FloatArray
-    vel: FloatArray
-    cmd: FloatArray
-    wheel: FloatArray
-    ir: FloatArray
-    bump: npt.NDArray[np.bool_]
-    mode: npt.NDArray[np.int64]
-    sat: npt.NDArray[np.bool_]
-    acc: npt.NDArray[np.bool_]
-
-
 def simulate_runs(
     controller: BatchController,
     runs: Sequence[Run],
     params: RobotParams | None = None,
     record: bool = False,
     on_finish: Callable[[int, Metrics], None] | None = None,
+    kernel: Literal["auto", "c", "numpy"] = "auto",
 ) -> list[tuple[Metrics, Trajectory | None]]:
     """Simulate ``runs`` in lockstep with one ``controller`` (see module docstring).
 
     Returns (metrics, trajectory or None) per run, in the order given. ``record`` keeps the full
     trajectories (memory grows with runs × steps: meant for a few runs). ``on_finish(i, m)`` is
-    called as each run ends (progress reporting).
+    called as each run ends (progress reporting). ``kernel``: the step in C
+    (:mod:`~fuzzydsl.sim.step_native`; ``auto`` takes it where a C compiler exists) or in numpy
+    (below); the two give the same floats (``tests/sim/test_step_kernel.py``).
     """
+    params = params or RobotParams()
+    if not runs:
+        return []
+    if any(r.config.dt != runs[0].config.dt for r in runs):
+        raise ValueError("runs of one batch must share dt")
+    lib = None
+    if kernel != "numpy":
+        lib = step_native.load(required=kernel == "c")
+    if lib is not None:
+        return batch_native.simulate(lib, controller, runs, params, record, on_finish)
+    return _simulate_numpy(controller, runs, params, record, on_finish)
+
+
+def _simulate_numpy(
+    controller: BatchController,
+    runs: Sequence[Run],
+    params: RobotParams,
+    record: bool,
+    on_finish: Callable[[int, Metrics], None] | None,
+) -> list[tuple[Metrics, Trajectory | None]]:
+    """The lockstep loop in numpy: every step a few hundred array operations over the batch."""
     params = params or RobotParams()
     n0 = len(runs)
     if not n0:
@@ -148,9 +158,7 @@ def simulate_runs(
     steps_cap = int(max_steps.max()) + 1
     rec = None
     if record:
-        rec = _Rec(np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, 3)),
-                   np.zeros((steps_cap, n0, 3)), np.zeros((steps_cap, n0, N_IR)), np.zeros((steps_cap, n0), bool),
-                   np.zeros((steps_cap, n0), np.int64), np.zeros((steps_cap, n0), bool), np.zeros((steps_cap, n0), bool))
+        rec = Rec.zeros(steps_cap, n0)
     out: list[tuple[Metrics, Trajectory | None] | None] = [None] * n0
     ends = np.zeros(n0, dtype=np.int64)
 
@@ -321,7 +329,7 @@ def simulate_runs(
     for i, item in enumerate(out):
         assert item is not None
         mi = item[0]
-        traj = _trajectory(rec, i, int(ends[i]), runs[i], params, mi, dt) if rec is not None else None
+        traj = trajectory(rec, i, int(ends[i]), runs[i], params, mi, dt) if rec is not None else None
         results.append((mi, traj))
     return results
 
@@ -333,25 +341,3 @@ def _mat3(A: FloatArray, m: FloatArray) -> FloatArray:
     return np.column_stack([a * A[0, 0] + b * A[0, 1] + c * A[0, 2],
                             a * A[1, 0] + b * A[1, 1] + c * A[1, 2],
                             a * A[2, 0] + b * A[2, 1] + c * A[2, 2]])
-
-
-def _trajectory(rec: _Rec, i: int, end: int, run: Run, params: RobotParams, m: Metrics, dt: float) -> Trajectory:
-    n = end + 1
-    mode = rec.mode[:n, i].copy()
-    mode[n - 1] = MODE_STOPPED
-    vel = rec.vel[:n, i].copy()
-    vel[n - 1] = 0.0
-    cmd = rec.cmd[:n, i].copy()
-    cmd[n - 1] = 0.0
-    wheel = rec.wheel[:n, i].copy()
-    wheel[n - 1] = 0.0
-    sat = rec.sat[:n, i].copy()
-    acc = rec.acc[:n, i].copy()
-    sat[n - 1] = acc[n - 1] = False
-    return Trajectory(
-        t=np.arange(n, dtype=np.float64) * dt, x=rec.pose[:n, i, 0].copy(), y=rec.pose[:n, i, 1].copy(), phi=rec.pose[:n, i, 2].copy(),
-        vx=vel[:, 0], vy=vel[:, 1], omega=vel[:, 2], cmd_vx=cmd[:, 0], cmd_vy=cmd[:, 1], cmd_omega=cmd[:, 2],
-        wheel_rpm=wheel, ir=rec.ir[:n, i].copy(), bumper=rec.bump[:n, i].copy(), mode=mode, saturated=sat,
-        accel_limited=acc, reason=m.reason, start=run.start, target=run.target, config=run.config, params=params,  # type: ignore[arg-type]
-        world=run.world, metrics=m,
-    )

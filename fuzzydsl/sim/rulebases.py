@@ -19,6 +19,7 @@ import numpy.typing as npt
 
 from .. import data
 from ..compile.lut import LookupTable
+from .lut_native import table_kernel
 
 FloatArray = npt.NDArray[np.float64]
 #: The built-in rule bases (paper Table 1, the angular tuner, the avoidance base): package data.
@@ -107,8 +108,8 @@ def evaluate_rows(rb: RuleBase, inputs: Mapping[str, FloatArray]) -> dict[str, F
 
 def _table_rows(table: LookupTable, inputs: Mapping[str, FloatArray]) -> dict[str, FloatArray] | None:
     """A lookup table on a batch without the general input checks (10–20 % of the table's time
-    on a batch): the same clamp (``np.clip``) and interpolation as ``evaluate``, so the same
-    floats. None (take ``evaluate``, which raises or warns as it should) unless every input is
+    on a batch): the same clamp (``np.clip``) and interpolation as ``evaluate`` (in C by
+    :mod:`~fuzzydsl.sim.lut_native` where it can), so the same floats. None (take ``evaluate``, which raises or warns as it should) unless every input is
     present, finite and clamped silently."""
     if set(inputs) != set(table.input_names) or not all(table.clamp) or any(table.warns):
         return None
@@ -118,5 +119,6 @@ def _table_rows(table: LookupTable, inputs: Mapping[str, FloatArray]) -> dict[st
         np.clip(np.asarray(inputs[name], dtype=np.float64).reshape(-1), table.low[i], table.high[i], out=X[i])
     if not np.isfinite(X).all():
         return None
-    out = table.evaluate_array(X)
+    kern = table_kernel(table)  # the same interpolation in C, where a compiler exists
+    out = kern(X) if kern is not None else table.evaluate_array(X)
     return {name: out[k] for k, name in enumerate(table.output_names)}

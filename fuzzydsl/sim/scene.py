@@ -38,12 +38,13 @@ class Scene:
     @classmethod
     def of(cls, worlds: Sequence[World]) -> Scene:
         n = len(worlds)
-        circ = [[o for o in w.obstacles if isinstance(o, Circle)] for w in worlds]
-        polys = [[o for o in w.obstacles if isinstance(o, Polygon)] for w in worlds]
+        full = [i for i, w in enumerate(worlds) if w.obstacles]  # a sweep in free space: none
+        circ = [[o for o in worlds[i].obstacles if isinstance(o, Circle)] for i in full]
+        polys = [[o for o in worlds[i].obstacles if isinstance(o, Polygon)] for i in full]
         c_max = max((len(c) for c in circ), default=0)
         e_max = max((sum(len(p.vertices) for p in ps) for ps in polys), default=0)
         p_max = max((len(ps) for ps in polys), default=0)
-        b_max = max((len(w.obstacles) for w in worlds), default=0)
+        b_max = max((len(worlds[i].obstacles) for i in full), default=0)
         circles = np.zeros((n, c_max, 3))
         circle_ok = np.zeros((n, c_max), dtype=bool)
         edges = np.zeros((n, e_max, 4))
@@ -51,12 +52,13 @@ class Scene:
         edge_poly = np.full((n, e_max), -1, dtype=np.intp)
         bounds = np.zeros((n, b_max, 3))
         bound_ok = np.zeros((n, b_max), dtype=bool)
-        for i, w in enumerate(worlds):
-            for j, c in enumerate(circ[i]):
+        for f, i in enumerate(full):
+            w = worlds[i]
+            for j, c in enumerate(circ[f]):
                 circles[i, j] = (c.x, c.y, c.r)
                 circle_ok[i, j] = True
             e0 = 0
-            for j, p in enumerate(polys[i]):
+            for j, p in enumerate(polys[f]):
                 pe = p.edges()
                 edges[i, e0:e0 + len(pe)] = pe
                 edge_ok[i, e0:e0 + len(pe)] = True

@@ -1,0 +1,494 @@
+/* The lockstep simulator's step in C: sensing, collision, stop checks, actuation, integration.
+ *
+ * The same formulas, in the same order, with the same IEEE double operations as the numpy loop
+ * of fuzzydsl/sim/batch.py (_step_numpy), one robot at a time: +, -, *, / and sqrt are exactly
+ * rounded either way; sin, cos, hypot, log and fmod are the C library's, which numpy calls for
+ * float64 too; minima, maxima, clips and numpy's interp, remainder and SplitMix64 are written out
+ * below with numpy's semantics. Compiled with -ffp-contract=off (no fused multiply-add) and
+ * without sin/cos builtins (no sincos fusion). tests/sim/test_step_kernel.py checks this file
+ * against the numpy loop bit for bit.
+ *
+ * Layouts (row-major, one row per live robot): see the index constants below and
+ * fuzzydsl/sim/step_native.py, which owns the arrays. A finished robot (ist[FINISHED]) is skipped.
+ */
+#include <math.h>
+#include <stdint.h>
+
+/* global doubles G[] */
+enum { G_BODY, G_DT, G_REACH, G_MAXR, G_RPM, G_ALIN, G_AANG, G_STALL, G_FLOOR, G_J = 9, G_F = 18,
+       G_HEAD = 27, G_XP = 36 };
+/* global ints GI[] */
+enum { GI_HAS_RPM, GI_HAS_ALIN, GI_HAS_AANG, GI_WORLD, GI_QLEN, GI_RAYS, GI_C, GI_E, GI_B, GI_NXP,
+       GI_LAT };
+/* per-robot constants cst[] (doubles) and icst[] (int64) */
+enum { C_TX, C_TY, C_TPHI, C_POS_TOL, C_ANG_TOL, C_V_TOL, C_W_TOL, C_WF, C_NOISE = 10, NC = 11 };
+enum { I_MAX_STEPS, I_STALL_STEPS, I_STOP_BUMP, I_LATENCY, I_SEED, NIC };
+/* per-robot state st[] (doubles) and ist[] (int64) */
+enum { S_X, S_Y, S_PHI, S_OX, S_OY, S_OPHI, S_M = 6, S_VO = 9, S_VT = 12, S_WP = 15, S_BEST_POS = 17,
+       S_BEST_ANG, S_PATH, S_MIN_CLEAR, S_PEAK_RPM, S_PEAK_ACC, S_PEAK_WACC, S_SEG, NS };
+enum { T_REST, T_COLL, T_CONTACT, T_PREV_BUMP, T_FINISHED, NIS };
+
+#define N_IR 9
+#define PI_ 3.141592653589793
+#define TWO_PI 6.283185307179586
+
+typedef struct {
+    const double *circles; const uint8_t *cok;  /* (n, C, 3), (n, C) */
+    const double *edges; const uint8_t *eok; const int64_t *epoly;  /* (n, E, 4), (n, E), (n, E) */
+    const double *bounds; const uint8_t *bok;  /* (n, B, 3), (n, B) */
+} scene_t;
+
+/* numpy's minimum / maximum: NaN propagates, else the comparison (ties give the second). */
+static inline double np_min(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a <= b ? a : b); }
+static inline double np_max(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a >= b ? a : b); }
+/* np.clip(x, 0, 1) (numpy's _NPY_CLIP: max then min, NaN kept) */
+static inline double np_clip01(double x) {
+    if (isnan(x)) return x;
+    x = x > 0.0 ? x : 0.0;
+    return x < 1.0 ? x : 1.0;
+}
+
+/* numpy's float remainder (npy_remainder via npy_divmod), b > 0 here */
+static inline double np_mod(double a, double b) {
+    double mod = fmod(a, b);
+    if (!b) return mod;
+    if (mod) { if ((b < 0) != (mod < 0)) mod += b; }
+    else mod = copysign(0.0, b);
+    return mod;
+}
+/* runs.wrap: (a + pi) % 2pi - pi. fmod is slow; where its result is known exactly it is not
+ * called: x in (0, 2pi) is its own remainder, x in [2pi, 4pi) gives x - 2pi (exact, Sterbenz),
+ * x in (-2pi, 0) gives x and numpy then adds 2pi (rounded, as here). */
+static inline double wrap(double a) {
+    double x = a + PI_, mod;
+    if (x > 0.0 && x < TWO_PI) mod = x;
+    else if (x >= TWO_PI && x < 2.0 * TWO_PI) mod = x - TWO_PI;
+    else if (x < 0.0 && x > -TWO_PI) mod = x + TWO_PI;
+    else mod = np_mod(x, TWO_PI);
+    return mod - PI_;
+}
+
+/* numpy.interp (arr_interp) on the sensor table: x NaN → NaN, below → fp[0], above → fp[-1] */
+static double np_interp(double x, const double *xp, const double *fp, long m) {
+    if (isnan(x)) return x;
+    if (x < xp[0]) return fp[0];
+    if (x > xp[m - 1]) return fp[m - 1];
+    long lo = 0, hi = m - 1;  /* xp[lo] <= x; find j with xp[j] <= x < xp[j+1], or j = m-1 */
+    if (x == xp[m - 1]) return fp[m - 1];
+    while (hi - lo > 1) { long mid = (lo + hi) / 2; if (xp[mid] <= x) lo = mid; else hi = mid; }
+    long j = lo;
+    if (xp[j] == x) return fp[j];
+    double slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]);
+    double r = slope * (x - xp[j]) + fp[j];
+    if (isnan(r)) {
+        r = slope * (x - xp[j + 1]) + fp[j + 1];
+        if (isnan(r) && fp[j] == fp[j + 1]) r = fp[j];
+    }
+    return r;
+}
+
+/* noise.py: SplitMix64 finaliser */
+static inline uint64_t mix(uint64_t z) {
+    z += 0x9E3779B97F4A7C15ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+/* noise.standard_normal for one run: channels N_IR */
+static void normals(uint64_t seed, long step, double *z) {
+    uint64_t base = mix(mix(seed) + (uint64_t)step * (uint64_t)(2 * N_IR + 1));
+    double u[2 * N_IR];
+    for (int j = 0; j < 2 * N_IR; j++)
+        u[j] = ((double)(mix(base + (uint64_t)j) >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+    for (int c = 0; c < N_IR; c++)
+        z[c] = sqrt(-2.0 * log(u[c])) * cos(TWO_PI * u[N_IR + c]);
+}
+
+/* scene._point_segment: distance from p to segment a-b */
+static inline double point_segment(double px, double py, double ax, double ay, double bx, double by) {
+    double abx = bx - ax, aby = by - ay, apx = px - ax, apy = py - ay;
+    double l2 = abx * abx + aby * aby;
+    double u = np_clip01((apx * abx + apy * aby) / (l2 > 0.0 ? l2 : 1.0));
+    return hypot(apx - u * abx, apy - u * aby);
+}
+static inline double orient(double ux, double uy, double vx, double vy, double wx, double wy) {
+    return (vx - ux) * (wy - uy) - (vy - uy) * (wx - ux);
+}
+static inline int segments_cross(double ax, double ay, double bx, double by,
+                                 double px, double py, double qx, double qy) {
+    double d1 = orient(px, py, qx, qy, ax, ay), d2 = orient(px, py, qx, qy, bx, by);
+    double d3 = orient(ax, ay, bx, by, px, py), d4 = orient(ax, ay, bx, by, qx, qy);
+    return (d1 * d2 < 0.0) && (d3 * d4 < 0.0);
+}
+
+/* scene.inside for one point of robot i: inside one of its polygons (even-odd; a polygon's
+ * edges are contiguous) */
+static int inside(const scene_t *s, long i, long E, double qx, double qy) {
+    const double *e = s->edges + i * E * 4;
+    const uint8_t *ok = s->eok + i * E;
+    const int64_t *pl = s->epoly + i * E;
+    int64_t cur = -1;
+    int parity = 0;
+    for (long j = 0; j < E; j++) {
+        if (!ok[j]) continue;
+        if (pl[j] != cur) { if (parity) return 1; cur = pl[j]; parity = 0; }
+        double x0 = e[4 * j], y0 = e[4 * j + 1], x1 = e[4 * j + 2], y1 = e[4 * j + 3];
+        int straddle = (y0 > qy) != (y1 > qy);
+        if (!straddle) continue;
+        double xc = x0 + (qy - y0) * (x1 - x0) / (y1 - y0);
+        if (qx < xc) parity ^= 1;
+    }
+    return parity;
+}
+
+/* scene.raycast for one ray of robot i */
+static double raycast(const scene_t *s, long i, long C, long E, double ox, double oy, double dx,
+                      double dy, double max_range) {
+    double best = INFINITY;
+    if (C) {
+        const double *c = s->circles + i * C * 3;
+        const uint8_t *ok = s->cok + i * C;
+        double tmin = INFINITY;
+        for (long j = 0; j < C; j++) {
+            double ocx = ox - c[3 * j], ocy = oy - c[3 * j + 1];
+            double b = ocx * dx + ocy * dy;
+            double cc = (ocx * ocx + ocy * ocy) - c[3 * j + 2] * c[3 * j + 2];
+            double disc = b * b - cc;
+            int hit = disc >= 0.0;
+            double sq = sqrt(hit ? disc : 0.0);
+            double t0 = -b - sq;
+            double t = cc <= 0.0 ? 0.0 : (t0 >= 0.0 ? t0 : INFINITY);
+            t = (hit && ok[j]) ? t : INFINITY;
+            tmin = np_min(tmin, t);
+        }
+        best = np_min(best, tmin);
+    }
+    if (E) {
+        const double *e = s->edges + i * E * 4;
+        const uint8_t *ok = s->eok + i * E;
+        double tmin = INFINITY;
+        for (long j = 0; j < E; j++) {
+            double sx = e[4 * j + 2] - e[4 * j], sy = e[4 * j + 3] - e[4 * j + 1];
+            double denom = dx * sy - dy * sx;
+            double wx = e[4 * j] - ox, wy = e[4 * j + 1] - oy;
+            double t = (wx * sy - wy * sx) / denom;
+            double u = (wx * dy - wy * dx) / denom;
+            int good = fabs(denom) > 1e-15 && t >= 0.0 && u >= 0.0 && u <= 1.0 && ok[j];
+            tmin = np_min(tmin, good ? t : INFINITY);
+        }
+        best = np_min(best, tmin);
+        if (inside(s, i, E, ox, oy)) best = 0.0;
+    }
+    return best <= max_range ? best : INFINITY;
+}
+
+/* scene.segment_clearance for robot i */
+static double segment_clearance(const scene_t *s, long i, long C, long E, double ax, double ay,
+                                double bx, double by) {
+    double best = INFINITY;
+    if (C) {
+        const double *c = s->circles + i * C * 3;
+        const uint8_t *ok = s->cok + i * C;
+        double dmin = INFINITY;
+        for (long j = 0; j < C; j++) {
+            double d = point_segment(c[3 * j], c[3 * j + 1], ax, ay, bx, by) - c[3 * j + 2];
+            dmin = np_min(dmin, ok[j] ? d : INFINITY);
+        }
+        best = np_min(best, dmin);
+    }
+    if (E) {
+        const double *e = s->edges + i * E * 4;
+        const uint8_t *ok = s->eok + i * E;
+        double da = INFINITY, db = INFINITY, dm = INFINITY;
+        int crosses = 0;
+        for (long j = 0; j < E; j++) {
+            double px = e[4 * j], py = e[4 * j + 1], qx = e[4 * j + 2], qy = e[4 * j + 3];
+            double a = point_segment(ax, ay, px, py, qx, qy);
+            double b = point_segment(bx, by, px, py, qx, qy);
+            double m = np_min(point_segment(px, py, ax, ay, bx, by), point_segment(qx, qy, ax, ay, bx, by));
+            da = np_min(da, ok[j] ? a : INFINITY);
+            db = np_min(db, ok[j] ? b : INFINITY);
+            dm = np_min(dm, ok[j] ? m : INFINITY);
+            if (ok[j] && segments_cross(ax, ay, bx, by, px, py, qx, qy)) crosses = 1;
+        }
+        int ia = inside(s, i, E, ax, ay), ib = inside(s, i, E, bx, by);
+        double sa = ia ? -da : da, sb = ib ? -db : db;
+        int touching = crosses || ia || ib;
+        best = np_min(best, touching ? np_min(np_min(sa, sb), 0.0) : np_min(np_min(da, db), dm));
+    }
+    return best;
+}
+
+static int near(const scene_t *s, long i, long B, double x, double y, double reach) {
+    const double *b = s->bounds + i * B * 3;
+    const uint8_t *ok = s->bok + i * B;
+    for (long j = 0; j < B; j++) {
+        double d = hypot(b[3 * j] - x, b[3 * j + 1] - y) - b[3 * j + 2];
+        if ((ok[j] ? d : INFINITY) <= reach) return 1;
+    }
+    return 0;
+}
+
+static inline void mat3(const double *A, double a, double b, double c, double *out) {
+    out[0] = a * A[0] + b * A[1] + c * A[2];
+    out[1] = a * A[3] + b * A[4] + c * A[5];
+    out[2] = a * A[6] + b * A[7] + c * A[8];
+}
+static inline double absmax3(const double *m) { return np_max(np_max(fabs(m[0]), fabs(m[1])), fabs(m[2])); }
+
+/* The segment clearance of the start point (step 0) for every robot. */
+void fz_sim_start(long n, const double *G, const int64_t *GI, double *st, const double *circles,
+                  const uint8_t *cok, const double *edges, const uint8_t *eok, const int64_t *epoly) {
+    scene_t s = {circles, cok, edges, eok, epoly, 0, 0};
+    (void)G;
+    for (long i = 0; i < n; i++) {
+        double *S = st + i * NS;
+        S[S_SEG] = segment_clearance(&s, i, GI[GI_C], GI[GI_E], S[S_X], S[S_Y], S[S_X], S[S_Y]);
+    }
+}
+
+/* Sense at the true pose and check the stop conditions (batch.py steps 1 and 2). Writes ir
+ * (n, 9), bump (n), and reason (n): -1 still running (or finished before), else 0 settled,
+ * 1 contact, 2 stalled, 3 time limit (the robot is then marked finished). */
+void fz_sim_sense(long n, long k, const double *G, const int64_t *GI, const double *cst,
+                  const int64_t *icst, double *st, int64_t *ist, const double *ray_dir,
+                  const double *circles, const uint8_t *cok, const double *edges, const uint8_t *eok,
+                  const int64_t *epoly, const double *bounds, const uint8_t *bok,
+                  double *ir_out, uint8_t *bump_out, int64_t *reason) {
+    scene_t s = {circles, cok, edges, eok, epoly, bounds, bok};
+    const long C = GI[GI_C], E = GI[GI_E], B = GI[GI_B], R = GI[GI_RAYS], nxp = GI[GI_NXP];
+    const double body = G[G_BODY], reach = G[G_REACH], maxr = G[G_MAXR];
+    const double *xp = G + G_XP, *fp = G + G_XP + nxp, *head = G + G_HEAD;
+    for (long i = 0; i < n; i++) {
+        const double *K = cst + i * NC;
+        const int64_t *KI = icst + i * NIC;
+        double *S = st + i * NS;
+        int64_t *T = ist + i * NIS;
+        double *ir = ir_out + i * N_IR;
+        reason[i] = -1;
+        for (int c = 0; c < N_IR; c++) ir[c] = G[G_FLOOR];
+        bump_out[i] = 0;
+        if (T[T_FINISHED]) continue;  /* frozen: the controller sees a quiet robot */
+        const double x = S[S_X], y = S[S_Y], phi = S[S_PHI];
+        if (B && near(&s, i, B, x, y, reach)) {
+            const double *rd = ray_dir + i * N_IR * R;
+            for (int c = 0; c < N_IR; c++) {
+                double a_ax = head[c] + phi;
+                double ox = x + body * cos(a_ax), oy = y + body * sin(a_ax);
+                double dmin = INFINITY;
+                for (long r = 0; r < R; r++) {
+                    double a_r = rd[c * R + r] + phi;
+                    double d = raycast(&s, i, C, E, ox, oy, cos(a_r), sin(a_r), maxr);
+                    dmin = r ? np_min(dmin, d) : d;
+                }
+                ir[c] = np_interp(isfinite(dmin) ? dmin : maxr, xp, fp, nxp);
+            }
+        }
+        double noise = K[C_NOISE];
+        if (noise > 0.0) {
+            double z[N_IR];
+            normals((uint64_t)KI[I_SEED], k, z);
+            for (int c = 0; c < N_IR; c++) ir[c] = np_max(ir[c] * (1.0 + noise * z[c]), 0.0);
+        }
+        int bump = S[S_SEG] - body <= 1e-9;
+        T[T_COLL] += bump && !T[T_PREV_BUMP];
+        T[T_CONTACT] += bump;
+        T[T_PREV_BUMP] = bump;
+        bump_out[i] = (uint8_t)bump;
+        S[S_MIN_CLEAR] = np_min(S[S_MIN_CLEAR], S[S_SEG] - body);
+
+        double pos_err = hypot(x - K[C_TX], y - K[C_TY]);
+        double ang_err = fabs(wrap(phi - K[C_TPHI]));
+        const double *vt = S + S_VT;
+        int at_rest = (hypot(vt[0], vt[1]) <= K[C_V_TOL]) && (fabs(vt[2]) <= K[C_W_TOL]);
+        int in_tol = (pos_err <= K[C_POS_TOL]) && (ang_err <= K[C_ANG_TOL]);
+        int better = (pos_err < S[S_BEST_POS] - 1e-3) || (ang_err < S[S_BEST_ANG] - G[G_STALL]);
+        if (better) { S[S_BEST_POS] = pos_err; S[S_BEST_ANG] = ang_err; }
+        T[T_REST] = (at_rest && !in_tol && !better) ? T[T_REST] + 1 : 0;
+        int settled = in_tol && at_rest;
+        int contact = bump && KI[I_STOP_BUMP] && !settled;
+        int stalled = T[T_REST] >= KI[I_STALL_STEPS] && !settled && !contact;
+        int timeout = k >= KI[I_MAX_STEPS] && !settled && !contact && !stalled;
+        if (settled || contact || stalled || timeout) {
+            reason[i] = settled ? 0 : contact ? 1 : stalled ? 2 : 3;
+            T[T_FINISHED] = 1;
+        }
+    }
+}
+
+/* Actuation, kinematics, limits, metrics of the step and integration (batch.py steps 4 and 5)
+ * for the commands cmd (n, 3). Writes sat (n) and acc (n): the wheel limit / the acceleration
+ * ramp acted. The executed motor speeds are left in st[S_M..], the true velocity in st[S_VT..]. */
+void fz_sim_actuate(long n, long k, const double *G, const int64_t *GI, const double *cst,
+                    const int64_t *icst, double *st, const int64_t *ist, double *queue,
+                    const double *cmd, const double *circles, const uint8_t *cok, const double *edges,
+                    const uint8_t *eok, const int64_t *epoly, uint8_t *sat_out, uint8_t *acc_out) {
+    scene_t s = {circles, cok, edges, eok, epoly, 0, 0};
+    const long C = GI[GI_C], E = GI[GI_E], q_len = GI[GI_QLEN];
+    const double dt = G[G_DT], rpm_max = G[G_RPM], *J = G + G_J, *F = G + G_F;
+    const int has_rpm = GI[GI_HAS_RPM], has_alin = GI[GI_HAS_ALIN], has_aang = GI[GI_HAS_AANG];
+    const int world = GI[GI_WORLD];
+    for (long i = 0; i < n; i++) {
+        const double *K = cst + i * NC;
+        const int64_t *KI = icst + i * NIC;
+        double *S = st + i * NS;
+        sat_out[i] = acc_out[i] = 0;
+        if (ist[i * NIS + T_FINISHED]) continue;
+        const double *c = cmd + 3 * i;
+        double exe[3] = {c[0], c[1], c[2]};
+        if (GI[GI_LAT]) {
+            double *q = queue + i * q_len * 3;
+            long slot = k % q_len;
+            q[3 * slot] = c[0]; q[3 * slot + 1] = c[1]; q[3 * slot + 2] = c[2];
+            long lat = (long)KI[I_LATENCY];
+            long src = ((k - lat) % q_len + q_len) % q_len;
+            for (int j = 0; j < 3; j++) exe[j] = k >= lat ? q[3 * src + j] : 0.0;
+        }
+        double m[3];
+        mat3(J, exe[0], exe[1], exe[2], m);
+        int saturated = 0;
+        if (has_rpm) {
+            double pk = absmax3(m);
+            saturated = pk > rpm_max;
+            double f = saturated ? rpm_max / pk : 1.0;
+            for (int j = 0; j < 3; j++) m[j] = m[j] * f;
+        }
+        int limited = 0;
+        if (has_alin || has_aang) {
+            double base[3] = {S[S_M], S[S_M + 1], S[S_M + 2]};
+            if (world) {
+                double vp[3];
+                mat3(F, S[S_M], S[S_M + 1], S[S_M + 2], vp);
+                double cr = cos(-vp[2] * dt), sr = sin(-vp[2] * dt);
+                mat3(J, cr * vp[0] - sr * vp[1], sr * vp[0] + cr * vp[1], vp[2], base);
+            }
+            double dm[3] = {m[0] - base[0], m[1] - base[1], m[2] - base[2]}, dv[3];
+            mat3(F, dm[0], dm[1], dm[2], dv);
+            double sc = 1.0;
+            if (has_alin) {
+                double lim = G[G_ALIN] * dt, nl = hypot(dv[0], dv[1]);
+                sc = nl > lim ? lim / (nl > 0 ? nl : 1.0) : sc;
+            }
+            if (has_aang) {
+                double lim = G[G_AANG] * dt, na = fabs(dv[2]);
+                sc = np_min(sc, na > lim ? lim / (na > 0 ? na : 1.0) : 1.0);
+            }
+            limited = sc < 1.0;
+            if (limited) for (int j = 0; j < 3; j++) m[j] = base[j] + sc * dm[j];
+            if (world && has_rpm) {
+                double pk = absmax3(m);
+                double f = pk > rpm_max ? rpm_max / pk : 1.0;
+                for (int j = 0; j < 3; j++) m[j] = m[j] * f;
+            }
+        }
+        double om_prev = S[S_VT + 2];
+        double *vo = S + S_VO, *vt = S + S_VT;
+        mat3(F, m[0], m[1], m[2], vo);
+        mat3(F, m[0] * K[C_WF], m[1] * K[C_WF + 1], m[2] * K[C_WF + 2], vt);
+        S[S_PEAK_WACC] = np_max(S[S_PEAK_WACC], fabs(vt[2] - om_prev) / dt);
+        S[S_PEAK_RPM] = np_max(S[S_PEAK_RPM], absmax3(m));
+        double x = S[S_X], y = S[S_Y];
+        double phi_t = wrap(S[S_PHI] + vt[2] * dt);
+        double ct = cos(phi_t), st_ = sin(phi_t);
+        double wvx = ct * vt[0] - st_ * vt[1], wvy = st_ * vt[0] + ct * vt[1];
+        S[S_PEAK_ACC] = np_max(S[S_PEAK_ACC], hypot(wvx - S[S_WP], wvy - S[S_WP + 1]) / dt);
+        S[S_WP] = wvx; S[S_WP + 1] = wvy;
+        double nx = x + wvx * dt, ny = y + wvy * dt;
+        S[S_PATH] = S[S_PATH] + hypot(nx - x, ny - y);
+        S[S_SEG] = (C || E) ? segment_clearance(&s, i, C, E, x, y, nx, ny) : INFINITY;
+        S[S_X] = nx; S[S_Y] = ny; S[S_PHI] = phi_t;
+        double phi_o = wrap(S[S_OPHI] + vo[2] * dt);
+        double co = cos(phi_o), so = sin(phi_o);
+        S[S_OX] = S[S_OX] + (co * vo[0] - so * vo[1]) * dt;
+        S[S_OY] = S[S_OY] + (so * vo[0] + co * vo[1]) * dt;
+        S[S_OPHI] = phi_o;
+        S[S_M] = m[0]; S[S_M + 1] = m[1]; S[S_M + 2] = m[2];
+        sat_out[i] = (uint8_t)saturated;
+        acc_out[i] = (uint8_t)limited;
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * A lookup table (fuzzydsl/compile/lut_interp.py, Interpolator) on the points X (d, n) of a
+ * batch, already clamped: the cell search and the interpolation in Interpolator's order.
+ * Per input i: uni[i] (arithmetic cell), low[i], inv[i], size[i], nodes / winv at node_at[i].
+ * d <= 2: coef (n_out, 4, cells) = a, b, c, d of the bilinear form, ny the second axis' size;
+ * d >= 3: flat (n_out, cells) values, strides[i], offsets[2^d] of the cell's corners. */
+static inline void lut_cell(double x, long i, long top, const int64_t *uni, const double *low,
+                            const double *inv, const int64_t *size, const double *nodes,
+                            const double *winv, const int64_t *node_at, long *c_out, double *t_out) {
+    if (uni[i]) {
+        double u = (x - low[i]) * inv[i];
+        double hi = (double)(size[i] - 1);
+        if (!isnan(u)) { u = u > 0.0 ? u : 0.0; u = u < hi ? u : hi; }
+        long c = (long)u;
+        if (top < size[i] - 1 && c > top) c = top;
+        *c_out = c;
+        *t_out = u - (double)c;
+        return;
+    }
+    const double *nd = nodes + node_at[i];
+    long lo = 0, hi = size[i];  /* searchsorted right: the first node > x */
+    while (lo < hi) { long mid = (lo + hi) / 2; if (x < nd[mid]) hi = mid; else lo = mid + 1; }
+    long c = lo - 1;
+    c = c < 0 ? 0 : c > top ? top : c;
+    *c_out = c;
+    *t_out = (x - nd[c]) * winv[node_at[i] + c];
+}
+
+void fz_lut_eval(long n, long d, long n_out, const double *X, double *out, const int64_t *uni,
+                 const double *low, const double *inv, const int64_t *size, const double *nodes,
+                 const double *winv, const int64_t *node_at, const double *coef, long cells, long ny,
+                 const double *flat, const int64_t *strides, const int64_t *offsets) {
+    for (long p = 0; p < n; p++) {
+        if (d <= 2) {
+            long i, j = 0;
+            double t, s = 0.0;
+            lut_cell(X[p], 0, size[0] - 1, uni, low, inv, size, nodes, winv, node_at, &i, &t);
+            if (d == 2) {
+                lut_cell(X[n + p], 1, size[1] - 1, uni, low, inv, size, nodes, winv, node_at, &j, &s);
+                i = i * ny + j;
+            }
+            for (long k = 0; k < n_out; k++) {
+                const double *cf = coef + k * 4 * cells;
+                double o = cf[3 * cells + i];
+                o *= s;
+                o += cf[cells + i];
+                o *= t;
+                double tmp = cf[2 * cells + i] * s;
+                o += tmp;
+                o += cf[i];
+                out[k * n + p] = o;
+            }
+        } else {
+            long base = 0;
+            double ts[8], v[256];  /* d <= 8 (the caller checks) */
+            for (long i = 0; i < d; i++) {
+                long c;
+                lut_cell(X[i * n + p], i, size[i] - 2, uni, low, inv, size, nodes, winv, node_at, &c, &ts[i]);
+                base += c * strides[i];
+            }
+            long m = 1L << d;
+            for (long k = 0; k < n_out; k++) {
+                const double *f = flat + k * cells;
+                for (long q = 0; q < m; q++) v[q] = f[base + offsets[q]];
+                long len = m;
+                for (long i = 0; i < d; i++) {
+                    long half = len / 2;
+                    for (long q = 0; q < half; q++) {
+                        double h = v[q + half] - v[q];
+                        h *= ts[i];
+                        v[q] += h;
+                    }
+                    len = half;
+                }
+                out[k * n + p] = v[0];
+            }
+        }
+    }
+}
+
+/* runs.wrap on an array (tests/sim/test_step_kernel.py checks the fast paths against numpy's) */
+void fz_sim_wrap(long n, const double *a, double *out) {
+    for (long i = 0; i < n; i++) out[i] = wrap(a[i]);
+}

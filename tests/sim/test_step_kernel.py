@@ -1,0 +1,130 @@
+"""The lockstep step in C (sim/step_kernel.c) = the numpy step, bit for bit, and the C table
+interpolation = the table's own: on random runs and tables, not on cases chosen to pass."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fuzzydsl.compile.lut import LookupTable
+from fuzzydsl.sim import RobotParams, make_batch_controller, simulate_runs, step_native
+from fuzzydsl.sim.lut_native import table_kernel
+from fuzzydsl.sim.rulebases import ANGULAR_POINTS, load_rule_base
+from fuzzydsl.sim.runs import wrap
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_batch import random_runs, same  # noqa: E402
+
+lib = step_native.load()
+pytestmark = pytest.mark.skipif(lib is None, reason="no C compiler: the numpy step runs")
+
+FIELDS = ("t", "x", "y", "phi", "vx", "vy", "omega", "cmd_vx", "cmd_vy", "cmd_omega", "wheel_rpm", "ir",
+          "bumper", "mode", "saturated", "accel_limited")
+
+
+def identical(a: np.ndarray, b: np.ndarray) -> bool:
+    """Same values and, for floats, same signs of zero (NaN equal to NaN)."""
+    if a.shape != b.shape or not np.array_equal(a, b, equal_nan=a.dtype.kind == "f"):
+        return False
+    return a.dtype.kind != "f" or bool(np.array_equal(np.signbit(a), np.signbit(b)))
+
+
+def test_the_c_step_is_what_simulate_runs_takes_by_default(monkeypatch):
+    from fuzzydsl.sim import batch_native
+
+    called = []
+    real = batch_native.simulate
+    monkeypatch.setattr(batch_native, "simulate", lambda *a, **k: called.append(1) or real(*a, **k))
+    rng = np.random.default_rng(1)
+    simulate_runs(make_batch_controller("pi", {}), random_runs(rng, 2, 60))
+    assert called
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), name=st.sampled_from(["best", "pi", "straight", "two_fuzzy_pi"]),
+       frame=st.sampled_from(["body", "world"]), rpm=st.sampled_from([None, 3000.0, 900.0]),
+       accel=st.sampled_from([(0.4, math.pi), (None, math.pi), (0.4, None), (None, None)]),
+       body=st.sampled_from([0.18, 0.2, 0.225]))
+def test_c_step_equals_numpy_step_bit_for_bit(seed, name, frame, rpm, accel, body):
+    rng = np.random.default_rng(seed)
+    runs = random_runs(rng, int(rng.integers(1, 9)), 300)
+    params = RobotParams(accel_frame=frame, max_motor_rpm=rpm, max_accel=accel[0], max_angular_accel=accel[1],
+                         body_radius=body)
+    a = simulate_runs(make_batch_controller(name, {}, params), runs, params, record=True, kernel="numpy")
+    b = simulate_runs(make_batch_controller(name, {}, params), runs, params, record=True, kernel="c")
+    for (ma, ta), (mb, tb) in zip(a, b):
+        assert same(ma, mb), (ma, mb)
+        for f in FIELDS:
+            assert identical(getattr(ta, f), getattr(tb, f)), f
+
+
+def test_c_step_equals_numpy_step_on_settling_runs():
+    # free-space runs long enough to settle (the random scenes above mostly time out or touch)
+    from fuzzydsl.sim import Pose, Run
+
+    rng = np.random.default_rng(5)
+    runs = [Run(Pose(0, 0, rng.uniform(-3, 3)), Pose(*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)))
+            for _ in range(6)]
+    a = simulate_runs(make_batch_controller("straight", {}), runs, kernel="numpy")
+    b = simulate_runs(make_batch_controller("straight", {}), runs, kernel="c")
+    assert {m.reason for m, _ in a} == {"settled"}
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
+
+
+def test_wrap_fast_paths_equal_numpy():
+    two_pi = 2 * math.pi
+    edges = [0.0, -0.0, math.pi, -math.pi, two_pi, -two_pi, 2 * two_pi, 3 * math.pi, -3 * math.pi]
+    near = [np.nextafter(v, s) for v in edges for s in (-np.inf, np.inf)]
+    rng = np.random.default_rng(0)
+    a = np.concatenate([edges, near, rng.uniform(-30, 30, 20000), rng.uniform(-4, 4, 20000),
+                        [np.inf, -np.inf, np.nan, 1e300, -1e300]]).astype(np.float64)
+    out = np.empty_like(a)
+    lib.fz_sim_wrap(a.shape[0], a.ctypes.data, out.ctypes.data)
+    with np.errstate(invalid="ignore"):  # inf % 2π is NaN in both
+        assert identical(out, wrap(a))
+
+
+def _random_table(rng: np.random.Generator, d: int) -> LookupTable:
+    size = [int(rng.integers(2, 9)) for _ in range(d)]
+    low = rng.uniform(-2, 0, d)
+    high = low + rng.uniform(0.5, 3, d)
+    axes = []
+    for lo, hi, n in zip(low, high, size):
+        if rng.random() < 0.5:
+            axes.append(np.linspace(lo, hi, n))
+        else:
+            inner = np.sort(rng.uniform(lo, hi, n - 2))
+            axes.append(np.concatenate([[lo], inner, [hi]]))
+    k = int(rng.integers(1, 4))
+    values = rng.normal(0, 1, (*size, k))
+    return LookupTable(values, low, high, np.ones(d, bool), tuple(f"x{i}" for i in range(d)),
+                       tuple(f"y{j}" for j in range(k)), np.full(k, -5.0), np.full(k, 5.0), np.zeros(k),
+                       axes=axes)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), d=st.integers(1, 5))
+def test_c_table_interpolation_is_the_tables_own(seed, d):
+    rng = np.random.default_rng(seed)
+    t = _random_table(rng, d)
+    kern = table_kernel(t)
+    assert kern is not None
+    n = 500
+    X = np.stack([rng.uniform(lo, hi, n) for lo, hi in zip(t.low, t.high)])
+    for i in range(d):  # on nodes and at the ends, where the cell search has its edge cases
+        X[i, :60] = t.axes[i][rng.integers(0, len(t.axes[i]), 60)]
+        X[i, 60:70], X[i, 70:80] = t.low[i], t.high[i]
+    assert identical(kern(X), t.evaluate_array(X))
+
+
+@pytest.mark.parametrize("name, points", [("fuzzy_pi.fz", 41), ("angular_pi.fz", ANGULAR_POINTS)])
+def test_c_table_interpolation_on_the_shipped_tuners(name, points):
+    t = load_rule_base(name, "lut", points)
+    rng = np.random.default_rng(2)
+    X = np.stack([rng.uniform(lo, hi, 20000) for lo, hi in zip(t.low, t.high)])
+    kern = table_kernel(t)
+    assert kern is not None and identical(kern(X), t.evaluate_array(X))
