@@ -4,11 +4,14 @@
 
 Free space (LUT-backed ``straight``, the default) and obstacle scenes (``best``, ray casting; its
 avoidance rules on the engine, one engine call per step for the whole batch, and on the generated
-C), each measured three ways in this process on the same runs: the lockstep loop on all runs at
-once; the one-run loop that ``fuzzyc simulate`` takes (``single.py``, one-run controllers) on the
-first K runs; and the lockstep loop with a batch of one on the same K runs (what ``fuzzyc
-simulate`` did before single.py, and still does with ``--batched``). Prints robot-steps/s and the
-ratios. Seeded. The machine's load average matters: it is printed beside the numbers.
+C), each measured in this process on the same runs: the lockstep loop on all runs at once with
+its step in C (the default where a C compiler exists) and in numpy; the one-run loop that
+``fuzzyc simulate`` takes (``single.py``, one-run controllers) on the first K runs; and the
+lockstep loop with a batch of one on the same K runs (what ``fuzzyc simulate --batched`` does,
+bit for bit the batch's numbers). Prints robot-steps/s and the ratios, by the wall clock and by
+this process's CPU time: the machine is shared, and the load average (printed before and after)
+inflates the wall clock, not the CPU time. Building the controller (compiling its rule bases
+into lookup tables, once per process) is timed apart and counted in the "whole sweep" time.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 
 from fuzzydsl.sim import (Pose, RobotParams, Run, RunConfig, SensorModel, make_batch_controller, make_controller,
                           simulate_runs)
+from fuzzydsl.sim import step_native
 from fuzzydsl.sim.single import simulate_one
 from fuzzydsl.sim.world import Circle, World
 
@@ -46,32 +50,48 @@ def obstacle_runs(n: int, rng: np.random.Generator) -> list[Run]:
     return out
 
 
+class Clock:
+    """Wall and CPU seconds of a block."""
+
+    def __enter__(self) -> "Clock":
+        self.w, self.c = time.perf_counter(), time.process_time()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.wall, self.cpu = time.perf_counter() - self.w, time.process_time() - self.c
+
+
 def measure(name: str, runs: list[Run], single: int, params: dict | None = None) -> None:
     params = params or {}
-    t = time.perf_counter()
-    res = simulate_runs(make_batch_controller(name, params), runs)
-    tb = time.perf_counter() - t
-    steps = sum(m.steps for m, _ in res)
-    robot = RobotParams()
-    t = time.perf_counter()
-    o_steps = 0
-    for r in runs[:single]:
-        ctrl = make_controller(name, params, robot)
-        ctrl.reset()
-        m, _ = simulate_one(ctrl, r, robot, record=True)  # as fuzzyc simulate, which records
-        o_steps += m.steps
-    to = time.perf_counter() - t
-    t = time.perf_counter()
-    s_steps = 0
-    for r in runs[:single]:
-        (m, _), = simulate_runs(make_batch_controller(name, params), [r], record=True)
-        s_steps += m.steps
-    ts = time.perf_counter() - t
-    b_rate, o_rate, s_rate = steps / tb, o_steps / to, s_steps / ts
     label = name + (f" {params}" if params else "")
-    print(f"{label:34s} {len(runs):6d} runs batched {tb:7.2f} s {b_rate:9.3g} robot-steps/s | "
-          f"{single} runs one at a time: one-run loop {o_rate:9.3g}/s, batch of one {s_rate:9.3g}/s | "
-          f"batched/one-run {b_rate / o_rate:5.1f}x, one-run/batch-of-one {o_rate / s_rate:5.1f}x")
+    with Clock() as build:
+        ctrl = make_batch_controller(name, params)
+    with Clock() as tb:
+        res = simulate_runs(ctrl, runs)
+    steps = sum(m.steps for m, _ in res)
+    with Clock() as tn:
+        res_np = simulate_runs(make_batch_controller(name, params), runs, kernel="numpy")
+    differ = sum(repr(a.as_dict()) != repr(b.as_dict()) for (a, _), (b, _) in zip(res, res_np))  # repr: NaN = NaN
+    robot = RobotParams()
+    o_steps = 0
+    with Clock() as to:
+        for r in runs[:single]:
+            one = make_controller(name, params, robot)
+            one.reset()
+            m, _ = simulate_one(one, r, robot, record=True)  # as fuzzyc simulate, which records
+            o_steps += m.steps
+    s_steps = 0
+    with Clock() as ts:
+        for r in runs[:single]:
+            (m, _), = simulate_runs(make_batch_controller(name, params), [r], record=True)
+            s_steps += m.steps
+    print(f"{label}: {len(runs)} runs, {steps} robot-steps; controller built in {build.wall:.2f} s; "
+          f"whole sweep {build.wall + tb.wall:.2f} s wall; C and numpy step: {differ} runs differ")
+    for clock, what in ((lambda c: c.wall, "wall"), (lambda c: c.cpu, "cpu ")):
+        b, n, o, s1 = steps / clock(tb), steps / clock(tn), o_steps / clock(to), s_steps / clock(ts)
+        print(f"  {what}: batched C step {b:9.3g} robot-steps/s ({clock(tb):6.2f} s), numpy step {n:9.3g}/s | "
+              f"{single} runs one at a time: one-run loop {o:9.3g}/s, batch of one {s1:9.3g}/s | "
+              f"batched/one-run {b / o:6.1f}x, batched/batch-of-one {b / s1:6.1f}x, C/numpy step {b / n:4.1f}x")
 
 
 def main() -> None:
@@ -82,11 +102,13 @@ def main() -> None:
     ap.add_argument("--controller", default="straight")
     a = ap.parse_args()
     rng = np.random.default_rng(2026)
-    print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores; "
+          f"step kernel: {'C' if step_native.load() is not None else 'numpy (no C compiler)'}")
     measure(a.controller, free_runs(a.runs, rng), a.single)
     scenes = obstacle_runs(a.obstacle_runs, rng)
     measure("best", scenes, a.single)  # avoidance rules on the engine
     measure("best", scenes, a.single, {"backend": "native"})  # avoidance rules by the generated C
+    print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} at the end")
 
 
 if __name__ == "__main__":

@@ -38,15 +38,15 @@ typedef struct {
     const double *bounds; const uint8_t *bok;  /* (n, B, 3), (n, B) */
 } scene_t;
 
-/* numpy's minimum / maximum: NaN propagates, else the comparison (ties give the second). */
-static inline double np_min(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a <= b ? a : b); }
-static inline double np_max(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a >= b ? a : b); }
-/* np.clip(x, 0, 1) (numpy's _NPY_CLIP: max then min, NaN kept) */
-static inline double np_clip01(double x) {
-    if (isnan(x)) return x;
-    x = x > 0.0 ? x : 0.0;
-    return x < 1.0 ? x : 1.0;
+/* numpy's minimum / maximum: NaN propagates, else the comparison; equal values (0.0 and -0.0)
+ * give the second operand, as numpy does. */
+static inline double np_min(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a < b ? a : b); }
+static inline double np_max(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a > b ? a : b); }
+/* np.clip(x, lo, hi): NaN kept; x itself on a tie with a bound (np.clip(-0.0, 0.0, 1.0) is -0.0) */
+static inline double np_clip(double x, double lo, double hi) {
+    return isnan(x) ? x : x < lo ? lo : x > hi ? hi : x;
 }
+static inline double np_clip01(double x) { return np_clip(x, 0.0, 1.0); }
 
 /* numpy's float remainder (npy_remainder via npy_divmod), b > 0 here */
 static inline double np_mod(double a, double b) {
@@ -419,8 +419,7 @@ static inline void lut_cell(double x, long i, long top, const int64_t *uni, cons
                             const double *winv, const int64_t *node_at, long *c_out, double *t_out) {
     if (uni[i]) {
         double u = (x - low[i]) * inv[i];
-        double hi = (double)(size[i] - 1);
-        if (!isnan(u)) { u = u > 0.0 ? u : 0.0; u = u < hi ? u : hi; }
+        u = np_clip(u, 0.0, (double)(size[i] - 1));
         long c = (long)u;
         if (top < size[i] - 1 && c > top) c = top;
         *c_out = c;
