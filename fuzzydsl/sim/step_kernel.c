@@ -398,7 +398,9 @@ void fz_sim_actuate(long n, long k, const double *G, const int64_t *GI, const do
         S[S_SEG] = (C || E) ? segment_clearance(&s, i, C, E, x, y, nx, ny) : INFINITY;
         S[S_X] = nx; S[S_Y] = ny; S[S_PHI] = phi_t;
         double phi_o = wrap(S[S_OPHI] + vo[2] * dt);
-        double co = cos(phi_o), so = sin(phi_o);
+        double co, so;
+        if (phi_o == phi_t && phi_o != 0.0) { co = ct; so = st_; }  /* odometry = truth: same angle */
+        else { co = cos(phi_o); so = sin(phi_o); }
         S[S_OX] = S[S_OX] + (co * vo[0] - so * vo[1]) * dt;
         S[S_OY] = S[S_OY] + (so * vo[0] + co * vo[1]) * dt;
         S[S_OPHI] = phi_o;
@@ -409,82 +411,186 @@ void fz_sim_actuate(long n, long k, const double *G, const int64_t *GI, const do
 }
 
 /* ---------------------------------------------------------------------------------------------
- * A lookup table (fuzzydsl/compile/lut_interp.py, Interpolator) on the points X (d, n) of a
- * batch, already clamped: the cell search and the interpolation in Interpolator's order.
- * Per input i: uni[i] (arithmetic cell), low[i], inv[i], size[i], nodes / winv at node_at[i].
- * d <= 2: coef (n_out, 4, cells) = a, b, c, d of the bilinear form, ny the second axis' size;
- * d >= 3: flat (n_out, cells) values, strides[i], offsets[2^d] of the cell's corners. */
-static inline void lut_cell(double x, long i, long top, const int64_t *uni, const double *low,
-                            const double *inv, const int64_t *size, const double *nodes,
-                            const double *winv, const int64_t *node_at, long *c_out, double *t_out) {
-    if (uni[i]) {
-        double u = (x - low[i]) * inv[i];
-        u = np_clip(u, 0.0, (double)(size[i] - 1));
+ * A lookup table (fuzzydsl/compile/lut_interp.py, Interpolator) at points already clamped: the
+ * cell search and the interpolation in Interpolator's order. Per input i: uni[i] (arithmetic
+ * cell), low[i], inv[i], size[i], nodes / winv from node_at[i]; d <= 2: coef (n_out, 4, cells) =
+ * a, b, c, d of the bilinear form, ny the second axis' size; d >= 3: flat (n_out, cells) values,
+ * strides[i], offsets[2^d] of a cell's corners. lo/hi: the inputs' ranges (for the clamp). */
+typedef struct {
+    int64_t d, n_out, cells, ny;
+    const int64_t *uni, *size, *node_at, *strides, *offsets;
+    const double *low, *inv, *nodes, *winv, *coef, *flat, *lo, *hi;
+    /* a bucket index per non-uniform input (a binary search's mispredicted branches cost more
+     * than the interpolation): nb[i] buckets over [low, high] from bucket_at[i]; bucket b holds
+     * how many nodes lie at or below the start of bucket b - 1, a lower bound of searchsorted's
+     * answer for any x the bucket can receive, from which a short scan finds it exactly */
+    const int64_t *nb, *bucket_at, *buckets;
+    const double *binv;
+} lut_t;
+
+static inline void lut_cell(const lut_t *T, double x, long i, long top, long *c_out, double *t_out) {
+    if (T->uni[i]) {
+        double u = (x - T->low[i]) * T->inv[i];
+        u = np_clip(u, 0.0, (double)(T->size[i] - 1));
         long c = (long)u;
-        if (top < size[i] - 1 && c > top) c = top;
+        if (top < T->size[i] - 1 && c > top) c = top;
         *c_out = c;
         *t_out = u - (double)c;
         return;
     }
-    const double *nd = nodes + node_at[i];
-    long lo = 0, hi = size[i];  /* searchsorted right: the first node > x */
-    while (lo < hi) { long mid = (lo + hi) / 2; if (x < nd[mid]) hi = mid; else lo = mid + 1; }
+    const double *nd = T->nodes + T->node_at[i];
+    const long n = T->size[i];
+    long lo;  /* searchsorted right: the number of nodes <= x */
+    if (!isnan(x)) {
+        double u = (x - T->low[i]) * T->binv[i];
+        long b = u > 0.0 ? (u < (double)(T->nb[i] - 1) ? (long)u : T->nb[i] - 1) : 0;
+        lo = T->buckets[T->bucket_at[i] + b];
+        while (lo < n && nd[lo] <= x) lo++;
+    } else {
+        long hi = n;
+        lo = 0;
+        while (lo < hi) { long mid = (lo + hi) / 2; if (x < nd[mid]) hi = mid; else lo = mid + 1; }
+    }
     long c = lo - 1;
     c = c < 0 ? 0 : c > top ? top : c;
     *c_out = c;
-    *t_out = (x - nd[c]) * winv[node_at[i] + c];
+    *t_out = (x - nd[c]) * T->winv[T->node_at[i] + c];
 }
 
-void fz_lut_eval(long n, long d, long n_out, const double *X, double *out, const int64_t *uni,
-                 const double *low, const double *inv, const int64_t *size, const double *nodes,
-                 const double *winv, const int64_t *node_at, const double *coef, long cells, long ny,
-                 const double *flat, const int64_t *strides, const int64_t *offsets) {
-    for (long p = 0; p < n; p++) {
-        if (d <= 2) {
-            long i, j = 0;
-            double t, s = 0.0;
-            lut_cell(X[p], 0, size[0] - 1, uni, low, inv, size, nodes, winv, node_at, &i, &t);
-            if (d == 2) {
-                lut_cell(X[n + p], 1, size[1] - 1, uni, low, inv, size, nodes, winv, node_at, &j, &s);
-                i = i * ny + j;
-            }
-            for (long k = 0; k < n_out; k++) {
-                const double *cf = coef + k * 4 * cells;
-                double o = cf[3 * cells + i];
-                o *= s;
-                o += cf[cells + i];
-                o *= t;
-                double tmp = cf[2 * cells + i] * s;
-                o += tmp;
-                o += cf[i];
-                out[k * n + p] = o;
-            }
-        } else {
-            long base = 0;
-            double ts[8], v[256];  /* d <= 8 (the caller checks) */
-            for (long i = 0; i < d; i++) {
-                long c;
-                lut_cell(X[i * n + p], i, size[i] - 2, uni, low, inv, size, nodes, winv, node_at, &c, &ts[i]);
-                base += c * strides[i];
-            }
-            long m = 1L << d;
-            for (long k = 0; k < n_out; k++) {
-                const double *f = flat + k * cells;
-                for (long q = 0; q < m; q++) v[q] = f[base + offsets[q]];
-                long len = m;
-                for (long i = 0; i < d; i++) {
-                    long half = len / 2;
-                    for (long q = 0; q < half; q++) {
-                        double h = v[q + half] - v[q];
-                        h *= ts[i];
-                        v[q] += h;
-                    }
-                    len = half;
-                }
-                out[k * n + p] = v[0];
-            }
+/* one point x[d] -> out[n_out] */
+static void lut_point(const lut_t *T, const double *x, double *out) {
+    const long d = T->d, cells = T->cells;
+    if (d <= 2) {
+        long i, j = 0;
+        double t, s = 0.0;
+        lut_cell(T, x[0], 0, T->size[0] - 1, &i, &t);
+        if (d == 2) {
+            lut_cell(T, x[1], 1, T->size[1] - 1, &j, &s);
+            i = i * T->ny + j;
         }
+        for (long k = 0; k < T->n_out; k++) {
+            const double *cf = T->coef + k * 4 * cells;
+            double o = cf[3 * cells + i];
+            o *= s;
+            o += cf[cells + i];
+            o *= t;
+            double tmp = cf[2 * cells + i] * s;
+            o += tmp;
+            o += cf[i];
+            out[k] = o;
+        }
+        return;
     }
+    long base = 0;
+    double ts[8], v[256];  /* d <= 8 (the caller checks) */
+    for (long i = 0; i < d; i++) {
+        long c;
+        lut_cell(T, x[i], i, T->size[i] - 2, &c, &ts[i]);
+        base += c * T->strides[i];
+    }
+    long m = 1L << d;
+    for (long k = 0; k < T->n_out; k++) {
+        const double *f = T->flat + k * cells;
+        for (long q = 0; q < m; q++) v[q] = f[base + T->offsets[q]];
+        long len = m;
+        for (long i = 0; i < d; i++) {
+            long half = len / 2;
+            for (long q = 0; q < half; q++) {
+                double h = v[q + half] - v[q];
+                h *= ts[i];
+                v[q] += h;
+            }
+            len = half;
+        }
+        out[k] = v[0];
+    }
+}
+
+/* the table on X (d, n) -> out (n_out, n) */
+void fz_lut_eval(long n, const lut_t *T, const double *X, double *out) {
+    double x[8], o[64];
+    for (long p = 0; p < n; p++) {
+        for (long i = 0; i < T->d; i++) x[i] = X[i * n + p];
+        lut_point(T, x, o);
+        for (long k = 0; k < T->n_out; k++) out[k * n + p] = o[k];
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The straight-line controller (fuzzydsl/sim/straight.py, BatchStraight with its BatchTunedPI and
+ * BatchAngularTuner) on lookup tables, for the rows of a batch: the same equations in the same
+ * order. P: kp0, ki0, e_scale, v_max, kp0_omega, ki0_omega, omega_max, turn_from, f (the finish
+ * after max(finish, turn_from + 1e-3)). tin/tout, ain/aout: where the tuner's (e, ed) / (dKp,
+ * dKi) and the angular table's (e, de, d) / (KpW, KiW) sit in the tables' orders. Returns 0, or
+ * -1 (nothing changed) if an observation is not finite: the numpy path then raises as it should. */
+long fz_straight(long n, double dt, const double *P, const double *x, const double *y, const double *phi,
+                 const double *tx, const double *ty, const double *tphi, const uint8_t *hold,
+                 double *lin_int, double *lin_prev, uint8_t *lin_has, double *lin_tent,
+                 double *ang_int, double *ang_prev, uint8_t *ang_has, double *ang_tent,
+                 double *h0, double *d0, uint8_t *started, double *progress,
+                 const lut_t *tuner, const int64_t *tin, const int64_t *tout,
+                 const lut_t *ang, const int64_t *ain, const int64_t *aout,
+                 double *vx_out, double *vy_out, double *w_out) {
+    const double kp0 = P[0], ki0 = P[1], e_scale = P[2], v_max = P[3], kp0w = P[4], ki0w = P[5];
+    const double omega_max = P[6], p1 = P[7], f = P[8];
+    for (long i = 0; i < n; i++)
+        if (!(isfinite(x[i]) && isfinite(y[i]) && isfinite(phi[i]) && isfinite(tx[i]) && isfinite(ty[i]) &&
+              isfinite(tphi[i]))) return -1;
+    for (long i = 0; i < n; i++) {
+        double xin[8], o[64];
+        /* ---- linear axis: tuned PI of the distance */
+        double d = hypot(tx[i] - x[i], ty[i] - y[i]);
+        double e = -d;
+        double rate = lin_has[i] ? (e - lin_prev[i]) / dt : 0.0;
+        xin[tin[0]] = np_clip(np_clip(e / e_scale, -1.0, 1.0), tuner->lo[tin[0]], tuner->hi[tin[0]]);
+        xin[tin[1]] = np_clip(np_clip(rate / v_max, -1.0, 1.0), tuner->lo[tin[1]], tuner->hi[tin[1]]);
+        lut_point(tuner, xin, o);
+        double kp = np_max(kp0 + o[tout[0]], 0.0), ki = np_max(ki0 + o[tout[1]], 0.0);
+        lin_tent[i] = lin_int[i] + ki * dt * e;
+        lin_prev[i] = e;
+        lin_has[i] = 1;
+        double s = -(kp * e + lin_tent[i]);
+        int sat = (s > v_max) || (s < 0.0);
+        s = np_min(np_max(s, 0.0), v_max);
+        if (!sat && !hold[i]) lin_int[i] = lin_tent[i];
+        /* ---- heading reference */
+        if (!started[i]) { h0[i] = phi[i]; d0[i] = d; started[i] = 1; }
+        int tiny = d0[i] < 1e-3;
+        double safe_d0 = tiny ? 1.0 : d0[i];
+        if (!tiny) progress[i] = np_max(progress[i], np_min(1.0, 1.0 - d / safe_d0));
+        double dphi = wrap(tphi[i] - h0[i]);
+        double p = progress[i];
+        int done = p >= f, before = p <= p1;
+        double ref = done ? tphi[i] : before ? h0[i] : h0[i] + dphi * (p - p1) / (f - p1);
+        double slope = (done || before) ? 0.0 : dphi / ((f - p1) * safe_d0);
+        if (tiny) { ref = tphi[i]; slope = 0.0; }
+        /* ---- angular tuner */
+        double d_norm = d0[i] > 0 ? d / (d0[i] > 0 ? d0[i] : 1.0) : 0.0;
+        double ea = wrap(phi[i] - ref);
+        double arate = ang_has[i] ? (ea - ang_prev[i]) / dt : 0.0;
+        xin[ain[0]] = np_clip(np_clip(ea / PI_, -1.0, 1.0), ang->lo[ain[0]], ang->hi[ain[0]]);
+        xin[ain[1]] = np_clip(np_clip(arate / omega_max, -1.0, 1.0), ang->lo[ain[1]], ang->hi[ain[1]]);
+        xin[ain[2]] = np_clip(np_min(np_max(d_norm, 0.0), 1.0), ang->lo[ain[2]], ang->hi[ain[2]]);
+        lut_point(ang, xin, o);
+        double kpw = np_max(kp0w + o[aout[0]], 0.0), kiw = np_max(ki0w + o[aout[1]], 0.0);
+        ang_tent[i] = ang_int[i] + kiw * dt * ea;
+        ang_prev[i] = ea;
+        ang_has[i] = 1;
+        double w = slope * s - (kpw * ea + ang_tent[i]);
+        int wsat = fabs(w) > omega_max;
+        if (!wsat && !hold[i]) ang_int[i] = ang_tent[i];
+        w = np_max(-omega_max, np_min(omega_max, w));
+        /* ---- world velocity along the line, into the robot frame of the heading to come */
+        int far = d > 1e-9;
+        double safe = far ? d : 1.0;
+        double ux = far ? (tx[i] - x[i]) / safe : 0.0, uy = far ? (ty[i] - y[i]) / safe : 0.0;
+        double vxw = s * ux, vyw = s * uy, a = phi[i] + w * dt;
+        double c = cos(a), sn = sin(a);
+        vx_out[i] = c * vxw + sn * vyw;
+        vy_out[i] = -sn * vxw + c * vyw;
+        w_out[i] = w;
+    }
+    return 0;
 }
 
 /* runs.wrap on an array (tests/sim/test_step_kernel.py checks the fast paths against numpy's) */

@@ -17,6 +17,7 @@ import os
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from ..compile.native import NativeUnavailable, _compiler, cache_dir
 
@@ -73,6 +74,9 @@ def load(required: bool = False) -> ctypes.CDLL | None:
             lib.fz_sim_wrap.restype = None
             lib.fz_sim_wrap.argtypes = [L, P, P]
             lib.fz_lut_eval.restype = None
-            lib.fz_lut_eval.argtypes = [L, L, L] + [P] * 10 + [L, L] + [P] * 3
+            lib.fz_lut_eval.argtypes = [L, P, P, P]
+            lib.fz_straight.restype = L
+            D: Any = ctypes.c_double
+            lib.fz_straight.argtypes = [L, D] + [P] * 29
         _loaded[mode] = lib
     return _loaded[mode]

@@ -16,6 +16,7 @@ from .params import Params
 from .registry import register_batch_controller
 from .robot import RobotParams, world_to_robot, wrap_angle
 from .rulebases import ANGULAR_POINTS, Backend, RuleBase, evaluate_rows, load_rule_base
+from .straight_native import straight_kernel
 from .tuned_pi import AngularTuner, BatchAngularTuner, BatchTunedPI, TunedPI, tune, tune_rows
 
 
@@ -139,6 +140,7 @@ class BatchStraight(State):
         rb = angular if angular is not None else load_rule_base(p.angular, p.backend, ANGULAR_POINTS)
         self.lin = BatchTunedPI(p.kp0, p.ki0, p.e_scale, p.v_max)
         self.ang = BatchAngularTuner(rb, p.kp0_omega, p.ki0_omega, p.omega_max)
+        self.native = straight_kernel(self.tuner, rb)  # the same step in C, on lookup tables
         self.reset(0)
 
     def reset(self, n: int) -> None:
@@ -176,6 +178,10 @@ class BatchStraight(State):
         return np.where(tiny, obs.target_phi, ref), np.where(tiny, 0.0, slope)
 
     def __call__(self, obs: BatchObservation) -> Out:
+        if self.native is not None:
+            fast = self.native(self, obs)
+            if fast is not None:
+                return fast
         d = obs.distance
         e = -d
         dkp, dki = tune_rows(self.tuner, e / self.p.e_scale, self.lin.rate(e, obs.dt) / self.p.v_max)

@@ -128,3 +128,58 @@ def test_c_table_interpolation_on_the_shipped_tuners(name, points):
     X = np.stack([rng.uniform(lo, hi, 20000) for lo, hi in zip(t.low, t.high)])
     kern = table_kernel(t)
     assert kern is not None and identical(kern(X), t.evaluate_array(X))
+
+
+def _numpy_form(ctrl):
+    """The same controller with its C step switched off (``best`` holds ``straight`` as goal)."""
+    goal = getattr(ctrl, "goal", ctrl)
+    assert goal.native is not None
+    goal.native = None
+    return ctrl
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), turn_from=st.sampled_from([0.0, 0.5, 0.9]),
+       finish=st.sampled_from([0.85, 0.3, 1.0]))
+def test_c_straight_controller_equals_numpy_step_by_step(seed, turn_from, finish):
+    from fuzzydsl.sim.batch_api import BatchObservation
+
+    rng = np.random.default_rng(seed)
+    n, params = 7, {"turn_from": turn_from, "finish": finish}
+    c, ref = make_batch_controller("straight", params), _numpy_form(make_batch_controller("straight", params))
+    c.reset(n)
+    ref.reset(n)
+    x, y, phi = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+    tx, ty, tp = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+    tx[0], ty[0] = x[0], y[0]  # at the target from the start: d = 0, d0 = 0
+    tx[1], ty[1] = x[1] + 4e-4, y[1]  # a start distance under 1 mm
+    for k in range(80):
+        hold = rng.random(n) < 0.2
+        c.hold, ref.hold = hold.copy(), hold.copy()
+        obs = BatchObservation(k, k * 0.05, 0.05, x.copy(), y.copy(), phi.copy(), tx, ty, tp, np.full((n, 9), 0.31),
+                               np.zeros(n, bool), np.zeros((n, 3)))
+        got, want = c(obs), ref(obs)
+        for g, w in zip(got, want):
+            assert identical(np.asarray(g), np.asarray(w)), k
+        for a, b in ((c.lin, ref.lin), (c.ang.pi, ref.ang.pi)):
+            assert all(identical(np.asarray(getattr(a, f)), np.asarray(getattr(b, f))) for f in a._fields)
+        assert all(identical(np.asarray(getattr(c, f)), np.asarray(getattr(ref, f))) for f in c._fields)
+        x = x + 0.05 * got[0] + rng.normal(0, 0.01, n)
+        y = y + 0.05 * got[1] + rng.normal(0, 0.01, n)
+        phi = phi + 0.05 * got[2]
+        if k == 40:  # runs drop out of the batch
+            keep = rng.random(n) < 0.7
+            keep[:2] = True
+            c.keep(keep)
+            ref.keep(keep)
+            x, y, phi, tx, ty, tp = (a[keep] for a in (x, y, phi, tx, ty, tp))
+            n = int(keep.sum())
+
+
+@pytest.mark.parametrize("name", ["straight", "best"])
+def test_runs_with_the_c_controller_equal_runs_with_the_numpy_one(name):
+    rng = np.random.default_rng(11)
+    runs = random_runs(rng, 8, 400)
+    a = simulate_runs(make_batch_controller(name, {}), runs)
+    b = simulate_runs(_numpy_form(make_batch_controller(name, {})), runs, kernel="numpy")
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
