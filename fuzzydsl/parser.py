@@ -20,7 +20,7 @@ from .model import MAX_NESTING, Rule, Span, System, Table, Variable
 from .text.lexer import check_characters, lark_parser, lexable
 from .text.lexer import token_span as _span
 from .text.messages import syntax_error
-from .text.transform import ToModel
+from .text.transform import ChainSyntax, ToModel
 
 
 def parse(text: str, path: str | None = None) -> System:
@@ -37,6 +37,13 @@ def parse(text: str, path: str | None = None) -> System:
 
 
 def _loads(text: str, path: str | None) -> System:
+    return assemble(parse_items(text), path)
+
+
+def parse_items(text: str) -> list[Any]:
+    """The file's top-level items in order (system heads as dicts, Variables, rule blocks as
+    lists, ``ChainSyntax`` for imports and chains), unlocated: ``fuzzydsl.chain`` splits a chain
+    file into its systems with it."""
     check_characters(text)
     if all(not l.strip() or l.lstrip().startswith("#") for l in split_lines(text)):
         raise FuzzySyntaxError("empty file: expected a 'system' block", Span(1, 1, 1, 2))
@@ -51,7 +58,8 @@ def _loads(text: str, path: str | None) -> System:
         if isinstance(exc.orig_exc, FuzzyError):
             raise exc.orig_exc from None
         raise
-    return _assemble(items.children, path)
+    children: list[Any] = items.children
+    return children
 
 
 _EXPRESSION_NODES = frozenset({"negation", "and_expr", "or_expr", "proposition"})
@@ -77,7 +85,14 @@ def _check_nesting(tree: Tree[Token]) -> None:
         stack.extend((child, depth) for child in node.children)
 
 
-def _assemble(items: list[Any], path: str | None) -> System:
+def assemble(items: list[Any], path: str | None) -> System:
+    """One system from its items (``parse_items``); a chain's import or block is refused."""
+    chained = next((i for i in items if isinstance(i, ChainSyntax)), None)
+    if chained is not None:
+        raise FuzzyNameError(f"this file connects systems (its '{chained.kind}' here): it is a "
+                             "chain, not one system", chained.span,
+                             hint="load it with fuzzydsl.chain.load; fuzzyc check, lint, eval, "
+                             "compile and fmt take it as it is")
     systems = [i for i in items if isinstance(i, dict)]
     if not systems:
         raise FuzzySyntaxError("no 'system' block: a .fz file starts with 'system NAME { ... }'",

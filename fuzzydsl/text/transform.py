@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from lark import Token, Transformer, v_args
@@ -48,6 +49,16 @@ class _Call:
 
     def __init__(self, name: Token, args: list[tuple[str, Any, Any]], span: Span) -> None:
         self.name, self.args, self.span = name, args, span
+
+
+@dataclass(frozen=True)
+class ChainSyntax:
+    """An ``import`` or a ``chain`` block as written: ``fuzzydsl.chain`` builds its model (the
+    text stage knows no chains; ``parser.parse`` refuses a file that holds one)."""
+
+    kind: str  # "import", "chain", "port", "input", "link", "output"
+    span: Span
+    data: dict[str, Any] = field(default_factory=dict)
 
 
 class ToModel(Transformer[Token, Any]):
@@ -253,6 +264,49 @@ class ToModel(Transformer[Token, Any]):
 
     def rules(self, children: list[Any]) -> list[Rule | Table]:
         return [c for c in children if isinstance(c, (Rule, Table))]
+
+    # -- chains (fuzzydsl/chain/ gives them meaning) --
+
+    @v_args(meta=True)
+    def import_stmt(self, meta: Any, children: list[Token]) -> ChainSyntax:
+        _import, path, _as, alias = children
+        _not_keyword(alias)
+        return ChainSyntax("import", _span(meta), {"path": _unquote(path), "path_span": _span(path),
+                                                   "alias": str(alias), "alias_span": _span(alias)})
+
+    @v_args(meta=True)
+    def port(self, meta: Any, children: list[Token]) -> ChainSyntax:
+        system, variable = children
+        return ChainSyntax("port", _span(meta), {"system": str(system), "variable": str(variable),
+                                                 "system_span": _span(system),
+                                                 "variable_span": _span(variable)})
+
+    @v_args(meta=True)
+    def chain_input(self, meta: Any, children: list[Any]) -> ChainSyntax:
+        _input, name, *ports = children
+        _not_keyword(name)
+        return ChainSyntax("input", _span(meta), {"name": str(name), "name_span": _span(name),
+                                                  "targets": tuple(ports)})
+
+    @v_args(meta=True)
+    def chain_link(self, meta: Any, children: list[Any]) -> ChainSyntax:
+        source, *targets = children
+        return ChainSyntax("link", _span(meta), {"source": source, "targets": tuple(targets)})
+
+    @v_args(meta=True)
+    def chain_output(self, meta: Any, children: list[Any]) -> ChainSyntax:
+        source, _output, name = children
+        _not_keyword(name)
+        return ChainSyntax("output", _span(meta), {"source": source, "name": str(name),
+                                                   "name_span": _span(name)})
+
+    @v_args(meta=True)
+    def chain(self, meta: Any, children: list[Any]) -> ChainSyntax:
+        _chain, name, doc, *statements = children
+        _not_keyword(name)
+        return ChainSyntax("chain", _span(meta), {
+            "name": str(name), "name_span": _span(name),
+            "doc": _unquote(doc) if doc is not None else None, "statements": tuple(statements)})
 
 
 def _not_keyword(tok: Token) -> None:
