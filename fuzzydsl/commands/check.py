@@ -15,6 +15,8 @@ import argparse
 import sys
 from typing import Any
 
+from ..chain.cli import check_report
+from ..chain.load import is_chain_file
 from ..errors import FuzzyError
 from ..loading import load
 from ..sources import find_sources
@@ -41,6 +43,21 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return EXIT_CLEAN
     for path in files:
+        if is_chain_file(path):  # several systems connected: fuzzydsl/chain
+            try:
+                entry = check_report(path)
+            except FuzzyError as err:
+                status = max(status, exit_status(err))
+                if args.json:
+                    report.append({"path": path, "ok": False, "error": error_json(err)})
+                else:
+                    print(err.render(), file=sys.stderr)
+                continue
+            if args.json:
+                report.append(entry)
+            elif not args.quiet:
+                print(f"{path}: {entry['summary']}")
+            continue
         try:
             system = load(path)
         except FuzzyError as err:

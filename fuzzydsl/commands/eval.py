@@ -27,6 +27,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..atomic import write_text
+from ..chain.load import is_chain_file
 from ..engine import Evaluation, engine_of
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
 from ..model import And, Expression, Is, Not, Rule, System
@@ -71,6 +72,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if is_chain_file(args.file):  # several systems connected: fuzzydsl/chain
+        from ..chain.cli import run_eval
+
+        return run_eval(args)
     system = load(args.file)
     fixed = _parse_points(args.points, system)
     if args.csv:
