@@ -140,3 +140,70 @@ def _table(args: argparse.Namespace, chain: Chain, fixed: dict[str, float]) -> i
     else:
         sys.stdout.write(buf.getvalue())
     return 0
+
+
+def _as_system(chain: Chain) -> Any:
+    """The chain's inputs and outputs under the chain's names, for the --grid and --max-error
+    parsers of ``fuzzydsl.compile.lut`` (they read names and ranges only)."""
+    from types import SimpleNamespace
+
+    ins = [chain.input_variables[n].model_copy(update={"name": n}) for n in chain.input_names]
+    outs = [chain.output_variables[n].model_copy(update={"name": n})
+            for n in chain.output_names]
+    return SimpleNamespace(name=chain.name, inputs=ins, outputs=outs)
+
+
+def run_compile(args: argparse.Namespace, grid_spec: str | None, error_spec: str | None,
+                max_bytes: int) -> int:
+    """``fuzzyc compile CHAIN.fz --target lut|c``: one table or one C function for the chain."""
+    from pathlib import Path
+
+    from ..compile.c import write_c
+    from ..compile.errors import CompileError
+    from ..compile.lut import parse_grid, parse_max_error
+    from .c import generate_chain_c
+    from .lut import compile_chain_lut
+
+    if args.target == "arduino" or args.float_type == "fixed" or args.report:
+        what = "--target arduino" if args.target == "arduino" else (
+            "--float fixed" if args.float_type == "fixed" else "--report")
+        raise UsageError(f"{what} is not available for a chain (fixed point is per system: "
+                         "compile each member's file)", command="compile")
+    chain = load(args.file)
+    out = Path(args.output)
+    table = None
+    written: list[Path]
+    if args.target == "lut":
+        try:
+            grid = parse_grid(grid_spec, _as_system(chain))
+            bounds = parse_max_error(error_spec, _as_system(chain))
+        except CompileError as err:
+            raise UsageError(err.message, command="compile", hint=err.hint) from None
+        table = compile_chain_lut(chain, grid, max_error=bounds, max_bytes=max_bytes,
+                                  seed=args.seed)
+        table.save(out)
+        written = [out]
+    else:
+        if grid_spec or error_spec:
+            raise UsageError("--grid and --max-error apply to a chain's --target lut; with "
+                             "--target c --mode lut each member gets its own default table",
+                             command="compile")
+        files = generate_chain_c(chain, float_type=args.float_type or "double", mode=args.mode)
+        written = write_c(files, out)
+    if args.json:
+        doc: dict[str, Any] = {"chain": chain.name, "target": args.target,
+                               "written": [str(w) for w in written]}
+        if table is not None:
+            doc["grid"] = dict(zip(table.input_names, (int(k) for k in table.size)))
+            doc["max_error"] = dict(zip(table.output_names, map(float, table.max_error)))
+            doc["error_kind"] = table.meta["error"]["kind"]
+        print_json(doc)
+    elif not args.quiet:
+        for w in written:
+            print(f"wrote {w}")
+        if table is not None:
+            print(table.summary())
+            for j in table.jumps:
+                print(f"warning: the table's max error for {', '.join(j.outputs or ())} is not "
+                      f"a bound: {j.cause}", file=sys.stderr)
+    return 0

@@ -16,10 +16,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import FuzzyNameError, did_you_mean
+from ..evaluation import Evaluation
 from ..model import System, Variable
 from .model import Chain
 
-__all__ = ["evaluate", "evaluate_all", "clamps"]
+__all__ = ["evaluate", "evaluate_all", "clamps", "run"]
 
 
 def clamps(system: System, var: Variable) -> bool:
@@ -30,9 +31,19 @@ def clamps(system: System, var: Variable) -> bool:
 def evaluate_all(chain: Chain, inputs: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """Every member's outputs (member name → output name → value) at the given chain inputs
     (floats, or arrays broadcast together)."""
+    return {name: dict(ev) for name, ev in run(chain, inputs).items()}
+
+
+def run(chain: Chain, inputs: Mapping[str, Any], *, firing: bool = False
+        ) -> dict[str, Evaluation]:
+    """Every member's ``Evaluation`` (outputs, no-rule flags; firing strengths with
+    ``firing``), members in evaluation order."""
     _check_names(chain, inputs)
-    arrays = {k: np.asarray(v, dtype=float) if not isinstance(v, (int, float)) else float(v)
-              for k, v in inputs.items()}
+    arrays: dict[str, Any] = dict(inputs)
+    if any(np.ndim(v) for v in inputs.values()):  # one shape for every member's outputs
+        keys = list(inputs)
+        arrays = dict(zip(keys, np.broadcast_arrays(*(np.asarray(inputs[k], dtype=float)
+                                                      for k in keys))))
     feeds: dict[tuple[str, str], tuple[str, ...]] = {}
     for ci in chain.inputs:
         for t in ci.targets:
@@ -40,7 +51,7 @@ def evaluate_all(chain: Chain, inputs: Mapping[str, Any]) -> dict[str, dict[str,
     for link in chain.links:
         for t in link.targets:
             feeds[(t.system, t.variable)] = ("link", link.source.system, link.source.variable)
-    values: dict[str, dict[str, Any]] = {}
+    values: dict[str, Evaluation] = {}
     for name in chain.order:
         system = chain.systems[name]
         given: dict[str, Any] = {}
@@ -54,8 +65,7 @@ def evaluate_all(chain: Chain, inputs: Mapping[str, Any]) -> dict[str, dict[str,
                 x = np.clip(x, var.low, var.high)
                 x = float(x) if np.ndim(x) == 0 else x
             given[var.name] = x
-        result = system.evaluate(given)
-        values[name] = {o.name: result[o.name] for o in system.outputs}
+        values[name] = system.evaluate(given, firing=firing)
     return values
 
 

@@ -37,6 +37,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..chain.load import is_chain_file
 from ..compile.errors import CompileError
 from ..compile.lut import DEFAULT_MAX_BYTES, compile_lut, parse_bytes, parse_grid, parse_max_error
 from ..loading import load
@@ -109,6 +110,10 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "lut" and out.is_dir():
         raise UsageError(f"-o {out} is a directory; --target lut writes one .npz file",
                          command=NAME)
+    if is_chain_file(args.file):  # several systems connected: one table or one C function
+        from ..chain.cli import run_compile
+
+        return run_compile(args, grid_spec, error_spec, max_bytes)
     system = load(args.file)
     progress = Progress()
     table = None
