@@ -110,10 +110,14 @@ def _fixed_text(path: str, config: Any) -> tuple[str, str, int] | None:
     from ..lint.fixes import fix_text
     from ..parser import read_text
 
+    from ..chain.load import is_chain_text
+
     try:
         text = read_text(path)
     except FuzzyError:
         return None  # reported as FZ104 by the lint that follows
+    if is_chain_text(text):  # no automatic fixes for chain files (yet)
+        return None
     result = fix_text(text, path, config=config)
     return text, result.text, len(result.applied)
 
@@ -151,7 +155,12 @@ def _report(args: argparse.Namespace, files: list[str], configs: dict[str, Any],
     from ..lint import all_checks, lint_file
     from ..lint.render import RENDERERS, statistics
 
-    found = [d for f in files for d in lint_file(f, config=configs[f])]
+    from ..chain.lint import lint_chain_file
+    from ..chain.load import is_chain_file
+
+    # a chain file: its systems and connections (imported files listed here lint on their own)
+    found = [d for f in files for d in (lint_chain_file(f, config=configs[f], skip=files)
+                                        if is_chain_file(f) else lint_file(f, config=configs[f]))]
     fixable = _fixable(found)
     if args.statistics:
         report = statistics(found, fixable=fixable, fmt=args.format)
@@ -173,6 +182,7 @@ def _fixable(found: list[Any]) -> set[tuple[Any, ...]]:
     """The findings ``--fix`` can fix, by (path, line, column, code)."""
     from ..errors import FuzzyError
     from ..lint import parse
+    from ..chain.load import is_chain_text
     from ..lint.fixes import for_diagnostic, for_error
     from ..parser import read_text
 
@@ -184,6 +194,8 @@ def _fixable(found: list[Any]) -> set[tuple[Any, ...]]:
         try:
             text = read_text(path)
         except FuzzyError:
+            continue
+        if is_chain_text(text):
             continue
         try:
             system = parse(text, path)

@@ -19,13 +19,14 @@ from .diagnostic import Diagnostic, Severity
 
 CheckFn = Callable[[Context], Iterable[Diagnostic]]
 
-FAMILIES = ("syntax", "coverage", "partition", "consistency", "usage")
+FAMILIES = ("syntax", "coverage", "partition", "consistency", "usage", "chain")
 FAMILY_TITLES = {
     "syntax": "FZ1xx: syntax, names and values (reported by the parser)",
     "coverage": "FZ2xx: coverage of the input space and rule-base completeness",
     "partition": "FZ3xx: membership partitions",
     "consistency": "FZ4xx: rule consistency",
     "usage": "FZ5xx: unused and missing parts",
+    "chain": "FZ6xx: connections of chained systems",
 }
 
 
