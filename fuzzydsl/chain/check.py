@@ -148,7 +148,7 @@ def _order(members: tuple[Member, ...], links: list[Link]) -> tuple[str, ...]:
 
 
 def _cycle(left: set[str], links: list[Link]) -> tuple[list[str], Link]:
-    """One cycle among the members the topological sort left over, and a link on it. Each of
+    """One cycle among the members the topological sort left over, and its last-written link. Each of
     them has a feeding member among them, so walking back along feeding links must repeat."""
     feeders: dict[str, list[tuple[str, Link]]] = {n: [] for n in left}
     for link in links:
@@ -166,4 +166,5 @@ def _cycle(left: set[str], links: list[Link]) -> tuple[list[str], Link]:
     loop = back[seen[node]:]  # node <- p1 <- p2 ... <- node
     names = [node] + [p for p, _ in loop]
     names.reverse()  # in the direction the values flow
-    return names, loop[-1][1]
+    # the connection written last closes the loop, as the reader meets it
+    return names, max((link for _, link in loop), key=lambda k: (k.span.line, k.span.column))
