@@ -23,6 +23,8 @@ import argparse
 import difflib
 import sys
 
+from ..chain.fmt import format_chain_file, format_chain_text
+from ..chain.load import is_chain_file, is_chain_text
 from ..errors import FuzzyError
 from ..fmt import format_file, format_text
 from ..sources import find_sources
@@ -55,10 +57,13 @@ def run(args: argparse.Namespace) -> int:
         try:
             if path == "-":
                 text = sys.stdin.read()
-                new = format_text(text, "<stdin>")
+                new = (format_chain_text(text, "<stdin>") if is_chain_text(text)
+                       else format_text(text, "<stdin>"))
                 if write:
                     sys.stdout.write(new)
                     continue
+            elif is_chain_file(path):  # several systems connected: fuzzydsl/chain
+                text, new = format_chain_file(path, write=write)
             else:
                 text, new = format_file(path, write=write)
         except FuzzyError as err:
