@@ -207,3 +207,45 @@ def run_compile(args: argparse.Namespace, grid_spec: str | None, error_spec: str
                 print(f"warning: the table's max error for {', '.join(j.outputs or ())} is not "
                       f"a bound: {j.cause}", file=sys.stderr)
     return 0
+
+
+def run_convert(args: argparse.Namespace) -> int:
+    """``fuzzyc convert CHAIN.fz DIR/``: the chain as a MATLAB FIS tree (``fuzzydsl.chain.fis``)."""
+    from pathlib import Path
+
+    from ..atomic import write_text
+    from ..interop.common import LOST
+    from .fis import export_fistree
+
+    out = Path(args.output)
+    if out.suffix.lower() in (".fis", ".fcl", ".fll", ".fz"):
+        raise UsageError(f"{args.input} is a chain of systems; a {out.suffix} file holds one. "
+                         "Give a folder: it gets one .fis per system, the MATLAB code that "
+                         "builds the fistree, and a .fz chain over the .fis files",
+                         command="convert")
+    if out.exists() and not out.is_dir():
+        raise FuzzyFileError("exists and is not a folder", path=str(out))
+    chain = load(args.input)
+    files, losses = export_fistree(chain)
+    lost = [(m, l) for m, l in losses if l.severity == LOST]
+    for m, loss in losses:
+        print(f"{m}: {loss.render(chain.systems[m].path)}", file=sys.stderr)
+    written = not lost or args.allow_lossy
+    if written:
+        out.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            write_text(out / name, text)
+    if args.json:
+        print_json({"input": args.input, "output": str(out), "chain": chain.name,
+                    "written": written, "files": sorted(files),
+                    "differences": [{"system": m, "severity": l.severity,
+                                     "message": l.render(chain.systems[m].path)}
+                                    for m, l in losses]})
+    elif not written:
+        print(f"fuzzyc convert: {args.input} -> {out}/ is lossy ({len(lost)} difference"
+              f"{'s' if len(lost) != 1 else ''} above); nothing written. Re-run with "
+              "--allow-lossy to write it anyway.", file=sys.stderr)
+    else:
+        print(f"{out}/: chain {chain.name} as a MATLAB FIS tree: "
+              + ", ".join(sorted(files)))
+    return 0 if written else 1

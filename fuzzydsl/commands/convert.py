@@ -53,6 +53,12 @@ def _same_file(a: str, b: str) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..chain.load import is_chain_file
+
+    if is_chain_file(args.input):  # several systems connected: a MATLAB FIS tree, in a folder
+        from ..chain.cli import run_convert
+
+        return run_convert(args)
     src, dst = format_of(args.input), format_of(args.output)
     known = ", ".join(FORMATS)
     if src is None:
