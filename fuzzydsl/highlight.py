@@ -68,6 +68,13 @@ class FzLexer(RegexLexer):
             (r"(?i)(unit)(\s+)([A-Za-z%°µ][A-Za-z0-9%°µ/^*.·-]*)", _groups(Keyword, Whitespace,
                                                                              Name.Constant)),
             (r"(?i)(rules|table)\b", Keyword.Declaration),
+            # chains (fuzzydsl.chain): import "f.fz" as name, chain name { a.y -> b.x }
+            (r'(?i)(import)(\s+)("(?:[^"\\\n]|\\.)*")(\s+)(as)(\s+)(' + _NAME + ")",
+             _groups(Keyword.Namespace, Whitespace, String.Double, Whitespace, Keyword.Namespace,
+                     Whitespace, Name.Class)),
+            (r"(?i)(chain)(\s+)(" + _NAME + ")", _groups(Keyword.Declaration, Whitespace,
+                                                         Name.Class)),
+            (r"(" + _NAME + r")(\.)(" + _NAME + ")", _groups(Name.Class, Punctuation, Name)),
             (r"(?i)(if|then|when|default|weight|with)\b", Keyword),
             (r"(?i)(is)(\s+)((?:(?:not|very|somewhat|extremely|seldom|any)\s+)*)",
              _groups(Operator.Word, Whitespace, Keyword.Pseudo)),

@@ -124,7 +124,11 @@ def test_language_page_states_what_the_issue_asked() -> None:
     assert "case-sensitive" in text
     for snippet in re.findall(r"```fz\n(.*?)\n```", text, re.S):  # complete examples parse
         import fuzzydsl
+        from fuzzydsl import chain
 
+        if chain.is_chain_text(snippet):  # a chain: its imports relative to docs/
+            chain.loads(snippet, str(DOCS / "language.md"))
+            continue
         fuzzydsl.loads(snippet)
 
 

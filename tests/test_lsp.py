@@ -478,4 +478,5 @@ def test_completion_in_system_and_variable_blocks() -> None:
     assert "triangle" in labels("system s {}\ninput x [0, 1] {\n    lo = ")
     assert labels("system s {}\ninput x [0, 1] {\n    a b c = partition(") == [
         "triangle", "trapezoid", "gaussian", "cosine"]
-    assert labels("") == ["system", "input", "output", "rules"]
+    assert labels("") == ["system", "input", "output", "rules", "chain", "import"]
+    assert labels("chain c {\n    input e -> a.x\n    ") == ["input", "output", "->"]

@@ -53,7 +53,9 @@ def complete(text_before: str, system: System | None) -> list[Item]:
     words = [t for t in body if t != "\n"]
     low = [w.lower() for w in words]
     if block is None:
-        return _keywords("system", "input", "output", "rules")
+        return _keywords("system", "input", "output", "rules", "chain", "import")
+    if block == "chain":  # statements: input NAME -> sys.x, sys.y -> sys2.x, sys.y -> output NAME
+        return _keywords("input", "output", "->")
     if block == "system":
         if low and low[-1] == "=" and len(low) >= 2:
             return _values(low[-2])
@@ -76,7 +78,7 @@ def _block(toks: list[str]) -> tuple[str | None, int]:
     pending: str | None = None
     for i, t in enumerate(toks):
         lt = t.lower()
-        if lt in ("system", "input", "output", "rules", "table") and pending is None:
+        if lt in ("system", "input", "output", "rules", "table", "chain") and pending is None:
             pending = {"input": "variable", "output": "variable"}.get(lt, lt)
         elif t == "{":
             stack.append((pending or "block", i + 1))

@@ -19,12 +19,13 @@ def test_generated_doc_is_current():
 
 @pytest.mark.parametrize("check", CHECKS, ids=lambda c: c.code)
 def test_rule_has_code_name_and_doc_sections(check):
-    assert re.fullmatch(r"FZ[1-5]\d\d", check.code)
+    assert re.fullmatch(r"FZ[1-6]\d\d", check.code)
     assert re.fullmatch(r"[a-z]+(-[a-z]+)*", check.name)
     assert check.severity in ("error", "warning", "info")
     for section in ("## What it does", "## Why it matters", "## Example", "## How to fix"):
         assert section in check.doc, f"{check.code} lacks '{section}'"
-    family = {"1": "syntax", "2": "coverage", "3": "partition", "4": "consistency", "5": "usage"}
+    family = {"1": "syntax", "2": "coverage", "3": "partition", "4": "consistency", "5": "usage",
+              "6": "chain"}
     assert check.family == family[check.code[2]]
 
 
