@@ -26,13 +26,13 @@ class _ChainLayout(fmt._Layout):
     """The formatter's walk with one model per section, plus imports and the chain block."""
 
     def __init__(self, systems: list[System], syntax: list[ChainSyntax]) -> None:
-        super().__init__(systems[0] if systems else System(inputs=(), outputs=(), rules=(),
-                                                           name="_"))
+        # no super().__init__: its one model is set per section (a chain may have none)
+        self.items = []
         self.sections = iter(systems)
         self.syntax = iter(syntax)
 
     def system(self, node: Tree[Token]) -> None:
-        self.model = next(self.sections)
+        self.model: System = next(self.sections)
         self.free_rules = iter(r for r in self.model.rules if r.cell is None)
         self.tables = iter(self.model.tables)
         super().system(node)

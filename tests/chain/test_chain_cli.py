@@ -149,3 +149,22 @@ def test_docs_show_both_forms_and_each_loads() -> None:
         ch = chain.loads(s, str(ROOT / "docs" / "language.md"))
         pts = {n: np.linspace(v.low, v.high, 7) for n, v in ch.input_variables.items()}
         assert all(np.all(np.isfinite(x)) for x in chain.evaluate(ch, pts).values())
+
+
+def test_the_two_tuners_are_the_paper_tuners_side_by_side(tmp_path: Path) -> None:
+    ch = chain.load(ROOT / "examples" / "chains" / "two_tuners.fz")
+    pi = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    ang = fuzzydsl.load(ROOT / "rules" / "angular_pi.fz")
+    rng = np.random.default_rng(5)
+    pts = {n: rng.uniform(v.low, v.high, 200) for n, v in ch.input_variables.items()}
+    got = chain.evaluate(ch, pts)
+    x = pi.evaluate({"e": pts["ex"], "ed": pts["edx"]})
+    y = pi.evaluate({"e": pts["ey"], "ed": pts["edy"]})
+    w = ang.evaluate({"e": pts["ephi"], "de": pts["dephi"], "d": pts["d"]})
+    for name, want in (("dKp_x", x["dKp"]), ("dKi_x", x["dKi"]), ("dKp_y", y["dKp"]),
+                       ("dKi_y", y["dKi"]), ("KpW", w["KpW"]), ("KiW", w["KiW"])):
+        np.testing.assert_array_equal(got[name], want)
+    r = fz("compile", str(ROOT / "examples" / "chains" / "two_tuners.fz"), "--target", "c",
+           "-o", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert {"two_tuners_tune_x.c", "two_tuners_tune_y.c"} <= {p.name for p in tmp_path.iterdir()}

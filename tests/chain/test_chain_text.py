@@ -63,3 +63,10 @@ def test_fuzzyc_fmt_formats_a_chain_and_leaves_systems_as_before(tmp_path: Path)
     r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "fmt", "--check", str(path)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("name", ["avoid_nav.fz", "two_tuners.fz"])
+def test_the_example_chains_are_formatted(name: str) -> None:
+    path = ROOT / "examples" / "chains" / name  # one with sections, one of imports only
+    text = path.read_text(encoding="utf-8")
+    assert format_chain_text(text, str(path)) == text
