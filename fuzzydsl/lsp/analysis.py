@@ -233,6 +233,10 @@ def _lint_module() -> Any:
 
 def analyse(text: str, path: str | None = None, *, lint: bool = True) -> Analysis:
     lines = LineIndex(text)
+    from ..chain.load import is_chain_text
+
+    if is_chain_text(text):  # a chain file (fuzzydsl.chain): its own findings, no name index
+        return _analyse_chain(text, path, lines, lint)
     system: System | None = None
     error: FuzzyError | None = None
     try:
@@ -258,6 +262,19 @@ def analyse(text: str, path: str | None = None, *, lint: bool = True) -> Analysi
             return a
     if error is not None:
         a.findings = [_from_error(a, error)]
+    return a
+
+
+def _analyse_chain(text: str, path: str | None, lines: LineIndex, lint: bool) -> Analysis:
+    from ..chain.lint import lint_chain_text
+    from ..lint.config import config_for
+
+    a = Analysis(text, path, None, None, lines)
+    a.linted = lint
+    config = config_for(path) if path else None
+    diags = lint_chain_text(text, path, config=config) if lint else []
+    # an imported file's findings belong to that file, not to this document's lines
+    a.findings = [_from_lint(a, d) for d in diags if d.path in (path, None)]
     return a
 
 

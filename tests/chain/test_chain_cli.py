@@ -168,3 +168,15 @@ def test_the_two_tuners_are_the_paper_tuners_side_by_side(tmp_path: Path) -> Non
            "-o", str(tmp_path))
     assert r.returncode == 0, r.stderr
     assert {"two_tuners_tune_x.c", "two_tuners_tune_y.c"} <= {p.name for p in tmp_path.iterdir()}
+
+
+def test_the_language_server_reports_a_chain_files_own_findings(tmp_path: Path) -> None:
+    from fuzzydsl.lsp.analysis import analyse
+
+    p = tmp_path / "c.fz"
+    p.write_text(TWO)
+    codes = {f.code for f in analyse(TWO, str(p)).findings}
+    assert {"FZ601", "FZ602", "FZ603"} <= codes
+    bad = TWO.replace("a.y -> b.x", "a.y -> q.x")
+    (finding,) = analyse(bad, str(p)).findings
+    assert finding.code == "FZ102" and bad[finding.start:finding.end] == "q"
