@@ -42,8 +42,18 @@ def _join_words(words: list[str]) -> str:
     return ", ".join(words[:-1]) + " or " + words[-1]
 
 
+# A file that never says 'chain' or 'import' is one system: its messages do not offer them.
+_CHAINED = re.compile(r"^[ \t]*(?:chain|import)\b", re.IGNORECASE | re.MULTILINE)
+
+
 def syntax_error(exc: UnexpectedInput, text: str) -> FuzzySyntaxError:
     parser = lark_parser()
+    if _CHAINED.search(text) is None:
+        hidden = {"CHAIN", "IMPORT"}
+        if isinstance(exc, UnexpectedToken) or isinstance(exc, UnexpectedEOF):
+            exc.expected = set(exc.expected) - hidden
+        elif isinstance(exc, UnexpectedCharacters) and exc.allowed:
+            exc.allowed = set(exc.allowed) - hidden
     if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken)
                                           and exc.token.type == "$END"):
         expected = _expected(parser, set(exc.expected))
