@@ -157,3 +157,31 @@ def test_example_chain_lut_is_an_estimate_that_holds(tmp_path: Path) -> None:
     pts = _box(ch, 100, 3)
     for o in ch.output_names:
         np.testing.assert_array_equal(back.evaluate(pts)[o], table.evaluate(pts)[o])
+
+
+SMOOTH = """system a {}
+input x [0, 1] { lo mid hi = partition(triangle) }
+output y [0, 1] default 0.5 { lo hi = partition(triangle) }
+rules { if x is lo then y is lo  if x is mid then y is hi  if x is hi then y is lo }
+
+system b {}
+input y [0, 1] { lo hi = partition(triangle) }
+output z [0, 2] default 1 { lo mid hi = partition(triangle) }
+rules { if y is lo then z is lo  if y is hi then z is hi }
+
+chain c {
+    input x -> a.x
+    a.y -> b.y
+    b.z -> output z
+}
+"""
+
+
+def test_max_error_refines_the_chain_table_until_it_holds(tmp_path: Path) -> None:
+    ch = chain.loads(SMOOTH, str(tmp_path / "c.fz"))
+    coarse = compile_chain_lut(ch, 3)
+    fine = compile_chain_lut(ch, 3, max_error=0.01)
+    assert fine.size[0] > coarse.size[0] and fine.max_error[0] <= 0.01 < coarse.max_error[0]
+    xs = np.random.default_rng(4).uniform(0, 1, 5000)
+    err = np.max(np.abs(fine.evaluate({"x": xs})["z"] - chain.evaluate(ch, {"x": xs})["z"]))
+    assert err <= fine.max_error[0]
