@@ -38,7 +38,9 @@ def lint_chain(chain: Chain, *, config: LintConfig | None = None, text: str | No
         for d in rule.find(chain):
             if cfg.enabled(d.code, chain.path) and not quiet.suppresses(d):
                 found.append(d)
-    return sorted(found, key=Diagnostic.sort_key)
+    # each section's lint reads the whole file's noqa comments: an unknown code (FZ105) once
+    unique = {d.sort_key(): d for d in found}
+    return sorted(unique.values(), key=Diagnostic.sort_key)
 
 
 def _same_file(path: str, others: Collection[str]) -> bool:
