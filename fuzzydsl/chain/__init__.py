@@ -13,7 +13,7 @@ table, one C function for the whole chain), ``lint`` (each system and the connec
 
 from __future__ import annotations
 
-from .evaluate import evaluate, evaluate_all
+from .evaluation import evaluate, evaluate_all
 from .load import is_chain_file, is_chain_text, load, loads
 from .model import Chain, ChainInput, ChainOutput, Import, Link, Member, Port
 

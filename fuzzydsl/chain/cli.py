@@ -16,7 +16,7 @@ import numpy as np
 from ..atomic import write_text
 from ..commands._common import UsageError, name_values, print_json
 from ..errors import FuzzyFileError, FuzzyValueError, did_you_mean
-from .evaluate import evaluate_all
+from .evaluation import evaluate_all
 from .load import load
 from .model import Chain
 

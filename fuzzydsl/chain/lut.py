@@ -28,7 +28,7 @@ from ..compile.lut_measure import measure, sample
 from ..compile.lut_table import LookupTable
 from ..evaluation import Evaluation
 from ..inputs import warns_when_clamped
-from .evaluate import clamps, run
+from .evaluation import clamps, run
 from .model import Chain
 
 __all__ = ["ChainEvaluator", "compile_chain_lut", "downstream"]
