@@ -12,7 +12,7 @@ from typing import Callable, Collection, Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 from .diagnostic import Diagnostic
-from .evaluation import fmt_point
+from .evaluate import fmt_point
 
 SARIF_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
 SARIF_LEVEL = {"error": "error", "warning": "warning", "info": "note"}

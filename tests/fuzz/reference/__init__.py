@@ -1,5 +1,5 @@
 """An independent, exact reference evaluator for ``.fz`` systems (see ``evaluate``)."""
 
-from .evaluation import OutOfRange, Reference, Result, Value
+from .evaluate import OutOfRange, Reference, Result, Value
 
 __all__ = ["OutOfRange", "Reference", "Result", "Value"]
