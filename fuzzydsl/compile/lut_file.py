@@ -37,18 +37,19 @@ import numpy as np
 from ..errors import FuzzyFileError
 
 FORMAT = "fuzzydsl-lut"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 2  # what the multilinear tables write
+READ_VERSION = 3  # the newest this reader knows (3: firing tables, fuzzydsl.compile.lut_firing)
 DEFLATE_RATIO = 1032  # deflate's largest possible expansion: no member may claim more
 CHUNK = 1 << 20
 
 PER_INPUT = ("low", "high", "size", "clamp")
 PER_OUTPUT = ("out_low", "out_high", "fallback", "max_error", "measured_max", "rms_error")
 REQUIRED = ("meta", "values") + PER_INPUT + PER_OUTPUT
-OPTIONAL = ("nodes",)  # version 1 files have uniform axes and no nodes
+OPTIONAL = ("nodes", "flip")  # version 1 files have uniform axes and no nodes; flip: firing
 
 # numpy dtype kinds each member may have: b boolean, i/u integers, f floats, U text
 KINDS = {"values": "iuf", "nodes": "iuf", "low": "iuf", "high": "iuf", "size": "iu",
-         "clamp": "b", "meta": "U", **{k: "iuf" for k in PER_OUTPUT}}
+         "clamp": "b", "flip": "b", "meta": "U", **{k: "iuf" for k in PER_OUTPUT}}
 
 
 class _Bad(Exception):
@@ -188,9 +189,15 @@ def _meta(raw: np.ndarray) -> dict[str, Any]:
     version = meta.get("format_version")
     if isinstance(version, bool) or not isinstance(version, int) or version < 1:
         raise _Bad(f"format_version is {version!r}, not a version number")
-    if version > FORMAT_VERSION:
+    if version > READ_VERSION:
         raise _Bad(f"format_version {version} is newer than this fuzzydsl understands "
-                   f"({FORMAT_VERSION})")
+                   f"({READ_VERSION})")
+    if meta.get("form", "output") not in ("output", "firing"):
+        raise _Bad(f"meta 'form' is {meta.get('form')!r}, not 'output' or 'firing'")
+    if meta.get("form") == "firing":
+        n = meta.get("n_rules")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise _Bad(f"meta 'n_rules' is {n!r}, not a rule count")
     for key in ("system", "source"):
         if key in meta and meta[key] is not None and not isinstance(meta[key], str):
             raise _Bad(f"meta '{key}' is not text")
@@ -227,8 +234,10 @@ def _consistent(a: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
     size = tuple(int(n) for n in a["size"])
     if any(n < 2 for n in size):
         raise _Bad(f"'size' is {size}: every input needs at least 2 nodes")
-    if a["values"].shape != size + (m,):
-        raise _Bad(f"'values' has shape {a['values'].shape}, not grid {size} x {m} outputs")
+    last, what = ((int(meta["n_rules"]), "rules") if meta.get("form") == "firing"
+                  else (m, "outputs"))
+    if a["values"].shape != size + (last,):
+        raise _Bad(f"'values' has shape {a['values'].shape}, not grid {size} x {last} {what}")
     for key in ("values", "low", "high", "out_low", "out_high", "fallback"):
         if not np.all(np.isfinite(a[key])):
             raise _Bad(f"'{key}' holds a value that is not finite")

@@ -195,6 +195,10 @@ def load_lut(path: str | Path) -> LookupTable:
     file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first)."""
     p = str(path)
     data, meta = read_table(p)
+    if meta.get("form") == "firing":  # rule strengths + the exact output stage
+        from .lut_firing import from_file
+
+        return from_file(data, meta, p)  # type: ignore[return-value]  # the same interface
     nodes = data.get("nodes")  # version 1: uniform axes
     axes = [] if nodes is None else np.split(nodes.astype(np.float64),
                                                np.cumsum(data["size"])[:-1])
