@@ -6,6 +6,7 @@
     fuzzyc compile rules/fuzzy_pi.fz --target c -o build/            exact, double
     fuzzyc compile rules/fuzzy_pi.fz --target c -o build/ --float float --mode lut --grid 65
     fuzzyc compile rules/fuzzy_pi.fz --target c -o build/ --float fixed --report size
+    fuzzyc compile rules/avoidance.fz --target lut -o avoid.npz --form firing
     fuzzyc compile rules/fuzzy_pi.fz --target arduino -o FuzzyPi/
 
 --target lut writes OUT.npz (load it with ``fuzzydsl.load_lut``); --target c writes
@@ -19,6 +20,11 @@ it are left alone). Both print what they wrote and the interpolation error they 
                             are the breakpoints plus fillers where its memberships change
   --max-error E | P% | name=E,...   refine the grid until the recorded bound holds
   --max-bytes SIZE          refuse tables larger than this (default 64MiB)
+  --form output | firing    output (default): the outputs on the grid, multilinear
+                            interpolation; firing: every rule's strength on a grid with two
+                            cells between breakpoints, simplex interpolation, and the exact
+                            output stage run on them (fuzzydsl.compile.lut_firing: on
+                            rules/avoidance.fz 3.2 MiB, error at rounding level)
 --float fixed writes integer-only C (codes 0..65535 per variable, Q16 degrees, the error bound
 in the header: fuzzydsl.compile.fixed); --target arduino writes that pair as an Arduino library
 folder with an example sketch; --report size builds what was written for Cortex-M0 and M4F and
@@ -62,6 +68,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="refine the grid until the recorded interpolation error is within E")
     p.add_argument("--max-bytes", metavar="SIZE", default=None,
                    help="largest lookup table allowed (default 64MiB)")
+    p.add_argument("--form", choices=("output", "firing"), default=None,
+                   help="lut: tabulate the outputs (multilinear, default) or the rules' "
+                   "strengths (simplex, exact output stage)")
     p.add_argument("--seed", type=int, default=0, help="seed of the error-measurement points")
     p.add_argument("--float", dest="float_type", choices=("float", "double", "fixed"),
                    default=None, help="C: the number type of the interface and the arithmetic "
@@ -94,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
     uses_grid = args.target == "lut" or args.mode == "lut"
     if not uses_grid:
         given = [f for f, v in (("--grid", grid_spec), ("--max-error", error_spec),
-                                ("--max-bytes", args.max_bytes)) if v is not None]
+                                ("--max-bytes", args.max_bytes), ("--form", args.form))
+                 if v is not None]
         if given:
             raise UsageError(f"{', '.join(given)} only apply to --target lut and --mode lut",
                              command=NAME)
@@ -122,9 +132,17 @@ def run(args: argparse.Namespace) -> int:
             if err.path is None:
                 raise _usage(err) from None
             raise
+        build: Any = compile_lut
+        if args.form == "firing":
+            if float_type == "fixed":
+                raise UsageError("--form firing has no fixed-point C; use --form output",
+                                 command=NAME)
+            from ..compile.lut_firing import compile_firing
+
+            build = compile_firing
         with progress.stage(f"sampling the lookup table of {system.name}"):
-            table = compile_lut(system, grid, max_error=bounds, max_bytes=max_bytes,
-                                seed=args.seed, log=lambda text: progress.note(f"refining: {text}"))
+            table = build(system, grid, max_error=bounds, max_bytes=max_bytes,
+                          seed=args.seed, log=lambda text: progress.note(f"refining: {text}"))
     if args.target == "lut":
         assert table is not None
         with progress.stage(f"writing {out}"):
@@ -142,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         doc: dict[str, object] = {"system": system.name, "target": args.target,
                                   "written": [str(w) for w in written]}
         if table is not None:
+            doc["form"] = table.meta.get("form", "output")
             doc["grid"] = dict(zip(table.input_names, (int(k) for k in table.size)))
             doc["bytes"] = int(table.nbytes)
             doc["max_error"] = dict(zip(table.output_names,

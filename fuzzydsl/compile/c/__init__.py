@@ -65,7 +65,9 @@ from ...model import System
 from ..atomic import write_files
 from ..errors import CompileError
 from ..lut import LookupTable
+from ..lut_firing import FiringTable
 from ..pair import stamp
+from .firing_table import FiringTableMode
 from .literals import FLT_MAX, MAX_STRING, Num
 from .lut_mode import LutMode
 from .outputs import MAX_SAMPLES
@@ -74,7 +76,7 @@ from .sparse import Sparse
 __all__ = ["FLT_MAX", "MAX_SAMPLES", "MAX_STRING", "Num", "generate_c", "write_c"]
 
 
-class _Gen(Sparse, LutMode):
+class _Gen(Sparse, LutMode, FiringTableMode):
     """Everything the templates need, computed from the IR and the engine's plans."""
 
 
@@ -88,7 +90,8 @@ def _env() -> Environment:  # one per process: loading and compiling the templat
 
 
 def generate_c(system: System, *, float_type: str = "double", mode: str = "exact",
-               table: LookupTable | None = None, firing: str = "auto") -> dict[str, str]:
+               table: LookupTable | FiringTable | None = None,
+               firing: str = "auto") -> dict[str, str]:
     """The ``{"<sys>.h": ..., "<sys>.c": ...}`` pair (see the module docstring).
 
     ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given).
@@ -112,7 +115,20 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         ctx[key] = [g.string(t) for t in texts]
     ctx["long_strings"] = g.long_strings
     env = _env()
-    if mode == "exact":
+    if mode == "lut" and table is not None and getattr(table, "meta", {}).get("form") == "firing":
+        # the strengths from the firing table, then the exact mode's output blocks
+        g.tables = []
+        ctx["input_lines"] = []
+        ctx["firing_lines"], fire_tables = g.firing_table_lines(table)
+        ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
+        ctx["input_tables"] = fire_tables + g.tables
+        ctx["needs"] = g.needs
+        ctx["mode_comment"] = (f"lut ({g.real}), firing table: rule strengths by simplex "
+                               f"interpolation, exact output stage; recorded max error " +
+                               ", ".join(f"'{o}' {e:.3g}" for o, e in
+                                         zip(table.output_names, table.max_error)))
+        body = _render_pruned(env.get_template("exact.c.j2"), ctx)
+    elif mode == "exact":
         g.tables = []
         if firing != "dense" and g.plan_sparse(force=firing == "sparse"):
             # the blocks first: they say which levels and rule strengths the rule loop fills
@@ -131,6 +147,7 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
             from ..lut import compile_lut
 
             table = compile_lut(system)
+        assert isinstance(table, LookupTable)  # a firing table took the branch above
         ctx.update(g.lut_context(table))
         ctx["mode_comment"] += (f"; grid {ctx['grid_comment']}; recorded max error "
                                 f"{ctx['error_comment']}")
