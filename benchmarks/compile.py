@@ -44,6 +44,7 @@ sys.path.insert(0, str(ROOT))
 import fuzzydsl  # noqa: E402
 from fuzzydsl.compile.c import generate_c, write_c  # noqa: E402
 from fuzzydsl.compile.lut import LookupTable, compile_lut, load_lut  # noqa: E402
+from fuzzydsl.compile.lut_firing import FiringTable, compile_firing  # noqa: E402
 
 SYSTEMS = ["rules/fuzzy_pi.fz", "rules/avoidance.fz"]
 BASELINE = "75fabc0"  # main before the sparse firing (issue 19): its codegen/ is the baseline
@@ -63,10 +64,11 @@ def best_time(run: Callable[[], object], budget: float) -> float:
     return best
 
 
-def build_c(system: fuzzydsl.System, real: str, mode: str, table: LookupTable | None, work: Path,
-            cc: str) -> tuple[ctypes.CDLL, str]:
+def build_c(system: fuzzydsl.System, real: str, mode: str,
+            table: LookupTable | FiringTable | None, work: Path, cc: str) -> tuple[ctypes.CDLL, str]:
     files = generate_c(system, float_type=real, mode=mode, table=table)
-    d = work / f"{system.name}-{real}-{mode}"
+    form = table.meta.get("form", "output") if table is not None else ""
+    d = work / f"{system.name}-{real}-{mode}{form}"
     write_c(files, d)
     c = next(n for n in files if n.endswith(".c"))
     so = d / "lib.so"
@@ -137,6 +139,16 @@ def bench_system(path: str, n: int, budget: float, work: Path, cc: str | None,
     t = best_time(lambda: lut.evaluate(pts), budget)
     grid = "x".join(str(k) for k in lut.size)
     rows.append((f"numpy LUT (grid {grid}, {lut.nbytes / 2**20:.1f} MiB)", n / t))
+    # --form firing (issue 19): the rules' strengths on simplices, the exact output stage
+    firing = compile_firing(system)
+    fpath = work / f"{system.name}-firing.npz"
+    firing.save(fpath)
+    fire = load_lut(fpath)
+    m = min(n, 200_000)
+    sub_f = {k: v[:m] for k, v in pts.items()}
+    t = best_time(lambda: fire.evaluate(sub_f), budget)
+    fgrid = "x".join(str(k) for k in firing.size)
+    rows.append((f"numpy firing table (grid {fgrid}, {firing.nbytes / 2**20:.1f} MiB)", m / t))
 
     if cc is not None:
         for real, mode in (("double", "exact"), ("float", "exact"), ("double", "lut"),
@@ -154,6 +166,11 @@ def bench_system(path: str, n: int, budget: float, work: Path, cc: str | None,
                 continue
             t = best_time(lambda: fn(*args), budget)
             rows.append((f"C {mode}, {real} (-O2)", n / t))
+            if mode == "lut" and real == "double":
+                libf, cnf = build_c(system, real, mode, firing, work, cc)
+                fnf = libf[f"fz_{cnf}_eval_batch"]
+                t = best_time(lambda: fnf(*args), budget)
+                rows.append(("C lut --form firing, double (-O2)", n / t))
             if mode == "lut" and table.nbytes > 2**21:
                 # a table larger than the caches: random points miss on most corners; a control
                 # loop's inputs move a little per step, which this random walk imitates
@@ -166,7 +183,11 @@ def bench_system(path: str, n: int, budget: float, work: Path, cc: str | None,
           f"{len(system.rules)} rules; {n:,} points; LUT compiled in {compile_s:.1f} s, "
           f"recorded max error " + ", ".join(
               f"{o} {100 * e / (h - l):.2g}%" for o, e, l, h in
-              zip(lut.output_names, lut.max_error, lut.out_low, lut.out_high)) + " of range")
+              zip(lut.output_names, lut.max_error, lut.out_low, lut.out_high)) + " of range; "
+          f"firing table ({firing.nbytes / 2**20:.1f} MiB) " + ", ".join(
+              f"{o} {100 * e / (h - l):.2g}%" for o, e, l, h in
+              zip(firing.output_names, firing.max_error, firing.out_low, firing.out_high)) +
+          f" ({firing.meta['error']['kind']})")
     base = rows[0][1]
     ours = next((r for nm, r in rows if nm == "C exact, double (-O2)"), None)
     w = max(len(r[0]) for r in rows)
@@ -256,7 +277,7 @@ def main() -> None:
         goal = None
         if name.startswith("numpy LUT"):
             goal = ("≥ 1.5e7 points/s", rate >= 1.5e7)
-        elif name.startswith("C lut") and "walk" not in name:
+        elif name.startswith("C lut") and "walk" not in name and "firing" not in name:
             goal = ("≤ 15 ns/eval", 1e9 / rate <= 15)
         elif name == "C exact, double (-O2)" and path.endswith("fuzzy_pi.fz"):
             goal = ("≤ 80 ns/eval", 1e9 / rate <= 80)

@@ -228,7 +228,9 @@ def axis_nodes(var: Any, n: int, snap: bool = False) -> Array:
     parts = [np.linspace(a, b, k + 2)[:-1] for a, b, k in zip(edges[:-1], edges[1:], count)]
     nodes = np.concatenate(parts + [[hi]])
     nodes[0], nodes[-1] = lo, hi
-    return nodes
+    # fillers of an interval a few ulps wide (a range far from 0) round onto each other
+    unique: Array = np.unique(nodes)
+    return unique
 
 
 def _mib(n: float) -> str:

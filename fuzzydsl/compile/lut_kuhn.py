@@ -46,7 +46,8 @@ def firing_nodes(var: object, sub: int = 2, smooth_nodes: int = 17) -> Array:
         parts.append(np.linspace(a, b, k + 1)[:-1])
     nodes = np.concatenate(parts + [[hi]])
     nodes[0], nodes[-1] = lo, hi
-    return nodes
+    unique: Array = np.unique(nodes)  # cells a few ulps wide round onto each other
+    return unique
 
 
 def flips(var: object, nodes: Array) -> Array:
@@ -69,7 +70,7 @@ class Kuhn:
         self.size = values.shape[:-1]
         self.d = len(self.size)
         self.K = values.shape[-1]
-        self.flat = np.ascontiguousarray(values.reshape(-1, self.K))
+        self.flat = np.ascontiguousarray(values.reshape(int(np.prod(self.size)), self.K))
         self.axes = [np.asarray(a, dtype=np.float64) for a in axes]
         self.flip = [np.asarray(f, dtype=bool) for f in flip]
         self.winv = [1.0 / np.diff(a) for a in self.axes]

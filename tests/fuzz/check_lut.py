@@ -37,8 +37,11 @@ def disclaimer(table: Any) -> str | None:
     return None
 
 
-def check(system: Any, pts: list[dict[str, float]], seed: int) -> tuple[list[Failure], str | None]:
-    """(failures, refusal or disclaimer). A refusal/disclaimer means no bound is claimed."""
+def check(system: Any, pts: list[dict[str, float]], seed: int, form: str = "output"
+          ) -> tuple[list[Failure], str | None]:
+    """(failures, refusal or disclaimer). A refusal/disclaimer means no bound is claimed.
+    ``form`` "firing": the firing table of ``fuzzydsl.compile.lut_firing`` (the rules'
+    strengths on the same grid, the exact output stage), held to its recorded bound alike."""
     import warnings
 
     from fuzzydsl import FuzzyValueError
@@ -48,11 +51,16 @@ def check(system: Any, pts: list[dict[str, float]], seed: int) -> tuple[list[Fai
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            table = compile_lut(system, grid_for(system), seed=seed)
+            if form == "firing":
+                from fuzzydsl.compile.lut_firing import compile_firing
+
+                table = compile_firing(system, grid_for(system), seed=seed, max_bytes=1 << 24)
+            else:
+                table = compile_lut(system, grid_for(system), seed=seed)
     except CompileError as exc:
         return [], f"refused: {str(exc).splitlines()[0]}"
     except Exception as exc:  # noqa: BLE001 - the finding
-        return [Failure("lut", "exception", f"compile_lut: {type(exc).__name__}: {exc}")], None
+        return [Failure("lut", "exception", f"compile ({form}): {type(exc).__name__}: {exc}")], None
     said = disclaimer(table) or ("; ".join(str(w.message) for w in caught) if caught else None)
     rng = np.random.default_rng(seed + 7919)
     names = [v.name for v in system.inputs]

@@ -86,6 +86,11 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
             case.failures += fs
             if said:
                 case.refused["lut"] = said
+            if case.seed % (2 * lut_every) == 0:  # the firing table, on every other one
+                fs, said = check_lut.check(case.system, case.points, case.seed, form="firing")
+                case.failures += fs
+                if said:
+                    case.refused["lut firing"] = said
         if "interop" in checks:
             fs, refused = check_interop.check(case.system, case.points)
             case.failures += fs
