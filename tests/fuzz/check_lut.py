@@ -80,7 +80,13 @@ def check(system: Any, pts: list[dict[str, float]], seed: int, form: str = "outp
     except Exception as exc:  # noqa: BLE001
         return [Failure("lut", "exception", f"evaluate: {type(exc).__name__}: {exc}")], said
     fails = []
+    # a firing table's strengths are exact to rounding, so its measured error says nothing
+    # about an output that jumps (a mom tie, a foot): those it labels "not a bound" are not
+    # held to one (the output form's tables are, as before: their sample sees the jumps)
+    skip = table.unbounded_outputs() if form == "firing" else set()
     for k, o in enumerate(system.outputs):
+        if o.name in skip:
+            continue
         err = np.abs(np.asarray(got[o.name]) - np.asarray(want[o.name]))
         bound = float(table.max_error[k])
         j = int(np.argmax(err))
