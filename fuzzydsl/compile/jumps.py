@@ -27,7 +27,7 @@ coordinates of its steps (the error measurement samples them and both sides of t
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -156,3 +156,15 @@ def foot_jump(system: Any, ir: IR, o: int, fallback: np.ndarray, X: np.ndarray) 
     return Jump(f"no rule fires for output '{var.name}' at {where}: it jumps to its no-rule "
                 f"value {out.fallback:g} where the rules' supports end", var.name_span,
                 outputs=(var.name,))
+
+
+def refuse_jumps(system: Any, table: Any, bounds: Mapping[str, float]) -> None:
+    """``--max-error`` asks for a bound; where an output can jump the table has none (its error
+    near the jump is the jump's size on every grid): refuse, at the source of the jump."""
+    from .errors import located
+
+    for j in table.jumps:
+        hit = [o for o in bounds if j.outputs is None or o in j.outputs]
+        if hit:
+            raise located(system, f"--max-error cannot be guaranteed for output '{hit[0]}': "
+                          f"{j.cause}", j.span, hint=ADVICE)

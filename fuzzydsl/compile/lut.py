@@ -66,19 +66,19 @@ import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-import hashlib
 from pathlib import Path
 
 from ..inputs import warns_when_clamped
 from ..model import System
-from ..version import __version__
 from .errors import CompileError
+from .jumps import refuse_jumps as _refuse_jumps
 from .lut_file import FORMAT, FORMAT_VERSION
 from .lut_grid import (DEFAULT_BUDGET, DEFAULT_MAX_BYTES, DEFAULT_NODES, _mib, aligned_size,
                        axis_nodes, breakpoints, default_sizes, parse_bytes, parse_grid,
                        parse_max_error, table_bytes)
 from .lut_measure import measure, measurement_points, sample
 from .lut_table import LookupTable, load_lut
+from .provenance import compiler_version, source_hash
 
 __all__ = ["DEFAULT_BUDGET", "DEFAULT_MAX_BYTES", "DEFAULT_NODES", "LookupTable", "aligned_size",
            "axis_nodes", "breakpoints", "compile_lut", "compiler_version", "default_sizes",
@@ -89,20 +89,6 @@ SAFETY = 1.25  # recorded bound = SAFETY x the largest error measured between th
 MAX_REFINEMENTS = 12
 
 Array = np.ndarray
-
-
-def compiler_version() -> str:
-    return f"fuzzyc {__version__}"
-
-
-def source_hash(system: System) -> str | None:
-    """sha256 of the source file's bytes (None for a system that was not loaded from a file)."""
-    if not system.path:
-        return None
-    try:
-        return hashlib.sha256(Path(system.path).read_bytes()).hexdigest()
-    except OSError:
-        return None
 
 
 def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
@@ -158,19 +144,6 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
                         for j in found],
     }
     return table
-
-
-def _refuse_jumps(system: System, table: LookupTable, bounds: Mapping[str, float]) -> None:
-    """``--max-error`` asks for a bound; where an output can jump the table has none (its error
-    near the jump is the jump's size on every grid): refuse, at the source of the jump."""
-    from .errors import located
-    from .jumps import ADVICE
-
-    for j in table.jumps:
-        hit = [o for o in bounds if j.outputs is None or o in j.outputs]
-        if hit:
-            raise located(system, f"--max-error cannot be guaranteed for output '{hit[0]}': "
-                          f"{j.cause}", j.span, hint=ADVICE)
 
 
 def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,

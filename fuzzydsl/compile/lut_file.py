@@ -30,7 +30,7 @@ import warnings
 import zipfile
 import zlib
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Mapping
 
 import numpy as np
 
@@ -261,3 +261,18 @@ def _consistent(a: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
             if not (axis[0] == low[i] and axis[-1] == high[i] and np.all(np.diff(axis) > 0)):
                 raise _Bad(f"'nodes' of input '{meta['inputs'][i]['name']}' do not increase "
                            "strictly from its low to its high end")
+
+
+def npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    """What ``numpy.savez`` writes, with a fixed timestamp on every member: savez stamps the zip
+    entries with the current time, so two compiles of one file would differ byte for byte."""
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as z:
+        for name, a in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with z.open(info, "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
+    return buf.getvalue()

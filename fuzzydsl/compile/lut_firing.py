@@ -35,6 +35,8 @@ from ..errors import FuzzyFileError
 from ..inputs import matrix_inputs, matrix_outputs
 from ..model import System
 from .errors import CompileError
+from .jumps import refuse_jumps
+from .lut_file import npz_bytes
 from .lut_grid import DEFAULT_MAX_BYTES, _mib
 from .lut_kuhn import Kuhn, firing_nodes, flips
 from .lut_measure import EVAL_BLOCK, measurement_points
@@ -164,10 +166,8 @@ class FiringTable:
     # -- files ------------------------------------------------------------------------------------
 
     def to_bytes(self) -> bytes:
-        from .lut_table import _npz_bytes
-
         clamp = np.array([bool(v.clamp) for v in self.engine.ir.inputs])
-        return _npz_bytes({
+        return npz_bytes({
             "values": self.values, "nodes": np.concatenate(self.axes),
             "flip": np.concatenate(self.flip), "low": self.low, "high": self.high,
             "size": np.asarray(self.size, dtype=np.int64), "clamp": clamp,
@@ -280,7 +280,7 @@ def _engine_outputs(engine: Any, X: Array) -> tuple[Array, Array, Array]:
 def _build(system: System, engine: Any, axes: list[Array], seed: int, scale: float,
            jumps: Sequence[Any]) -> FiringTable:
     from .jumps import foot_jump
-    from .lut import compiler_version, source_hash
+    from .provenance import compiler_version, source_hash
 
     ir = engine.ir
     flip = [flips(v, a) for v, a in zip(system.inputs, axes)]
@@ -344,7 +344,6 @@ def compile_firing(system: System, grid: Mapping[str, int] | int | None = None, 
     (4, 6, … cells per interval) until every recorded bound holds, within ``max_bytes``."""
     from ..engine import Engine
     from .jumps import static_jumps
-    from .lut import _refuse_jumps
     from .lut_grid import axis_nodes
 
     engine = engine or Engine(system)
@@ -369,7 +368,7 @@ def compile_firing(system: System, grid: Mapping[str, int] | int | None = None, 
                                hint="use a coarser --grid, raise --max-bytes or use --form "
                                     "output")
         table = _build(system, engine, axes, seed, measure_scale, jumps)
-        _refuse_jumps(system, table, bounds)  # type: ignore[arg-type]  # the same .jumps
+        refuse_jumps(system, table, bounds)
         if log is not None:
             log(table.summary())
         failing = [(o, table.max_error[k], bounds[o]) for k, o in enumerate(table.output_names)

@@ -8,8 +8,6 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .lut_table import LookupTable
-
 N_CENTRES = 100_000
 N_EDGES = 30_000
 N_RANDOM = 100_000
@@ -130,7 +128,7 @@ def measurement_points(axes: Sequence[Array], seed: int, scale: float = 1.0,
     return np.concatenate(parts, axis=1), slice(start, start + n_r)
 
 
-def measure(table: LookupTable, engine: Any, seed: int, scale: float = 1.0,
+def measure(table: Any, engine: Any, seed: int, scale: float = 1.0,
             steps: Sequence[tuple[int, float]] = ()) -> tuple[Array, Array, int, Array, Array]:
     """(max, rms, n_points, fallback, X) of |table − engine| per output between the nodes, with
     the engine's no-rule flags (n_outputs, N) at the points X (d, N)."""

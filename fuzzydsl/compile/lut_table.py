@@ -13,6 +13,7 @@ from pathlib import Path
 from ..errors import FuzzyFileError, FuzzyValueError, Span
 from ..inputs import InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays
 from .atomic import write_bytes
+from .lut_file import npz_bytes as _npz_bytes
 from .lut_file import read_table
 from .lut_grid import _mib
 from .lut_interp import Interpolator, ScalarPath
@@ -173,21 +174,6 @@ class LookupTable:
     def save(self, path: str | Path) -> None:
         """Write the table as .npz atomically (an earlier file stays intact if this fails)."""
         write_bytes(path, self.to_bytes())
-
-
-def _npz_bytes(arrays: Mapping[str, Array]) -> bytes:
-    """What ``numpy.savez`` writes, with a fixed timestamp on every member: savez stamps the zip
-    entries with the current time, so two compiles of one file would differ byte for byte."""
-    import io
-    import zipfile
-
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as z:
-        for name, a in arrays.items():
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            with z.open(info, "w", force_zip64=True) as f:
-                np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
-    return buf.getvalue()
 
 
 def load_lut(path: str | Path) -> LookupTable:
