@@ -12,6 +12,9 @@ Rows (each compiled here, then measured on points none of them was built on):
   beyond it, to show how the error falls with the cell width;
 * ``firing, multilinear``: the rules' strengths on the firing grid, multilinear, then the exact
   output stage;
+* ``firing per input group``: the same, one table per group of rules reading the same inputs,
+  each over those inputs alone (a measurement of how much smaller the decomposition is; not
+  shipped);
 * ``firing, simplex``: ``--form firing``, what ships.
 
 The error columns are max |table − engine| in % of each output's range (the worst output), over
@@ -91,6 +94,44 @@ def output_stage(engine: Any, fire: Callable[[np.ndarray], np.ndarray]) -> Calla
     return run
 
 
+def by_input_group(system: fuzzydsl.System, engine: Any, axes: list[np.ndarray]
+                   ) -> tuple[Callable[[np.ndarray], np.ndarray], int, str]:
+    """The strengths tabulated per group of rules that read the same inputs, each table over
+    those inputs alone (the other inputs at their low end while sampling: those rules do not
+    read them), simplex-interpolated: (strengths (R, N) at X, bytes, "k groups")."""
+    from fuzzydsl.ir import OP_LOAD
+
+    ir = engine.ir
+    groups: dict[tuple[int, ...], list[int]] = {}
+    for r in range(ir.n_rules):
+        read = {int(i) for i in np.flatnonzero(ir.terms[r] >= 0)}
+        read |= {int(a) for op, a, _, _ in ir.rule_program(r) if op == OP_LOAD}
+        groups.setdefault(tuple(sorted(read)), []).append(r)
+    parts = []
+    nbytes = 0
+    lo = [float(v.low) for v in system.inputs]
+    for ins, rules in groups.items():
+        sub = [axes[i] for i in ins] or [np.array([0.0, 1.0])]
+        size = tuple(len(a) for a in sub)
+        idx = np.unravel_index(np.arange(int(np.prod(size))), size)
+        pts = {v.name: np.full(idx[0].shape, lo[i]) for i, v in enumerate(system.inputs)}
+        for k, i in enumerate(ins):
+            pts[system.inputs[i].name] = sub[k][idx[k]]
+        w = engine.evaluate(pts, firing=True).firing[:, rules].reshape(size + (len(rules),))
+        nbytes += w.nbytes
+        kuhn = Kuhn(w, sub, [flips(system.inputs[i], a) for i, a in zip(ins, sub)])
+        parts.append((list(ins), np.array(rules), kuhn))
+
+    def fire(X: np.ndarray) -> np.ndarray:
+        out = np.zeros((ir.n_rules, X.shape[1]))
+        for ins, rules, kuhn in parts:
+            Z = X[ins] if ins else np.zeros((1, X.shape[1]))
+            out[rules] = kuhn(Z)
+        return out
+
+    return fire, nbytes, f"{len(groups)} groups"
+
+
 def rate(fn: Callable[[np.ndarray], object], X: np.ndarray, budget: float) -> float:
     fn(X)
     best, spent, runs = float("inf"), 0.0, 0
@@ -148,6 +189,9 @@ def main() -> None:
     ml = Interpolator(fvalues, faxes, uniform)
     rows.append(("firing, multilinear + exact output stage",
                  "x".join(str(len(a)) for a in faxes), fvalues.nbytes, output_stage(engine, ml)))
+    grouped, gbytes, gdesc = by_input_group(system, engine, faxes)
+    rows.append((f"firing per input group ({gdesc}), simplex + exact",
+                 "per group", gbytes, output_stage(engine, grouped)))
     shipped = compile_firing(system)
     rows.append(("firing, simplex + exact output stage (--form firing)",
                  "x".join(map(str, shipped.size)), shipped.nbytes, shipped.evaluate_array))
