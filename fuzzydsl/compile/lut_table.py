@@ -178,7 +178,9 @@ class LookupTable:
 
 def load_lut(path: str | Path) -> LookupTable:
     """Read a table written by ``fuzzyc compile --target lut`` (or ``LookupTable.save``); any
-    file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first)."""
+    file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first). A
+    ``--form firing`` file gives a ``lut_firing.FiringTable``: the same ``evaluate``,
+    ``evaluate_array``, names, ``max_error`` and ``summary``, but no ``values`` of outputs."""
     p = str(path)
     data, meta = read_table(p)
     if meta.get("form") == "firing":  # rule strengths + the exact output stage
