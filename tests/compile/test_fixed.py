@@ -34,7 +34,16 @@ from fixed_systems import random_fixed_system  # noqa: E402
 from random_systems import random_system  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-RULES = sorted((ROOT / "rules").glob("*.fz"))
+def _type2(path: Path) -> bool:
+    """Interval type-2 rule bases (rules/avoidance_type2.fz) are refused by this backend,
+    located; tests/type2/ checks them through the type-2 engine, C exact mode and .fis."""
+    from fuzzydsl.parser import parse
+    from fuzzydsl.type2.fou import is_type2
+
+    return is_type2(parse(path.read_text(encoding="utf-8")))
+
+
+RULES = sorted(p for p in (ROOT / "rules").glob("*.fz") if not _type2(p))
 SYSTEMS = sorted((ROOT / "tests" / "systems").glob("*.fz"))
 POINTS = 3000
 _TABLE1 = generate_fixed(load(str(ROOT / "rules" / "fuzzy_pi.fz")))
@@ -327,11 +336,15 @@ def test_sugeno_bound_catches_a_moved_term(tmp_path: Path) -> None:
 
 def test_sugeno_corners_hand_computed(tmp_path: Path) -> None:
     """Where one rule fires alone, the C gives that term's value: read off the .fz by hand."""
-    speed = load(str(ROOT / "rules" / "nav_speed.fz"))  # v in [0, 0.3]
+    speed = load(str(ROOT / "rules" / "nav_speed.fz"))  # v in [0, 0.3]; inputs d, e, k
     rows = run_codes(build(speed, generate_fixed(speed), tmp_path),
-                     np.array([[F.CODE_MAX, 0], [F.CODE_MAX, F.CODE_MAX], [0, 0]]))
-    # d = 3, e = 0: Far/Small, Fast = 0.3; e = 3.2: FastTurn = 0.2; d = 0: Creep = a·0 = 0
-    assert rows[:, 0].tolist() == [65535, round(0.2 / 0.3 * 65535), 0]
+                     np.array([[F.CODE_MAX, 0, 0], [F.CODE_MAX, F.CODE_MAX, 0], [F.CODE_MAX, 0, F.CODE_MAX],
+                               [0, 0, 0]]))
+    # d = 3, e = 0, k = 0: Far/Small/Gentle, Cruise; e = 3.2: Far/Large, Lagging; k = 10:
+    # Far/Small/Sharp, Turning; d = 0, e = 0: Near/Small, Creep = a·0 + c = c
+    v = {t.name: t.params for t in speed.outputs[0].terms}
+    want = np.array([v["Cruise"][0], v["Lagging"][0], v["Turning"][0], v["Creep"][-1]]) / 0.3 * 65535
+    assert np.all(np.abs(rows[:, 0] - want) <= 0.5)
     heading = load(str(ROOT / "rules" / "nav_heading.fz"))  # w in [-1, 1]
     (tmp_path / "h").mkdir()
     rows = run_codes(build(heading, generate_fixed(heading), tmp_path / "h"),
