@@ -97,6 +97,9 @@ def test_the_recorded_bound_holds_on_fresh_points(path: Path) -> None:
     except CompileError as exc:
         assert "more than --max-bytes" in str(exc)  # too many rules x nodes: said so
         return
+    except fuzzydsl.FuzzyValueError as exc:  # what the type-1 engine cannot run, refused so
+        assert "type-2" in str(exc)
+        return
     err = errors(system, table, fresh(system, 8_000, seed=21))
     width = table.out_high - table.out_low
     if table.meta["error"]["kind"] == "estimate":
