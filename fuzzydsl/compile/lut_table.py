@@ -13,6 +13,7 @@ from pathlib import Path
 from ..errors import FuzzyFileError, FuzzyValueError, Span
 from ..inputs import InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays
 from .atomic import write_bytes
+from .lut_file import npz_bytes as _npz_bytes
 from .lut_file import read_table
 from .lut_grid import _mib
 from .lut_interp import Interpolator, ScalarPath
@@ -175,26 +176,17 @@ class LookupTable:
         write_bytes(path, self.to_bytes())
 
 
-def _npz_bytes(arrays: Mapping[str, Array]) -> bytes:
-    """What ``numpy.savez`` writes, with a fixed timestamp on every member: savez stamps the zip
-    entries with the current time, so two compiles of one file would differ byte for byte."""
-    import io
-    import zipfile
-
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as z:
-        for name, a in arrays.items():
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            with z.open(info, "w", force_zip64=True) as f:
-                np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
-    return buf.getvalue()
-
-
 def load_lut(path: str | Path) -> LookupTable:
     """Read a table written by ``fuzzyc compile --target lut`` (or ``LookupTable.save``); any
-    file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first)."""
+    file that is not one is a one-line ``FuzzyFileError`` (``lut_file`` checks it first). A
+    ``--form firing`` file gives a ``lut_firing.FiringTable``: the same ``evaluate``,
+    ``evaluate_array``, names, ``max_error`` and ``summary``, but no ``values`` of outputs."""
     p = str(path)
     data, meta = read_table(p)
+    if meta.get("form") == "firing":  # rule strengths + the exact output stage
+        from .lut_firing import from_file
+
+        return from_file(data, meta, p)  # type: ignore[return-value]  # the same interface
     nodes = data.get("nodes")  # version 1: uniform axes
     axes = [] if nodes is None else np.split(nodes.astype(np.float64),
                                                np.cumsum(data["size"])[:-1])
