@@ -36,13 +36,16 @@ class _Ignores:
         return _Ignores(self.specs + [(folder, spec)]) if spec is not None else self
 
     def ignores(self, path: Path, is_dir: bool) -> bool:
-        for base, spec in self.specs:
+        # as git: the deepest .gitignore with a pattern that matches decides, so a subfolder's
+        # "!keep.fz" re-includes what a parent's "*.fz" ignored (within a file, the last match)
+        for base, spec in reversed(self.specs):
             try:
                 rel = path.relative_to(base).as_posix()
             except ValueError:
                 continue
-            if spec.match_file(rel + "/" if is_dir else rel):
-                return True
+            decision = spec.check_file(rel + "/" if is_dir else rel).include
+            if decision is not None:
+                return decision
         return False
 
 
