@@ -214,6 +214,42 @@ HEDGES: dict[str, Hedge] = {
 }
 
 
+def hedge_chain(mu: Array, names: Iterable[str]) -> Array:
+    """The hedges and ``not`` of one literal applied to μ, innermost first, each step carrying the
+    pair (v, c) with c = 1 − v computed without cancellation.
+
+    ``not extremely T`` near μ = 1 is 2(1 − μ)², not 1 − (1 − 2(1 − μ)²): the second rounds to 0
+    once (1 − μ)² < 2⁻⁵⁴, so a rule that should fire weakly would not fire at all (issue 11). So
+    every hedge also gives its complement from (v, c): very 1 − v² = c(1 + v), somewhat
+    1 − √v = c / (1 + √v), extremely/seldom their other branch; ``not`` swaps the two. c starts as
+    1 − μ (exact for μ ≥ ½). The C backend emits the same steps (``compile/c/firing.py``)."""
+    v = np.asarray(mu, dtype=float)
+    c = 1.0 - v
+    for name in names:
+        if name == "not":
+            v, c = c, v
+        elif name == "any":
+            v, c = np.ones_like(v), np.zeros_like(v)
+        elif name == "very":
+            v, c = v * v, c * (1.0 + v)
+        elif name == "somewhat":
+            r = np.sqrt(v)
+            v, c = r, c / (1.0 + r)
+        elif name == "extremely":
+            low = v <= 0.5
+            v, c = (np.where(low, 2.0 * v * v, 1.0 - 2.0 * c * c),
+                    np.where(low, 1.0 - 2.0 * v * v, 2.0 * c * c))
+        elif name == "seldom":
+            low = v <= 0.5
+            with np.errstate(invalid="ignore"):
+                lo_v = np.sqrt(0.5 * v)
+                hi_c = np.sqrt(0.5 * c)
+            v, c = np.where(low, lo_v, 1.0 - hi_c), np.where(low, 1.0 - lo_v, hi_c)
+        else:
+            raise KeyError(name)
+    return v
+
+
 def fold(norm: Norm, operands: Iterable[Array]) -> Array:
     """norm(norm(a, b), c) …: every t-norm and s-norm here is associative and commutative, so the
     order of the operands does not change the result."""

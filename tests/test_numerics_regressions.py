@@ -639,3 +639,181 @@ def test_exact_centroid_matches_rationals_at_every_level_and_batch_size(terms, l
         for k in range(len(terms)):
             pts[f"x{k}"][n // 2] = 1.0
         assert engine.evaluate(pts)["y"][n // 2] == one, n
+
+
+# --- hedges: 'not' of a hedged degree near 1 keeps its value (no 1 − (1 − ε) cancellation) ----
+
+NOT_EXTREMELY = """system g102 {}
+input x1 [1000, 1010] { t1 = triangle(1000, 1005, 1010) }
+output y0 [-3000000000000, 3000000000000] { t3 = constant(3000000000000) }
+rules { if x1 is not extremely t1 then y0 is t3 }
+"""
+X_1ULP = float(np.nextafter(1005.0, np.inf))
+
+
+def test_known_engine_102_not_extremely_fires_weakly() -> None:
+    """tests/fuzz/known engine-102: μ = 1 − 2.3e-14 one ulp past the peak; extremely μ =
+    1 − 2(1 − μ)² rounds to 1, so 1 − extremely μ gave 0 ("nothing fired", the default) where
+    the exact strength is 2(1 − μ)² ≈ 1e-27 and the weighted average is the rule's 3e12."""
+    system = fuzzydsl.loads(NOT_EXTREMELY)
+    ev = system.evaluate({"x1": X_1ULP}, firing=True)
+    mu = Q(float(membership.triangle(np.array([X_1ULP]), 1000, 1005, 1010)[0]))
+    want = 2 * (1 - mu) ** 2
+    assert not ev.fallback["y0"] and ev["y0"] == 3e12
+    assert abs(Q(ev.firing[0]) - want) <= 4 * EPS * want
+    batch = Engine(system).evaluate({"x1": np.array([X_1ULP, 1005.0, 1002.0])})
+    assert batch["y0"][0] == 3e12
+
+
+@needs_cc
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_known_engine_102_in_generated_c(real, tmp_path) -> None:
+    """The C carries the same complement: it fires one float/double past the peak as well."""
+    system = fuzzydsl.loads(NOT_EXTREMELY)
+    x = X_1ULP if real == "double" else float(np.nextafter(np.float32(1005.0), np.float32(2e3)))
+    got = CBuild(system, real, tmp_path)(np.array([[x]]))[0, 0]
+    assert got == pytest.approx(3e12, rel=1e-6)
+
+
+def _exact_chain(mu: float, chain: list[str]) -> tuple[Any, Any]:
+    """The hedge chain in 60-digit arithmetic on the double μ (the reference's semantics), and
+    the smallest nonzero value on the way (below 2⁻¹⁰²² doubles lose relative accuracy)."""
+    import mpmath
+
+    with mpmath.workdps(60):
+        v = mpmath.mpf(mu)
+        least = v if v > 0 else mpmath.mpf(1)
+        for h in chain:
+            if h == "not":
+                v = 1 - v
+            elif h == "any":
+                v = mpmath.mpf(1)
+            elif h == "very":
+                v = v * v
+            elif h == "somewhat":
+                v = mpmath.sqrt(v)
+            elif h == "extremely":
+                v = 2 * v * v if v <= 0.5 else 1 - 2 * (1 - v) ** 2
+            else:  # seldom
+                v = mpmath.sqrt(v / 2) if v <= 0.5 else 1 - mpmath.sqrt((1 - v) / 2)
+            if 0 < v < least:
+                least = v
+            if 0 < 1 - v < least:
+                least = 1 - v
+        return v, least
+
+
+def _near_edges() -> st.SearchStrategy[float]:
+    """Degrees anywhere, and within a few ulps or a tiny distance of 0, ½ and 1."""
+    def ulps(base: float, k: int) -> float:
+        return float(np.clip(base + k * np.spacing(base if base else 1.0), 0.0, 1.0))
+
+    return st.one_of(st.floats(0, 1),
+                     st.builds(ulps, st.sampled_from([0.5, 1.0]), st.integers(-40, 40)),
+                     st.builds(lambda e: 1.0 - 2.0 ** -e, st.integers(1, 60)),
+                     st.floats(0, 1e-10))
+
+
+@SETTINGS_N(400)
+@given(_near_edges(), st.lists(st.sampled_from(["very", "somewhat", "extremely", "seldom"]),
+                               max_size=3), st.booleans())
+def test_hedge_chains_are_accurate_relative_to_their_value(mu, hedges, negated) -> None:
+    """norms.hedge_chain (the engine's literal rows) against 60-digit arithmetic: within a few
+    roundings *relative to the result*, so a degree 1e-27 is not 0 (the old step-by-step
+    1 − v lost everything below 2⁻⁵³). Chains whose values (or complements) pass below the
+    normal doubles are left out: there a double has no relative accuracy to keep."""
+    import mpmath
+
+    chain = hedges + (["not"] if negated else [])
+    got = float(norms.hedge_chain(np.array([mu]), chain)[0])
+    want, least = _exact_chain(mu, chain)
+    assume(least >= 2.0 ** -1000)
+    assert 0.0 <= got <= 1.0
+    with mpmath.workdps(60):
+        err = abs(mpmath.mpf(got) - want)
+        assert err <= 64 * EPS * want, (mu, chain, got, float(want))
+
+
+def test_hedge_chain_matches_the_single_hedges_away_from_one() -> None:
+    """Where no complement is involved the chain is the plain hedge, bit for bit."""
+    x = np.linspace(0, 1, 1001)
+    for h in ("very", "somewhat", "extremely", "seldom", "any"):
+        assert np.array_equal(norms.hedge_chain(x, [h]), norms.HEDGES[h](x)) or h in (
+            "extremely", "seldom")  # their upper branch now reads the carried complement
+        assert np.max(np.abs(norms.hedge_chain(x, [h]) - norms.HEDGES[h](x))) <= 4 * EPS
+
+
+# --- mom / som / lom / bisector: near-ties decided on exact values ----------------------------
+
+TIES = {
+    # tests/fuzz/known engine-35: algebraic sum 0.97 ⊕ 1.4e-16 rounds to 0.97, mom averaged
+    # both plateaus (-14) where the exact maximum is the second one's (24)
+    "engine-35": ("""system g35 { defuzzifier = mom  aggregation = algebraic_sum }
+input x0 [-2.5, 2.5] { t1 = triangle(-2, -0.8, 0.8)  t2 = triangle(-0.8333333333333333, 0.8, 2) }
+output y0 [-100, 100] { t0 = trapezoid(-100, -20, 50, 100)  t1 = trapezoid(-5, -5, 50, 70) }
+rules { if x0 is t1 then y0 is t0
+        if x0 is t2 then y0 is t1 }""", {"x0": -0.8333333333333331}),
+    # engine-4: hamacher_product of a 5.6e-17 level is increasing in μ but rounds flat; som
+    # took the first of the rounded maxima (-0.44) instead of the true maximum
+    "engine-4": ("""system g4 { implication = hamacher_product  defuzzifier = som }
+input x1 [-1, 1] { t1 = trapezoid(-0.5, 0.5, 1, 1) }
+output y1 [-0.56, 3.14] { NB = triangle(-0.6, 1, 2) }
+rules { if x1 is t1 then y1 is NB }""", {"x1": -0.49999999999999994}),
+    # engine-153: a 1e-300 weight (the weak-level path), bisector's half reached exactly
+    "engine-153": ("""system g153 { resolution = 100 }
+input x1 [-100, 100] { t6 = trapezoid(66.7, 100, 100, 100) }
+output y0 [0, 1] defuzzifier bisector { t0 = trapezoid(0, 0.8, 0.9, 1) }
+rules { if x1 is not t6 then y0 is t0 weight 1e-300 }""", {"x1": 74.88434179760992}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(TIES))
+def test_known_sampled_near_ties_agree_with_the_exact_reference(name: str) -> None:
+    """The reproducers of tests/fuzz/known against the exact reference (tests/fuzz/reference,
+    Fractions, no engine code), one point and inside a batch."""
+    sys.path.insert(0, str(ROOT))
+    from tests.fuzz.reference import Reference
+
+    text, point = TIES[name]
+    system = fuzzydsl.loads(text)
+    out = system.outputs[0]
+    want = Reference(system).evaluate(point).outputs[out.name].value
+    scale = out.high - out.low
+    assert abs(system.evaluate(point)[out.name] - float(want)) <= 1e-9 * scale
+    rng = np.random.default_rng(3)
+    cols = {k: np.concatenate([rng.uniform(v - 1e-3, v + 1e-3, 40), [v]]) for k, v in point.items()}
+    got = Engine(system).evaluate(cols)[out.name][-1]
+    assert abs(got - float(want)) <= 1e-9 * scale
+
+
+TIE_IMPLICATIONS = ["prod", "hamacher_product", "einstein_product", "bounded_difference"]
+TIE_AGGREGATIONS = ["max", "probor", "sum", "bounded_sum", "einstein_sum", "hamacher_sum"]
+
+
+@SETTINGS_N(60)
+@given(st.sampled_from(TIE_IMPLICATIONS), st.sampled_from(TIE_AGGREGATIONS),
+       st.sampled_from(["mom", "som", "lom", "bisector"]),
+       st.one_of(st.just(0.0), st.floats(-0.9, -1e-3), st.floats(1e-3, 0.9)),
+       st.floats(0.05, 0.9), st.integers(-3, 3),
+       st.sampled_from([21, 33, 101]))
+def test_sampled_maxima_at_term_feet_agree_with_the_exact_reference(impl, agg, how, a, width,
+                                                                    ulps, n) -> None:
+    """Two overlapping terms, points a few ulps from a foot (degrees ~1e-16 next to ~1): the
+    ties rounding creates are decided as the exact reference decides them. (Feet far from 0
+    only: the reference rounds its rationals at 2⁻⁵¹² relative, so it cannot see a 1e-247
+    degree next to 1 either.)"""
+    sys.path.insert(0, str(ROOT))
+    from tests.fuzz.reference import Reference
+
+    b = min(a + width, 0.95)
+    assume(b > a)
+    text = (f"system t {{ implication = {impl}  aggregation = {agg}  resolution = {n} }}\n"
+            f"input x [-1, 1] {{ p = triangle(-1, {_num(a)}, {_num(b)})  "
+            f"q = triangle({_num(a)}, {_num(b)}, 1) }}\n"
+            f"output y [0, 1] defuzzifier {how} {{ lo = trapezoid(0, 0.1, 0.6, 0.8)  "
+            f"hi = trapezoid(0.2, 0.3, 0.7, 1) }}\n"
+            f"rules {{ if x is p then y is lo\n  if x is q then y is hi }}\n")
+    system = fuzzydsl.loads(text)
+    x = float(a + ulps * np.spacing(a if a else 1.0))
+    want = Reference(system).evaluate({"x": x}).outputs["y"].value
+    assert abs(system.evaluate({"x": x})["y"] - float(want)) <= 1e-9, (x, text)

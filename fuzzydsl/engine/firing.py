@@ -93,10 +93,7 @@ class InputPlan:
         for t in self.other:
             out[t] = membership(self.var.shape(t), self.var.term_params(t), x)
         for (t, ch), k in self.derived.items():
-            mu = out[t]
-            for name in self.chains[ch]:
-                mu = norms.HEDGES[name](mu)
-            out[k] = mu
+            out[k] = norms.hedge_chain(out[t], self.chains[ch])
         out[self.one] = 1.0
         out[self.zero] = 0.0
         return out

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defuzz, norms
-from ..defuzz import pairwise
+from ..defuzz import pairwise, ties
 from ..ir import IR, OutputIR
 from ..membership import evaluate as membership
 from .firing import UFUNCS
@@ -84,6 +84,10 @@ class OutputPlan:
         self.samples = np.array([membership(s, p, self.x) for s, p in shapes])  # (T, R)
         self.columns = self.samples[:, :, None]  # (T, R, 1): term t's samples as a column
         self.sampled_defuzz = defuzz.SAMPLED[self.out.defuzzifier]
+        # near-ties of mom/som/lom/bisector decided on exact values (``defuzz.ties``)
+        self.ties = (ties.Exact(self.x, self.samples, shapes, self.rules, self.rule_terms, self.impl,
+                                self.agg, self.out.defuzzifier)
+                     if ties.applies(self.out.defuzzifier, self.impl, self.agg) else None)
         self.block = max(1, min(CHUNK, SAMPLED_BLOCK // resolution))
         support: dict[int, tuple[int, int]] = {}  # the terms with a nonzero sample
         for t, row in enumerate(self.samples):
@@ -174,15 +178,20 @@ class OutputPlan:
         else:
             v = firing
         if n <= self.block:
-            value, ok = self.sampled_defuzz(self.x, self.aggregate(v, ws), ws)
+            mu = self.aggregate(v, ws)
+            value, ok = self.sampled_defuzz(self.x, mu, ws)
+            if self.ties is not None:
+                self.ties.refine(firing, mu, value, ok)
         else:
             value = ws(self, "value", (n,))
             ok = ws(self, "ok", (n,), bool)
             size = -(-n // -(-n // self.block))  # equal blocks: 2048 → 2 × 1024, not 1297 + 751
             for s in range(0, n, size):
                 e = min(n, s + size)
-                value[s:e], ok[s:e] = self.sampled_defuzz(self.x, self.aggregate(v[:, s:e], ws),
-                                                          ws)
+                mu = self.aggregate(v[:, s:e], ws)
+                value[s:e], ok[s:e] = self.sampled_defuzz(self.x, mu, ws)
+                if self.ties is not None:
+                    self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e])
         own = v[self.rules] if self.kind == "rules" else v  # this output's levels
         if self.rescalable and len(own):
             top = np.max(own, axis=0)
@@ -190,10 +199,11 @@ class OutputPlan:
             if weak.any():
                 cols = np.flatnonzero(weak)
                 value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),
-                                                   defuzz.level_scale(own[:, cols]))
+                                                   defuzz.level_scale(own[:, cols]),
+                                                   firing[:, cols])
         return value, ok
 
-    def _weak(self, v: Array, scale: Array) -> tuple[Array, Array]:
+    def _weak(self, v: Array, scale: Array, firing: Array) -> tuple[Array, Array]:
         """The sampled defuzzifiers of points whose levels are all below ``WEAK_LEVEL``.
 
         Centroid, bisector and the maxima depend on μ only up to a positive factor, so μ is
@@ -206,6 +216,8 @@ class OutputPlan:
         else:
             mu = self.aggregate(v, defuzz.Workspace()) * scale
         value, ok = self.sampled_defuzz(self.x, mu, defuzz.Workspace())
+        if self.ties is not None:
+            self.ties.refine(firing, mu, value, ok)
         return value.copy(), ok.copy()
 
     def aggregate(self, v: Array, ws: defuzz.Workspace) -> Array:

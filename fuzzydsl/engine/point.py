@@ -124,10 +124,7 @@ def _rows(plan: InputPlan, x: float) -> list[float]:
         for t in plan.other:
             out[t] = float(membership(plan.var.shape(t), plan.var.term_params(t), col)[0])
         for (t, ch), k in plan.derived.items():
-            mu_a: Array = np.array([out[t]])
-            for name in plan.chains[ch]:
-                mu_a = norms.HEDGES[name](mu_a)
-            out[k] = float(mu_a[0])
+            out[k] = float(norms.hedge_chain(np.array([out[t]]), plan.chains[ch])[0])
     out[plan.one] = 1.0
     return out
 

@@ -121,6 +121,34 @@ class Firing(GenBase):
         self.needs.add(f"h_{name}")
         return f"fz_h_{name}({e})"
 
+    def chain(self, e: str, mods: list[str]) -> str:
+        """The hedges and ``not`` of a literal on the degree e: ``norms.hedge_chain``'s steps,
+        each carrying the value and its complement 1 − value computed without cancellation
+        (``not extremely`` near 1 is 2(1 − μ)², not 1 − (1 − 2(1 − μ)²) = 0)."""
+        n, sqrt = self.num, self.num.fn("sqrt")
+        v, c = e, f"({n(1)} - {e})"
+        for mod in mods:
+            if mod == "not":
+                v, c = c, v
+            elif mod == "any":
+                v, c = n(1), n(0)
+            elif mod == "very":
+                v, c = f"({v} * {v})", f"({c} * ({n(1)} + {v}))"
+            elif mod == "somewhat":
+                r = f"{sqrt}({v})"
+                v, c = r, f"({c} / ({n(1)} + {r}))"
+            elif mod == "extremely":
+                low = f"{v} <= {n(0.5)}"
+                vv, cc = f"{n(2)} * {v} * {v}", f"{n(2)} * {c} * {c}"
+                v, c = (f"({low} ? {vv} : {n(1)} - {cc})", f"({low} ? {n(1)} - {vv} : {cc})")
+            elif mod == "seldom":
+                low = f"{v} <= {n(0.5)}"
+                lv, hc = f"{sqrt}({n(0.5)} * {v})", f"{sqrt}({n(0.5)} * {c})"
+                v, c = (f"({low} ? {lv} : {n(1)} - {hc})", f"({low} ? {n(1)} - {lv} : {hc})")
+            else:
+                raise CompileError(f"unknown hedge {mod!r}")
+        return v
+
     def norm(self, kind: str, name: str, a: str, b: str) -> str:
         key = f"{kind}_{name}"
         if key in ("t_prod",):
@@ -156,8 +184,7 @@ class Firing(GenBase):
                 if "any" in mods:  # 'any' ignores what came before it: μ ↦ 1
                     last = len(mods) - 1 - mods[::-1].index("any")
                     e, mods = self.num(1), mods[last + 1:]
-                for mod in mods:
-                    e = self.hedge(mod, e)
+                e = self.chain(e, mods)
                 name = f"m{i}_{t}_c{ch}"
                 lines.append(f"const {self.real} {name} = {e};")
                 self.rows[(i, t, ch)] = name

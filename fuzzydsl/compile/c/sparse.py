@@ -290,8 +290,7 @@ class Sparse(Outputs):
                 if "any" in mods:  # as inputs_code: 'any' ignores what came before it
                     last = len(mods) - 1 - mods[::-1].index("any")
                     e, mods = n(1), mods[last + 1:]
-                for mod in mods:
-                    e = self.hedge(mod, e)
+                e = self.chain(e, mods)
                 lines.append(f"const {self.real} m{i}_{t}_c{ch} = {e};")
                 self.rows[(i, t, ch)] = f"m{i}_{t}_c{ch}"
         keep = {f"w{r}" for r in other}
