@@ -817,3 +817,22 @@ def test_sampled_maxima_at_term_feet_agree_with_the_exact_reference(impl, agg, h
     x = float(a + ulps * np.spacing(a if a else 1.0))
     want = Reference(system).evaluate({"x": x}).outputs["y"].value
     assert abs(system.evaluate({"x": x})["y"] - float(want)) <= 1e-9, (x, text)
+
+
+def test_known_engine_45_subnormal_level_with_a_non_max_aggregation() -> None:
+    """tests/fuzz/known engine-45: x = 5e-324 gives a 1.5e-323 level; prod with the output term
+    made products of a few subnormal units, so the centroid was 0.3 where the exact one is
+    0.267. With one rule firing every aggregation is scale-free (S(0, μ) = μ), so the weak-level
+    rescaling applies to drastic_sum & co. there as well."""
+    sys.path.insert(0, str(ROOT))
+    from tests.fuzz.reference import Reference
+
+    for agg in ("drastic_sum", "probor", "einstein_sum", "hamacher_sum", "nilpotent_maximum"):
+        system = fuzzydsl.loads(f"""system g45 {{ implication = prod  aggregation = {agg} }}
+        input x2 [0, 1] {{ t1 = triangle(0, 0.3, 0.7) }}
+        output y1 [-1, 1] {{ t2 = triangle(-1, 0.8, 1) }}
+        rules {{ if x2 is t1 then y1 is t2 }}""")
+        want = float(Reference(system).evaluate({"x2": 5e-324}).outputs["y1"].value)
+        assert abs(system.evaluate({"x2": 5e-324})["y1"] - want) <= 2e-9, agg
+        batch = Engine(system).evaluate({"x2": np.array([0.5, 5e-324, 0.1])})["y1"]
+        assert abs(batch[1] - want) <= 2e-9, agg

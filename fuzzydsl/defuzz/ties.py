@@ -24,6 +24,7 @@ F = Fraction
 ZERO, ONE = F(0), F(1)
 #: relative closeness (per rule, plus a margin) below which the doubles cannot decide
 CLOSE = 2.0 ** -46
+SUBNORMAL = 2.0 ** -1074  # the spacing of the subnormal doubles (absolute, per rounding)
 
 
 def _hamacher_t(a: F, b: F) -> F:
@@ -108,6 +109,7 @@ class Exact:
         self.agg = AGGREGATIONS[aggregation]
         self.how = defuzzifier
         self.close = CLOSE * (len(self.rules) + 4)
+        self.floor = SUBNORMAL * (len(self.rules) + 4)
 
     def _values(self, w: list[F], ks: Array) -> list[F]:
         """Exact μ at the samples ks for the rules' exact strengths w (0 where none fired)."""
@@ -148,7 +150,8 @@ class Exact:
             self._bisector(firing, mu, value, ok)
             return
         top = np.max(mu, axis=0)
-        near = mu >= (top * (1.0 - self.close))[None, :]
+        # relative slack for the roundings, and absolute slack for subnormals (which have none)
+        near = mu >= (top * (1.0 - self.close) - self.floor)[None, :]
         for j in np.flatnonzero(ok & (np.count_nonzero(near, axis=0) >= 2)):
             ks = np.flatnonzero(near[:, j])
             w = [F(float(firing[r, j])) for r in self.rules]
@@ -165,7 +168,7 @@ class Exact:
     def _bisector(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
         cs = np.cumsum(mu, axis=0)
         total = cs[-1]
-        slack = total * (self.close * mu.shape[0])
+        slack = total * (self.close * mu.shape[0]) + self.floor * mu.shape[0]
         gap = np.abs(cs - 0.5 * total)
         for j in np.flatnonzero(ok & np.any(gap <= slack[None, :], axis=0)):
             w = [F(float(firing[r, j])) for r in self.rules]

@@ -97,6 +97,8 @@ class OutputPlan:
         self.ufunc = UFUNCS.get(norms.TNORMS[self.impl])  # min/prod in place, else None
         # scale-free exactly: min (exact) or prod (linear) implication, max or sum aggregation
         self.rescalable = self.impl in ("min", "prod") and self.agg in ("max", "sum")
+        # any aggregation is scale-free where a single rule fires: S(0, μ) = μ for all of them
+        self.rescalable_one = self.impl in ("min", "prod")
         if self.agg == "max":
             # max_r I(w_r, m) = I(max_r w_r, m) (t-norms are monotone): one pass per term, on
             # its support. The first term to reach a sample writes I there directly; later ones
@@ -193,9 +195,11 @@ class OutputPlan:
                 if self.ties is not None:
                     self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e])
         own = v[self.rules] if self.kind == "rules" else v  # this output's levels
-        if self.rescalable and len(own):
+        if self.rescalable_one and len(own):
             top = np.max(own, axis=0)
             weak = (top > 0) & (top < WEAK_LEVEL)
+            if not self.rescalable:
+                weak &= np.count_nonzero(own, axis=0) <= 1
             if weak.any():
                 cols = np.flatnonzero(weak)
                 value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),

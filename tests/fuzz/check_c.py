@@ -242,8 +242,22 @@ def check(built: Built, pts: list[dict[str, float]], result: dict[str, Any],
                                      f"C {float(got[i, j])!r}, engine {w!r} (|diff| "
                                      f"{abs(got[i, j] - w):.3g} > {tol:g}·{scale:.3g})",
                                      o.name, point, w, float(got[i, j]),
-                                     construct=_construct(system, o)))
+                                     construct=_construct(system, o), tie=_tie(system, point)))
     return fails
+
+
+def _tie(system: Any, point: dict[str, float]) -> str:
+    """The reference's tie label at the point: the engine decides sampled near-ties on exact
+    values (``fuzzydsl.defuzz.ties``), the C in its own arithmetic, so a C value that differs
+    there is labelled like the engine's own ties (it still fails)."""
+    from .failures import tie_note
+    from .reference import Reference
+
+    try:
+        r = Reference(system).evaluate(point)
+    except Exception:  # noqa: BLE001 - out of range, or the reference check reports it
+        return ""
+    return tie_note(r.near, r.ties)
 
 
 def _construct(system: Any, o: Any) -> str:

@@ -6,9 +6,13 @@ output on fuzzylite's midpoint grid at ``RESOLUTION`` cells, ``Engine(system,
 resolution=RESOLUTION, grid="midpoint")`` here and ``to_fll(system, resolution=RESOLUTION)``
 there. Tolerances (``scale`` = range width, or |value| when larger):
 - centroid, mom, som, lom, Sugeno: 1e-9 · scale (same samples, same sums);
-- bisector: one cell, range / RESOLUTION: we take the first cell whose running sum reaches half,
-  fuzzylite the cell whose running sum is closest to half (tests/test_peers.py), which can be the
-  neighbour;
+- bisector: we take the first cell whose running sum reaches half (MATLAB's), fuzzylite the mean
+  of the cells whose running sum is closest to half: a convention, so our aggregate is reduced
+  with fuzzylite's rule (``closest_bisector``) and compared at 1e-9 · scale like the others;
+- a value outside the tolerance where the exact reference (tests/fuzz/reference, the same grid,
+  fuzzylite's bisector) agrees with us and not with fuzzylite is a near-tie that fuzzylite's
+  rounding decided (its samples are computed with other formulas and on (k + ½)·(hi − lo)/N
+  instead of our (k + ½)·((hi − lo)/N)): not a failure, listed in ``ROUNDED``;
 - where fuzzylite says no rule fired (NaN with its default switched off), our ``fallback`` must be
   True, and False elsewhere.
 Systems the FLL exporter refuses are skipped with its reason.
@@ -96,6 +100,24 @@ def run_files(jobs: list[dict]) -> dict[str, Any]:
         return json.loads(dst.read_text(encoding="utf-8"))
 
 
+#: (output, point, pyfuzzylite, fuzzydsl) where the exact reference sided with fuzzydsl
+ROUNDED: list[tuple[str, dict[str, float], float, float]] = []
+
+
+def closest_bisector(x: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """fuzzylite 8's bisector on samples x (R,) of aggregates mu (R, N): the mean of the x_k whose
+    running sum is closest to half the total, |cumsum/total − ½| minimal (its
+    ``Bisector.defuzzify``, the same numpy operations). Ours is MATLAB's, the first x_k whose
+    running sum reaches half; the two differ by a cell, or by half a run of zeros where the half
+    falls at the start of one, which is a convention, not a defect."""
+    area = np.cumsum(mu, axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dist = np.abs(area / area[-1:] - 0.5)
+        at = dist == np.min(dist, axis=0, keepdims=True)
+        out: np.ndarray = (x[:, None] * at).sum(axis=0) / at.sum(axis=0)
+    return out
+
+
 def check(system: Any, job: dict, result: dict) -> list[Failure]:
     from fuzzydsl.engine import Engine
 
@@ -105,17 +127,36 @@ def check(system: Any, job: dict, result: dict) -> list[Failure]:
     cols = {n: np.asarray(v, dtype=float) for n, v in job["points"].items()}
     ev = engine.evaluate(cols, firing=True)
     fails = []
+    arbiter: list[Any] = []  # the exact reference on the same grid, built on first need
     for o in system.outputs:
         theirs = np.array([np.nan if v is None else v for v in result["outputs"][o.name]])
-        ours = np.asarray(ev[o.name])
+        ours = np.asarray(ev[o.name], dtype=float)
         fb = np.asarray(ev.fallback[o.name])
         d = system.defuzzifier_of(o)
+        if d == "bisector" and not o.is_sugeno:
+            # fuzzylite's bisector convention applied to our own aggregate (module docstring)
+            ours = np.where(fb, ours, closest_bisector(*engine.sampled_aggregate(cols, o.name)))
         width = o.high - o.low
-        tol = width / RESOLUTION if (d == "bisector" and not o.is_sugeno) else TOL * np.maximum(
-            width, np.abs(ours))
+        tol = TOL * np.maximum(width, np.abs(ours))
         nothing = np.isnan(theirs)
         bad_fire = nothing != fb
         bad_value = ~nothing & ~fb & ~(np.abs(ours - np.where(nothing, 0, theirs)) <= tol)
+        for j in np.flatnonzero(bad_value):
+            # a near-tie (maximum, half) that fuzzylite's rounding decided one way and the exact
+            # evaluation of the same definition on the same grid the other: fuzzylite's rounding
+            point = {n: float(c[j]) for n, c in cols.items()}
+            if not arbiter:
+                from .reference import Reference
+
+                arbiter.append(Reference(system, grid="midpoint", resolution=RESOLUTION,
+                                         bisector="closest"))
+            try:
+                exact = float(arbiter[0].evaluate(point).outputs[o.name].value)
+            except Exception:  # noqa: BLE001 - the engine check reports reference failures
+                continue
+            if abs(ours[j] - exact) <= tol[j] and not abs(theirs[j] - exact) <= tol[j]:
+                bad_value[j] = False
+                ROUNDED.append((o.name, point, float(theirs[j]), float(ours[j])))
         for kind, bad in (("fired", bad_fire), ("value", bad_value)):
             if np.any(bad):
                 j = int(np.argmax(bad))

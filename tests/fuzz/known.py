@@ -52,13 +52,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tests.fuzz.known")
     ap.add_argument("--systems", type=int, default=SYSTEMS)
     ap.add_argument("--shrink-seconds", type=float, default=20.0)
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (a shared machine: 1)")
     a = ap.parse_args(argv)
     out = HERE / "known"
     out.mkdir(exist_ok=True)
     for old in out.glob("*.fz"):
         old.unlink()
     known: dict[str, str] = {}
-    cases = run_parallel(range(a.systems), lut_every=LUT_EVERY, c_every=C_EVERY)
+    cases = run_parallel(range(a.systems), lut_every=LUT_EVERY, c_every=C_EVERY, jobs=a.jobs)
     todo = []
     for case in cases:
         done: set[str] = set()
@@ -69,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
                 todo.append((case, fam, f))
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(max_workers=2) as pool:
+    with ProcessPoolExecutor(max_workers=a.jobs) as pool:
         for key, line in pool.map(_shrink_one, [(c.seed, c.spec, fam, f, a.shrink_seconds)
                                                 for c, fam, f in todo]):
             known[key] = line

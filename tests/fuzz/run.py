@@ -132,7 +132,12 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
         if jobs:
             results = check_peers.run(jobs)
             for key, (c, job) in owner.items():
+                check_peers.ROUNDED.clear()
                 c.failures += check_peers.check(c.system, job, results[key])
+                if check_peers.ROUNDED:
+                    # not failures: the exact reference sided with us (check_peers docstring)
+                    c.refused["peer-rounding"] = ("pyfuzzylite off where the exact reference "
+                                                  "on its grid agrees with fuzzydsl")
         share = (time.perf_counter() - t0) / len(live)
         for c in live:
             c.seconds += share

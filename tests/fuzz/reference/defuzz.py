@@ -91,6 +91,18 @@ def _aggregate(values: list[Fraction], aggregation: str) -> Fraction:
 def sampled(name: str, xs: Sequence[Fraction], mu: Sequence[Fraction],
             margin: Margin | None = None) -> Fraction | None:
     """The sampled defuzzifier ``name``; None when the aggregate is zero everywhere."""
+    if name == "bisector_closest":
+        # fuzzylite's: the mean of the x_k whose running sum is closest to half the total
+        total = sum(mu, ZERO)
+        if total == 0:
+            return None
+        run, dist = ZERO, []
+        for m in mu:
+            run += m
+            dist.append(abs(run / total - Fraction(1, 2)))
+        best = min(dist)
+        at = [x for d, x in zip(dist, xs) if d == best]
+        return sum(at, ZERO) / len(at)
     if name in ("centroid", "bisector"):
         total = ZERO
         for m in mu:

@@ -91,8 +91,17 @@ def _terms(var: Any) -> list[_Term]:
 
 
 class Reference:
-    def __init__(self, system: Any) -> None:
+    """``grid`` / ``resolution`` / ``bisector``: for cross-checks against other tools only
+    (check_peers.py): ``grid="midpoint"`` samples at lo + (k + ½)·((hi − lo)/N) as the engine's
+    ``grid="midpoint"`` does, ``resolution`` samples every Mamdani output at N points (as
+    ``Engine(resolution=N)``), ``bisector="closest"`` is fuzzylite's bisector (the mean of the
+    samples whose running sum is closest to half the total) instead of MATLAB's first to reach
+    half."""
+
+    def __init__(self, system: Any, grid: str = "linspace", resolution: int | None = None,
+                 bisector: str = "first") -> None:
         self.system = system
+        self.grid, self.resolution, self.bisector = grid, resolution, bisector
         s = system.settings
         self.and_, self.or_ = operators.TNORMS[s.and_], operators.SNORMS[s.or_]
         self.implication_name, self.aggregation_name = s.implication, s.aggregation
@@ -120,7 +129,11 @@ class Reference:
             info.update(defuzzifier=d, mode="sugeno")
             return info
         d = o.defuzzifier or s.defuzzifier
+        if d == "bisector" and self.bisector == "closest":
+            d = "bisector_closest"
         res = o.resolution if o.resolution is not None else s.resolution
+        if self.resolution is not None:
+            res = self.resolution
         exactable = (d == "centroid" and all(t.shape in shapes.PIECEWISE_LINEAR for t in terms)
                      and s.implication in ("min", "prod") and s.aggregation in ("max", "sum"))
         if res == "exact" and not exactable:
@@ -128,7 +141,11 @@ class Reference:
         info["defuzzifier"] = d
         if isinstance(res, int) or not exactable:
             n = res if isinstance(res, int) else DEFAULT_RESOLUTION
-            xs = [q(float(v)) for v in np.linspace(float(o.low), float(o.high), n)]
+            if self.grid == "midpoint":
+                grid = float(o.low) + (np.arange(n) + 0.5) * ((float(o.high) - float(o.low)) / n)
+            else:
+                grid = np.linspace(float(o.low), float(o.high), n)
+            xs = [q(float(v)) for v in grid]
             info.update(mode=f"sampled {n}", xs=xs,
                         samples={t.name: [t.degree(x) for x in xs] for t in terms})
         else:
