@@ -10,6 +10,10 @@ reduced by plain discrete sums:
     mom       mean of the x_k where μ_k = max μ
     som, lom  smallest / largest x_k where μ_k = max μ   (MATLAB's som/lom compare |x|; we do not)
 
+The comparisons (μ_k = max μ, the running sum against half) are the definition's on the exact
+values of the doubles involved: where the double aggregate leaves them within rounding,
+``ties.py`` decides them in rational arithmetic (0.97 ⊕ 1e-16 is above 0.97 there).
+
 Compared with the integral, the discrete centroid weights the two end samples by a full step
 instead of half a step: an O(h) bias, h = (hi − lo)/(N − 1), wherever μ(lo) or μ(hi) > 0.
 pyfuzzylite instead uses the midpoint rule on N cells, x_k = lo + (k + ½)(hi − lo)/N (O(h²));
@@ -24,6 +28,7 @@ arrays are laid out (k, N): one row per term/rule/sample, the points along the f
     pieces.py     the output terms cut into linear pieces; the band integral over a piece
     exact.py      the exact centroid forms (max-min, max-prod, sum)
     workspace.py  scratch buffers, order-fixed row sums, level scaling
+    ties.py       exact decisions of mom/som/lom/bisector where the doubles are within rounding
 """
 
 from .exact import ExactMaxMin, ExactMaxProd, ExactSum

@@ -85,8 +85,8 @@ class OutputPlan:
         self.columns = self.samples[:, :, None]  # (T, R, 1): term t's samples as a column
         self.sampled_defuzz = defuzz.SAMPLED[self.out.defuzzifier]
         # near-ties of mom/som/lom/bisector decided on exact values (``defuzz.ties``)
-        self.ties = (ties.Exact(self.x, self.samples, shapes, self.rules, self.rule_terms, self.impl,
-                                self.agg, self.out.defuzzifier)
+        self.ties = (ties.Exact(self.x, self.samples, shapes, self.rules, self.rule_terms,
+                                self.impl, self.agg, self.out.defuzzifier)
                      if ties.applies(self.out.defuzzifier, self.impl, self.agg) else None)
         self.block = max(1, min(CHUNK, SAMPLED_BLOCK // resolution))
         support: dict[int, tuple[int, int]] = {}  # the terms with a nonzero sample
