@@ -759,8 +759,9 @@ rules { if x0 is t1 then y0 is t0
 input x1 [-1, 1] { t1 = trapezoid(-0.5, 0.5, 1, 1) }
 output y1 [-0.56, 3.14] { NB = triangle(-0.6, 1, 2) }
 rules { if x1 is t1 then y1 is NB }""", {"x1": -0.49999999999999994}),
-    # engine-153: a 1e-300 weight (the weak-level path), bisector's half reached exactly
-    "engine-153": ("""system g153 { resolution = 100 }
+    # engine-153 with prod: a 1e-300 weight (the weak-level path), bisector's half reached
+    # exactly (with min-max the bisector stays on the doubles, as the C: ties.applies)
+    "engine-153": ("""system g153 { resolution = 100  implication = prod }
 input x1 [-100, 100] { t6 = trapezoid(66.7, 100, 100, 100) }
 output y0 [0, 1] defuzzifier bisector { t0 = trapezoid(0, 0.8, 0.9, 1) }
 rules { if x1 is not t6 then y0 is t0 weight 1e-300 }""", {"x1": 74.88434179760992}),

@@ -59,13 +59,15 @@ AGGREGATIONS: dict[str, Callable[[F, F], F]] = {
 
 
 def applies(defuzzifier: str, implication: str, aggregation: str) -> bool:
-    """Whether the doubles can mislead the decision: min and max are exact, so for mom/som/lom
-    with min–max the double aggregate is the exact one; the bisector's running sum never is."""
+    """Whether the doubles can mislead the decision: min and max are exact, so with min–max
+    the double aggregate is the exact one. (The bisector's running sum is not, but min–max is
+    what rule bases on robots use and the generated C must agree with the engine there bit for
+    bit: its half is decided on the doubles' cumulative sum, as the C's.)"""
     if defuzzifier not in ("mom", "som", "lom", "bisector"):
         return False
     if implication not in TNORMS or aggregation not in AGGREGATIONS:
         return False  # a norm this module does not know: the double decision stands
-    return defuzzifier == "bisector" or (implication, aggregation) != ("min", "max")
+    return (implication, aggregation) != ("min", "max")
 
 
 def _trapezoid(x: F, a: F, b: F, c: F, d: F) -> F:
