@@ -9,7 +9,7 @@ like); the MATLAB name of each shape is given where it differs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Sequence, cast
 
 import numpy as np
 
@@ -119,7 +119,7 @@ def trapezoid(x: Array, a: float, b: float, c: float, d: float) -> Array:
     A, WA, D, WD = sides(a, b, c, d)
     x = np.asarray(x, dtype=float)
     with np.errstate(over="ignore"):
-        return np.clip(np.minimum((x - A) / WA, (D - x) / WD), 0.0, 1.0)
+        return cast(Array, np.clip(np.minimum((x - A) / WA, (D - x) / WD), 0.0, 1.0))
 
 
 def triangle(x: Array, a: float, b: float, c: float) -> Array:
@@ -137,12 +137,12 @@ def ramp(x: Array, start: float, end: float) -> Array:
     """Linear from 0 at ``start`` to 1 at ``end`` (falling when end < start), flat beyond."""
     if start == end:
         return np.zeros_like(x, dtype=float)
-    return np.clip((x - start) / (end - start), 0.0, 1.0)
+    return cast(Array, np.clip((x - start) / (end - start), 0.0, 1.0))
 
 
 def gaussian(x: Array, mean: float, sigma: float) -> Array:
     """μ = exp(−(x−mean)² / (2σ²)) (MATLAB gaussmf(sigma, mean))."""
-    return np.exp(-((x - mean) ** 2) / (2.0 * sigma * sigma))
+    return cast(Array, np.exp(-((x - mean) ** 2) / (2.0 * sigma * sigma)))
 
 
 def gaussian2(x: Array, mean1: float, sigma1: float, mean2: float, sigma2: float) -> Array:
@@ -155,7 +155,7 @@ def gaussian2(x: Array, mean1: float, sigma1: float, mean2: float, sigma2: float
 
 def bell(x: Array, center: float, width: float, slope: float) -> Array:
     """μ = 1 / (1 + |(x−center)/width|^(2·slope)) (MATLAB gbellmf(width, slope, center))."""
-    return 1.0 / (1.0 + np.abs((x - center) / width) ** (2.0 * slope))
+    return cast(Array, 1.0 / (1.0 + np.abs((x - center) / width) ** (2.0 * slope)))
 
 
 def _logistic(z: Array) -> Array:
@@ -225,7 +225,7 @@ def cosine(x: Array, center: float, width: float) -> Array:
 
 def spike(x: Array, center: float, width: float) -> Array:
     """μ = exp(−|10·(x−center)/width|): a sharp peak of height 1 at ``center``."""
-    return np.exp(-np.abs(10.0 * (x - center) / width))
+    return cast(Array, np.exp(-np.abs(10.0 * (x - center) / width)))
 
 
 def singleton(x: Array, value: float) -> Array:

@@ -10,7 +10,7 @@ aggregation (an s-norm only in name: it can exceed 1).
 from __future__ import annotations
 
 from functools import reduce
-from typing import Callable, Iterable
+from typing import Callable, Iterable, cast
 
 import numpy as np
 
@@ -131,7 +131,7 @@ def s_hamacher_sum(a: Array, b: Array) -> Array:
     ab = np.multiply(a, b)
     direct = (np.multiply(a, 1.0 - b) + np.multiply(b, 1.0 - a)) / (1.0 - np.where(small, ab, 0.0))
     dual = 1.0 - t_hamacher_product(1.0 - np.asarray(a, dtype=float), 1.0 - np.asarray(b, dtype=float))
-    return np.clip(np.where(small, direct, dual), 0.0, 1.0)
+    return cast(Array, np.clip(np.where(small, direct, dual), 0.0, 1.0))
 
 
 def s_nilpotent_maximum(a: Array, b: Array) -> Array:
@@ -185,13 +185,13 @@ def h_somewhat(x: Array) -> Array:
 
 def h_extremely(x: Array) -> Array:
     """2x² for x ≤ ½, 1 − 2(1 − x)² above (contrast intensification; fuzzylite's 'extremely')."""
-    return np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) * (1.0 - x))
+    return cast(Array, np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) * (1.0 - x)))
 
 
 def h_seldom(x: Array) -> Array:
     """√(x/2) for x ≤ ½, 1 − √((1 − x)/2) above (contrast diffusion; fuzzylite's 'seldom')."""
     with np.errstate(invalid="ignore"):
-        return np.where(x <= 0.5, np.sqrt(0.5 * x), 1.0 - np.sqrt(0.5 * (1.0 - x)))
+        return cast(Array, np.where(x <= 0.5, np.sqrt(0.5 * x), 1.0 - np.sqrt(0.5 * (1.0 - x))))
 
 
 def h_any(x: Array) -> Array:
@@ -201,7 +201,7 @@ def h_any(x: Array) -> Array:
 
 def h_not(x: Array) -> Array:
     """1 − x (Zadeh's complement; ``is not`` and ``not (...)``)."""
-    return 1.0 - x
+    return cast(Array, 1.0 - x)
 
 
 HEDGES: dict[str, Hedge] = {

@@ -9,7 +9,7 @@ the same norms and hedges (``fuzzydsl.norms``). A test checks the two agree.
 
 from __future__ import annotations
 
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Mapping, Sequence, cast
 
 import numpy as np
 
@@ -88,7 +88,7 @@ def activation(system: System, expr: Expression, values: Mapping[str, Array],
             cache[key] = proposition(system, expr, values)
         return cache[key]
     if isinstance(expr, Not):
-        return 1.0 - activation(system, expr.operand, values, cache)
+        return cast(Array, 1.0 - activation(system, expr.operand, values, cache))
     norm = (TNORMS[system.settings.and_] if isinstance(expr, And)
             else SNORMS[system.settings.or_])
     parts = [activation(system, op, values, cache) for op in expr.operands]
@@ -98,8 +98,8 @@ def activation(system: System, expr: Expression, values: Mapping[str, Array],
 def firing(system: System, rule: Rule, values: Mapping[str, Array],
            cache: Cache | None = None) -> Array:
     """The rule's firing strength: weight × activation of its antecedent."""
-    return rule.weight * np.asarray(activation(system, rule.antecedent, values, cache),
-                                    dtype=float)
+    strength = np.asarray(activation(system, rule.antecedent, values, cache), dtype=float)
+    return cast(Array, rule.weight * strength)
 
 
 def variables_of(expr: Expression) -> set[str]:

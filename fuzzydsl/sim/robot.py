@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -126,7 +126,7 @@ class RobotParams:
         """3×3 J with m = J·(vx, vy, ω): rows k·(−sinθᵢ, cosθᵢ, rb) (motor rpm)."""
         th = np.asarray(self.wheel_angles)
         j = np.column_stack([-np.sin(th), np.cos(th), np.full(3, self.base_radius)])
-        return self.k * j
+        return cast(FloatArray, self.k * j)
 
     def forward_matrix(self) -> FloatArray:
         """3×3 F = J⁻¹ with (vx, vy, ω) = F·m (paper eq. (2), A2 ``unproject``)."""
