@@ -178,7 +178,7 @@ class IR:
 
 
 def _term_arrays(var: Variable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    width = max(len(t.params) for t in var.terms)
+    width = max((len(t.params) for t in var.terms), default=0)  # an input may have no terms
     params = np.full((len(var.terms), width), np.nan)
     for i, t in enumerate(var.terms):
         params[i, : len(t.params)] = t.params

@@ -139,6 +139,14 @@ def s_nilpotent_maximum(a: Array, b: Array) -> Array:
     return np.where(nilpotent_side(a, b) < 0, np.maximum(a, b), 1.0)
 
 
+def s_normalized_sum(a: Array, b: Array) -> Array:
+    """(a + b) / max(1, a + b): the sum, divided back into [0, 1] where it passes 1 (fuzzylite's
+    NormalizedSum)."""
+    total = np.add(a, b)
+    result: Array = total / np.maximum(1.0, total)
+    return result
+
+
 def s_sum(a: Array, b: Array) -> Array:
     """a + b, unbounded (MATLAB's 'sum' aggregation; not a true s-norm)."""
     result: Array = np.add(a, b)
@@ -163,6 +171,7 @@ SNORMS: dict[str, Norm] = {
     "einstein_sum": s_einstein_sum,
     "hamacher_sum": s_hamacher_sum,
     "nilpotent_maximum": s_nilpotent_maximum,
+    "normalized_sum": s_normalized_sum,
 }
 
 AGGREGATIONS: dict[str, Norm] = {**SNORMS, "sum": s_sum}

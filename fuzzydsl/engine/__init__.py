@@ -45,5 +45,7 @@ from .core import (BACKENDS, Engine, Kernel, NumericalError, engine_of, evaluate
                    register_backend)
 from .outputs import CHUNK
 
-__all__ = ["BACKENDS", "CHUNK", "Engine", "Evaluation", "Kernel", "NumericalError", "engine_of",
+from .sequential import State  # noqa: E402
+
+__all__ = ["State", "BACKENDS", "CHUNK", "Engine", "Evaluation", "Kernel", "NumericalError", "engine_of",
            "evaluate", "register_backend"]

@@ -21,6 +21,7 @@ from ..model.system import Matrix
 from .firing import RuleFiring
 from .outputs import CHUNK, OutputPlan
 from .point import PointPlan
+from .sequential import Sequential, State
 
 Array = NDArray[Any]
 
@@ -66,7 +67,12 @@ class Engine:
         self.system = system
         self.backend = backend
         self._local = threading.local()
-        self.ir = ir = lower(system)
+        # fuzzylite's rule-by-rule semantics where the system needs them (System.sequential);
+        # the IR then carries the variables only, the rules are read from the model
+        self.sequential = system.sequential
+        self.stateful = system.stateful
+        self.ir = ir = lower(system if self.sequential is None else
+                             system.model_copy(update={"rules": (), "tables": ()}))
         self.input_names: tuple[str, ...] = ir.input_names
         self.output_names: tuple[str, ...] = ir.output_names
         self._specs = tuple(InputSpec(v.name, v.low, v.high, bool(i.clamp),
@@ -75,7 +81,7 @@ class Engine:
         self._firing = RuleFiring(ir)
         self.inputs = self._firing.inputs
         self.outputs: list[OutputPlan] = []
-        for o, out in enumerate(ir.outputs):
+        for o, out in enumerate(ir.outputs if self.sequential is None else ()):
             exact, n = out.exact, out.resolution
             if resolution == "exact":
                 why = exact_obstacle(system, system.outputs[o])
@@ -87,20 +93,28 @@ class Engine:
             elif isinstance(resolution, int):
                 exact, n = False, resolution
             self.outputs.append(OutputPlan(ir, o, out, exact and not out.sugeno, n, grid))
-        self._point = PointPlan.build(ir, self._firing, self.outputs)
+        self._seq = (None if self.sequential is None
+                     else Sequential(system, ir, resolution, grid))
+        self._point = None if self._seq is not None else PointPlan.build(ir, self._firing,
+                                                                          self.outputs)
         self._kernel = None if backend == "numpy" else BACKENDS[backend](system)
+
+    def new_state(self) -> State:
+        """A fresh state for ``evaluate(..., state=...)``: no previous values yet."""
+        return State({name: float("nan") for name in self.output_names})
 
     # -- public API ------------------------------------------------------------------------------
 
     @overload
-    def evaluate(self, inputs: Inputs, *, firing: bool = False) -> Evaluation: ...
+    def evaluate(self, inputs: Inputs, *, firing: bool = False,
+                 state: State | None = None) -> Evaluation: ...
 
     @overload
-    def evaluate(self, inputs: Matrix, *, firing: Literal[False] = False
-                 ) -> NDArray[np.float64]: ...
+    def evaluate(self, inputs: Matrix, *, firing: Literal[False] = False,
+                 state: State | None = None) -> NDArray[np.float64]: ...
 
-    def evaluate(self, inputs: Inputs | Matrix, *, firing: bool = False
-                 ) -> Evaluation | NDArray[np.float64]:
+    def evaluate(self, inputs: Inputs | Matrix, *, firing: bool = False,
+                 state: State | None = None) -> Evaluation | NDArray[np.float64]:
         """Outputs at the given points: name → array (input shape), or float for scalars, as an
         ``Evaluation`` (a dict) whose ``fallback`` says where no rule fired; with
         ``firing=True`` also ``firing`` (…, n_rules).
@@ -108,14 +122,21 @@ class Engine:
         ``inputs`` may also be an (N, M) array, one row per point and one column per input in
         declaration order (as MATLAB's ``evalfis``): the result is then an (N, K) array, one
         column per output (``output_names``); a 1-D array of M numbers gives K numbers. With
-        ``firing=True`` a matrix gives the ``Evaluation`` of the mapping form."""
+        ``firing=True`` a matrix gives the ``Evaluation`` of the mapping form.
+
+        ``state`` (``new_state()``) matters only to a system with ``lock_previous`` outputs: the
+        points are taken in order (row-major) as a time series, each holding the value before
+        where no rule fires, and the state keeps the last value for the next call. Without a
+        state every call starts afresh (no previous value: the default applies)."""
         # a plain dict is no matrix (and typing.Mapping's isinstance is slow on the one-point path)
         matrix = (None if type(inputs) is dict else
                   matrix_inputs(inputs, self.input_names, self.system.name, self._input_error))
         if matrix is not None:
-            res = self.evaluate(matrix[0], firing=firing)
+            res = self.evaluate(matrix[0], firing=firing, state=state)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
         X, shape, scalar = self._read_inputs(cast(Inputs, inputs))  # a mapping (checked there)
+        if self._seq is not None and (self._kernel is None or firing):
+            return self._evaluate_sequential(X, shape, scalar, firing, state)
         if self._kernel is not None and not firing:
             return self._evaluate_kernel(X, shape, scalar)
         if scalar:
@@ -173,6 +194,41 @@ class Engine:
             fallback[plan.name] = (~ok).reshape(shape)
         fire = None if fire_all is None else fire_all.reshape(shape + (self.ir.n_rules,))
         return Evaluation(result, fire, fallback)
+
+    def _evaluate_sequential(self, X: Array, shape: tuple[int, ...], scalar: bool, firing: bool,
+                             state: State | None) -> Evaluation:
+        seq = self._seq
+        assert seq is not None
+        n = X.shape[1]
+        n_rules = len(self.system.rules)
+        values = [np.empty(n) for _ in self.output_names]
+        fired = [np.empty(n, dtype=bool) for _ in self.output_names]
+        fire_all = np.empty((n, n_rules)) if firing else None
+        ws = self._workspace()
+        for s in range(0, n, CHUNK):
+            e = min(n, s + CHUNK)
+            Xb = X[:, s:e]
+            P, D = seq.strengths(Xb)
+            self._check_finite(D, Xb)
+            if fire_all is not None:
+                fire_all[s:e] = D.T
+            for j, (v, ok) in enumerate(seq.outputs_of(P, Xb, ws)):
+                bad = ok & ~np.isfinite(v)
+                if bad.any():
+                    k = int(np.argmax(bad))
+                    raise self._numerical(f"output '{self.output_names[j]}' is {float(v[k])!r}",
+                                          Xb[:, k])
+                values[j][s:e], fired[j][s:e] = v, ok
+        fallbacks = [float(o.fallback) for o in self.ir.outputs]
+        final, fell = seq.finish(list(zip(values, fired)), fallbacks, state)
+        if scalar:
+            return Evaluation({name: float(final[j][0]) for j, name in enumerate(self.output_names)},
+                              None if fire_all is None else fire_all[0].copy(),
+                              {name: bool(fell[j][0]) for j, name in enumerate(self.output_names)})
+        fire = None if fire_all is None else fire_all.reshape(shape + (n_rules,))
+        return Evaluation({name: final[j].reshape(shape) for j, name in enumerate(self.output_names)},
+                          fire, {name: fell[j].reshape(shape)
+                                 for j, name in enumerate(self.output_names)})
 
     def _evaluate_point(self, X: Array, firing: bool) -> Evaluation:
         """``evaluate`` for one point (all-scalar input), without the batch bookkeeping: in

@@ -18,13 +18,15 @@ from .base import (AGGREGATIONS, ALIASES, DEFUZZIFIERS, HEDGES, MAMDANI_DEFUZZIF
                    MAX_MAGNITUDE, MAX_NESTING, MAX_RESOLUTION, MIN_RELATIVE_WIDTH, NO_SPAN,
                    OUT_OF_RANGE, SNORMS, SUGENO_DEFUZZIFIERS, TNORMS, Frozen, Metadata, Name, Span,
                    SpanMap, canonical, check_resolution, span_of)
-from .rules import (And, Cell, Consequent, Expression, Is, Not, Or, Rule, Table, TableCell,
-                    TableRow, propositions)
+from .base import ACTIVATIONS, COMPARISONS, CONSEQUENT_HEDGES, MONOTONIC_SHAPES
+from .rules import (And, Cell, Consequent, Expression, Is, Not, Or, Rule, RuleBlock, Table,
+                    TableCell, TableRow, propositions)
 from .system import (EXACT_AGGREGATIONS, EXACT_IMPLICATIONS, EngineFactory, Evaluator, Findings,
                      Settings, System, exact_obstacle, provide_engine)
 from .variables import Term, Variable
 
-__all__ = ["AGGREGATIONS", "ALIASES", "DEFUZZIFIERS", "EXACT_AGGREGATIONS", "EXACT_IMPLICATIONS",
+__all__ = ["ACTIVATIONS", "COMPARISONS", "CONSEQUENT_HEDGES", "MONOTONIC_SHAPES", "RuleBlock",
+           "AGGREGATIONS", "ALIASES", "DEFUZZIFIERS", "EXACT_AGGREGATIONS", "EXACT_IMPLICATIONS",
            "HEDGES", "MAMDANI_DEFUZZIFIERS", "MAX_MAGNITUDE", "MAX_NESTING", "MAX_RESOLUTION",
            "MIN_RELATIVE_WIDTH", "NO_SPAN", "OUT_OF_RANGE", "SNORMS", "SUGENO_DEFUZZIFIERS",
            "TNORMS", "And", "Cell", "Consequent", "EngineFactory", "Evaluator", "Expression",

@@ -60,13 +60,20 @@ def check_resolution(value: object, span: "errors.Span") -> None:
 TNORMS = ("min", "prod", "bounded_difference", "drastic_product", "einstein_product",
           "hamacher_product", "nilpotent_minimum")
 SNORMS = ("max", "probor", "bounded_sum", "drastic_sum", "einstein_sum", "hamacher_sum",
-          "nilpotent_maximum")
+          "nilpotent_maximum", "normalized_sum")
 AGGREGATIONS = SNORMS + ("sum",)
 MAMDANI_DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
 SUGENO_DEFUZZIFIERS = ("weighted_average", "weighted_sum")
 DEFUZZIFIERS = MAMDANI_DEFUZZIFIERS + SUGENO_DEFUZZIFIERS
 OUT_OF_RANGE = ("clamp", "error")
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
+#: hedges a consequent may carry: they modify the rule's activation degree (fuzzylite's order)
+CONSEQUENT_HEDGES = ("very", "somewhat", "extremely", "seldom", "not")
+#: how a rule block chooses the rules it fires (fuzzylite's activation methods)
+ACTIVATIONS = ("general", "first", "last", "highest", "lowest", "proportional", "threshold")
+COMPARISONS = ("<", "<=", "==", "!=", ">=", ">")
+#: terms whose membership is monotonic, so a Tsukamoto output can invert them
+MONOTONIC_SHAPES = ("ramp", "sigmoid", "s_shape", "z_shape", "concave")
 
 ALIASES = {
     "minimum": "min", "product": "prod", "algebraic_product": "prod", "lukasiewicz": "bounded_difference",

@@ -21,7 +21,8 @@ from ..membership import SHAPES
 from .base import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, MAMDANI_DEFUZZIFIERS, NO_SPAN, SNORMS,
                    SUGENO_DEFUZZIFIERS, TNORMS, Frozen, Metadata, Name, Span, SpanMap,
                    check_resolution)
-from .rules import Rule, Table, propositions
+from .base import CONSEQUENT_HEDGES
+from .rules import Rule, RuleBlock, Table, propositions
 from .variables import Variable
 
 #: points as rows, inputs as columns (MATLAB's ``evalfis``)
@@ -111,6 +112,8 @@ class System(Frozen):
     outputs: tuple[Variable, ...]
     rules: tuple[Rule, ...]
     tables: tuple[Table, ...] = ()
+    # rule blocks (fuzzylite's RuleBlocks); empty: one block with the system's operators
+    blocks: tuple[RuleBlock, ...] = ()
     path: str | None = Field(default=None, exclude=True, repr=False)
     span: Span = NO_SPAN
     name_span: Span = NO_SPAN
@@ -133,7 +136,57 @@ class System(Frozen):
             self._check_table(i, table)
         for rule in self.rules:
             self._check_rule(rule)
+        self._check_blocks()
         return self
+
+    def _check_blocks(self) -> None:
+        n = max(1, len(self.blocks))
+        for rule in self.rules:
+            if not 0 <= rule.block < n:
+                raise FuzzyValueError(f"rule names block {rule.block}, but the system has {n}",
+                                      rule.span)
+        seen: dict[str, RuleBlock] = {}
+        for b in self.blocks:
+            if b.name is not None:
+                if b.name in seen:
+                    raise FuzzyNameError(f"duplicate rule block '{b.name}'", b.span,
+                                         hint=f"first defined at line {seen[b.name].span.line}")
+                seen[b.name] = b
+
+    def block(self, index: int) -> RuleBlock:
+        """Block ``index`` (the implicit plain block when the system declares none)."""
+        return self.blocks[index] if self.blocks else RuleBlock()
+
+    def block_ops(self, index: int) -> tuple[str, str, str]:
+        """(and, or, implication) of a block, the system's where the block does not say."""
+        b, s = self.block(index), self.settings
+        return (b.and_ or s.and_, b.or_ or s.or_, b.implication or s.implication)
+
+    @property
+    def sequential(self) -> str | None:
+        """Why this system needs fuzzylite's rule-by-rule evaluation (blocks with their own
+        operators or activation, disabled parts, rules testing outputs, consequent hedges,
+        Tsukamoto, locked outputs), or None: the plain one-pass semantics apply."""
+        if any(not b.is_plain for b in self.blocks):
+            return "rule blocks with their own operators, activation or enabled flag"
+        if any(not v.enabled for v in self.inputs + self.outputs):
+            return "disabled variables"
+        outs = {o.name for o in self.outputs}
+        for r in self.rules:
+            if any(p.variable in outs for p in propositions(r.antecedent)):
+                return "rules that test an output"
+            if any(c.hedges for c in r.consequents):
+                return "hedges on consequents"
+        if any(o.is_tsukamoto for o in self.outputs):
+            return "Tsukamoto outputs"
+        if any(o.lock_previous or o.lock_range for o in self.outputs):
+            return "outputs with lock_previous or lock_range"
+        return None
+
+    @property
+    def stateful(self) -> bool:
+        """An output holds its previous value: evaluation depends on the points before."""
+        return any(o.lock_previous for o in self.outputs)
 
     # -- equality: what the system means, not where it was read from --
 
@@ -239,7 +292,7 @@ class System(Frozen):
 
     def _check_output(self, out: Variable) -> None:
         defuzz = self.defuzzifier_of(out)
-        if not out.is_sugeno and defuzz not in MAMDANI_DEFUZZIFIERS:
+        if not out.is_sugeno and not out.is_tsukamoto and defuzz not in MAMDANI_DEFUZZIFIERS:
             raise FuzzyValueError(
                 f"defuzzifier '{defuzz}' is for Takagi-Sugeno outputs, but output '{out.name}' is "
                 f"Mamdani; use one of {', '.join(MAMDANI_DEFUZZIFIERS)}",
@@ -287,7 +340,9 @@ class System(Frozen):
         if rule.cell is not None:
             return  # table cells were checked with their table, where the spans are exact
         for p in propositions(rule.antecedent):
-            var = self._variable(p.variable, p.variable_span, "input")
+            # a rule may test an output: its degree is what earlier rules concluded (fuzzylite)
+            var = (self.variables[p.variable] if p.variable in self.variables
+                   else self._variable(p.variable, p.variable_span, "input"))
             self._term(var, p.term, p.term_span)
             for h in p.hedges:
                 if h not in HEDGES:
@@ -296,6 +351,10 @@ class System(Frozen):
         for c in rule.consequents:
             var = self._variable(c.variable, c.variable_span, "output")
             self._term(var, c.term, c.term_span)
+            for h in c.hedges:
+                if h not in CONSEQUENT_HEDGES:
+                    raise FuzzyNameError(f"'{h}' cannot modify a consequent", c.span,
+                                         hint=f"consequent hedges are {', '.join(CONSEQUENT_HEDGES)}")
 
     def _check_table(self, index: int, table: Table) -> None:
         row_var = self._variable(table.row_variable, table.row_variable.span, "input")
@@ -356,7 +415,7 @@ def exact_obstacle(system: System, out: Variable) -> str | None:
     implication min or prod (clipped or scaled polylines stay polylines) and the aggregation max
     or sum (their upper envelope / sum stays a polyline; probor and the others make curves).
     """
-    if out.is_sugeno:
+    if out.is_sugeno or out.is_tsukamoto:
         return None  # weighted average/sum are exact by construction
     defuzz = system.defuzzifier_of(out)
     if defuzz != "centroid":

@@ -8,7 +8,7 @@ from pydantic import model_validator
 
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES, SHAPES
-from .base import (MAMDANI_DEFUZZIFIERS, MAX_MAGNITUDE, MIN_RELATIVE_WIDTH, NO_SPAN,
+from .base import (MAMDANI_DEFUZZIFIERS, MAX_MAGNITUDE, MIN_RELATIVE_WIDTH, MONOTONIC_SHAPES, NO_SPAN,
                    SUGENO_DEFUZZIFIERS, Frozen, Span, check_resolution)
 
 
@@ -60,6 +60,9 @@ class Variable(Frozen):
     defuzzifier: str | None = None  # outputs: overrides the system's
     resolution: int | Literal["exact"] | None = None  # outputs: overrides the system's
     out_of_range: Literal["clamp", "error"] | None = None  # inputs: overrides the system's
+    enabled: bool = True  # a disabled input tests as degree 0; a disabled output takes no rule
+    lock_previous: bool = False  # outputs: hold the last value when no rule fires (stateful)
+    lock_range: bool = False  # outputs: clamp the value to [low, high]
     span: Span = NO_SPAN
     name_span: Span = NO_SPAN
     range_span: Span = NO_SPAN
@@ -77,8 +80,11 @@ class Variable(Frozen):
                 raise FuzzyNameError(f"duplicate term '{t.name}' in '{self.name}'", t.name_span,
                                      hint=f"first defined at line {seen[t.name].name_span.line}")
             seen[t.name] = t
-        if not self.terms:
+        if not self.terms and self.kind == "output":  # an input without terms is read, not tested
             raise FuzzyValueError(f"'{self.name}' has no terms", self.name_span)
+        if self.kind == "input" and (self.lock_previous or self.lock_range):
+            raise FuzzyValueError(f"lock_previous and lock_range are for outputs; input "
+                                  f"'{self.name}' clamps with out_of_range clamp", self.span)
         if self.kind == "input":
             for t in self.terms:
                 if t.is_sugeno:
@@ -97,12 +103,31 @@ class Variable(Frozen):
                     f"[{self.low:g}, {self.high:g}]", self.default_span)
             if self.defuzzifier is not None:
                 allowed = SUGENO_DEFUZZIFIERS if self.is_sugeno else MAMDANI_DEFUZZIFIERS
-                if self.defuzzifier not in allowed:
+                if self.defuzzifier in SUGENO_DEFUZZIFIERS and not self.is_sugeno:
+                    self._check_tsukamoto()
+                elif self.defuzzifier not in allowed:
                     kind = "Takagi-Sugeno" if self.is_sugeno else "Mamdani"
                     raise FuzzyValueError(
                         f"defuzzifier '{self.defuzzifier}' does not apply to {kind} output "
                         f"'{self.name}'; use one of {', '.join(allowed)}", self.span)
         return self
+
+    def _check_tsukamoto(self) -> None:
+        """A weighted defuzzifier over membership functions is Tsukamoto's inference: every term
+        must be monotonic, so that a degree names one point of the universe."""
+        for t in self.terms:
+            if t.shape not in MONOTONIC_SHAPES:
+                raise FuzzyValueError(
+                    f"output '{self.name}' is a Tsukamoto output ({self.defuzzifier} over "
+                    f"membership functions), but its term '{t.name}' ({t.shape}) is not monotonic",
+                    t.span, hint=f"Tsukamoto terms are {', '.join(MONOTONIC_SHAPES)}; or use a "
+                    "Mamdani defuzzifier such as centroid")
+
+    @property
+    def is_tsukamoto(self) -> bool:
+        """A Mamdani-shaped output under a weighted defuzzifier (see ``_check_tsukamoto``)."""
+        return (self.kind == "output" and not self.is_sugeno
+                and self.defuzzifier in SUGENO_DEFUZZIFIERS)
 
     def _check_limits(self) -> None:
         """The range and every parameter within ±MAX_MAGNITUDE, and a range wide enough to
@@ -126,7 +151,7 @@ class Variable(Frozen):
 
     @property
     def is_sugeno(self) -> bool:
-        return self.kind == "output" and self.terms[0].is_sugeno
+        return self.kind == "output" and bool(self.terms) and self.terms[0].is_sugeno
 
     def term(self, name: str) -> Term:
         for t in self.terms:

@@ -56,3 +56,10 @@ PARAM_COUNT = {"triangle": 3, "trapezoid": 4, "rectangle": 2, "ramp": 2, "gaussi
 UNSUPPORTED_TERMS = ("Concave", "Arc", "Binary", "SemiEllipse", "Function")
 # the hedges a rule may put before a term (HEDGE_NAMES less the leading "not")
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
+
+# fuzzylite's activation classes → the .fz activation names (General is the default)
+ACTIVATION_NAMES: dict[str, str] = {
+    "general": "General", "first": "First", "last": "Last", "highest": "Highest",
+    "lowest": "Lowest", "proportional": "Proportional", "threshold": "Threshold",
+}
+ACTIVATIONS_BACK = {v: k for k, v in ACTIVATION_NAMES.items()}

@@ -9,13 +9,17 @@ from typing import Any
 
 from ...errors import FuzzyError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError
 from ...model import exact_obstacle
-from ...model import Rule, Settings, Span, System, Term, Variable
+from ...model import Rule, RuleBlock, Settings, Span, System, Term, Variable
 from ..common import (Kind, LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
                       line_span, num, source_lines, unclamped_note)
 from .lines import Block, Line, number
-from .names import (DEFUZZ_BACK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
+from .names import (ACTIVATIONS_BACK, DEFUZZ_BACK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
                     SNORM_NAMES, SNORMS_BACK, TNORMS_BACK, UNSUPPORTED_TERMS)
 from .rules import RuleParser
+
+
+_FZ_KEYWORDS = ("system", "input", "output", "unit", "default", "rules", "if", "then", "is", "and",
+                "or", "not", "weight", "with", "table", "when")
 
 
 def loads(text: str, path: str | None = None) -> Imported:
@@ -86,7 +90,7 @@ class _Reader:
         rules, ops = self._rule_blocks(rule_blocks, inputs, outputs)
         settings, outputs = self._settings(ops, outputs)
         system = System(name=name, doc=doc, settings=settings, inputs=tuple(inputs),
-                        outputs=tuple(outputs), rules=tuple(rules),
+                        outputs=tuple(outputs), rules=tuple(rules), blocks=self.blocks,
                         span=engine.head.key_span if engine else line_span(1, 0, 1),
                         name_span=engine.head.value_span if engine else line_span(1, 0, 1))
         system = self._resolutions(system)
@@ -127,9 +131,7 @@ class _Reader:
         name = self.namer(raw, taken, kind, b.head.value_span)
         taken.append(name)
         self.var_names[raw] = name
-        if not self._bool(b.get("enabled"), True):
-            raise UnsupportedError(f"{kind} '{raw}' is disabled (enabled: false); fuzzydsl has no "
-                                   "disabled variables: remove it or enable it", b.need("enabled").value_span)
+        enabled = self._bool(b.get("enabled"), True)
         d = b.get("description")
         doc = d.value.strip() if d is not None and d.value and d.value.strip() else None
         rng = b.get("range")
@@ -156,10 +158,10 @@ class _Reader:
         for tl, t in zip(b.all("term"), terms):
             mapping.setdefault(self._words(tl)[0][0], t.name)  # fuzzylite finds the first
         self.term_names[name] = mapping
-        if not terms:
-            raise UnsupportedError(f"{kind} '{raw}' has no terms; a .fz variable needs at least "
+        if not terms and kind == "output":
+            raise UnsupportedError(f"{kind} '{raw}' has no terms; a .fz output needs at least "
                                    "one", b.head.value_span)
-        attrs: dict[str, Any] = {}
+        attrs: dict[str, Any] = {} if enabled else {"enabled": False}
         if kind == "input":
             lock = b.get("lock-range")
             if lock is not None and lock.comment.startswith("fuzzydsl: out_of_range error"):
@@ -198,16 +200,10 @@ class _Reader:
             self.losses.append(Loss(f"output '{raw}' has no default (fuzzylite: nan); fuzzydsl "
                                     "gives the middle of the range where no rule fires",
                                     b.head.value_span, LOST))
-        for key in ("lock-previous", "lock-valid"):
-            if self._bool(b.get(key), False):
-                self.losses.append(Loss(
-                    f"output '{raw}': {key}: true (keep the previous value when no rule fires) "
-                    "has no fuzzydsl equivalent; the default is used instead", b.need(key).value_span,
-                    LOST))
-        if sugeno and self._bool(b.get("lock-range"), False):
-            self.losses.append(Loss(f"output '{raw}': lock-range: true clips a Takagi-Sugeno "
-                                    "value to the range; fuzzydsl does not",
-                                    b.need("lock-range").value_span, LOST))
+        if any(self._bool(b.get(key), False) for key in ("lock-previous", "lock-valid")):
+            attrs["lock_previous"] = True
+        if self._bool(b.get("lock-range"), False):
+            attrs["lock_range"] = True
         df = b.get("defuzzifier")
         if df is None or df.value.lower() == "none":
             raise UnsupportedError(f"output '{raw}' has no defuzzifier",
@@ -239,10 +235,15 @@ class _Reader:
             if kind not in ("TakagiSugeno", "Tsukamoto", "Automatic"):
                 raise FuzzySyntaxError(f"expected TakagiSugeno, Tsukamoto or Automatic; got "
                                        f"'{kind}'", words[1][1])
-            if kind == "Tsukamoto" or not sugeno:
-                raise UnsupportedError(f"output '{raw}' is a Tsukamoto output ({cls} over "
-                                       "membership functions); fuzzydsl has no Tsukamoto "
-                                       "inference", df.value_span)
+            if kind == "TakagiSugeno" and not sugeno:
+                raise UnsupportedError(f"output '{raw}': {cls} TakagiSugeno needs Constant or "
+                                       "Linear terms", df.value_span)
+            if kind == "Tsukamoto" and sugeno:
+                raise UnsupportedError(f"output '{raw}': {cls} Tsukamoto needs monotonic "
+                                       "membership functions, not Constant or Linear terms",
+                                       df.value_span)
+            if not sugeno:
+                attrs["defuzzifier"] = defuzz  # Tsukamoto: the model checks the terms
             self._defuzz[raw] = (defuzz, None, df.value_span)
         agg = b.get("aggregation") or b.get("accumulation")
         value = agg.value if agg else "none"
@@ -304,23 +305,21 @@ class _Reader:
 
     def _rule_blocks(self, blocks: list[Block], inputs: list[Variable],
                      outputs: list[Variable]) -> tuple[list[Rule], dict[str, Any]]:
+        """The rules, and the system's operators; ``self.blocks`` the RuleBlocks when the blocks
+        differ (operators, activation, enabled), else empty: one block, as a plain .fz system."""
         rules: list[Rule] = []
         used: dict[str, dict[str, Span]] = {"conjunction": {}, "disjunction": {}, "implication": {}}
         declared: dict[str, str] = {}
         self.inputs = {v.name: v for v in inputs}
         self.outputs = {v.name: v for v in outputs}
-        for b in blocks:
+        made: list[RuleBlock] = []
+        plain = True
+        for index, b in enumerate(blocks):
             self._unknown(b, ("enabled", "conjunction", "disjunction", "implication", "activation",
                               "rule", "description"))
-            if not self._bool(b.get("enabled"), True):
-                n = len(b.all("rule"))
-                self.losses.append(Loss(f"rule block '{b.head.value}' is disabled: its {n} rules "
-                                        "are dropped", b.need("enabled").value_span, LOST))
-                continue
+            enabled = self._bool(b.get("enabled"), True)
             act = b.get("activation")
-            if act is not None and act.value not in ("General", "none", ""):
-                raise UnsupportedError(f"activation '{act.value}' is not supported; fuzzydsl "
-                                       "fires every rule (fuzzylite's General)", act.value_span)
+            activation = self._activation(act) if act is not None else {}
             ops: dict[str, str | None] = {}
             for key, table in (("conjunction", TNORMS_BACK), ("disjunction", SNORMS_BACK),
                                ("implication", TNORMS_BACK)):
@@ -334,6 +333,7 @@ class _Reader:
                     raise UnsupportedError(f"{key} '{v}' is not supported", l.value_span)
                 ops[key] = table[v]
                 declared.setdefault(key, table[v])
+            block_used: dict[str, str] = {}
             for l in b.all("rule"):
                 rule, needs = self._rule(l)
                 for key, span in needs.items():
@@ -342,15 +342,54 @@ class _Reader:
                         raise FuzzyValueError(f"this rule needs a {key} but rule block "
                                               f"'{b.head.value}' declares none", span)
                     used[key].setdefault(op, span)
-                rules.append(rule)
+                    block_used[key] = op
+                rules.append(rule.model_copy(update={"block": index}))
+            raw = b.head.value.strip()
+            name = raw if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", raw, re.ASCII) and raw not in \
+                [m.name for m in made] and raw.lower() not in _FZ_KEYWORDS else None
+            made.append(RuleBlock(name=name, enabled=enabled, and_=ops["conjunction"],
+                                  or_=ops["disjunction"], implication=ops["implication"],
+                                  span=b.head.key_span, **activation))
+            if not enabled or activation:
+                plain = False
+        if any(len(found) > 1 for found in used.values()):
+            plain = False
         result: dict[str, Any] = {}
         for key, found in used.items():
-            if len(found) > 1:
-                (a, _), (bb, span) = list(found.items())[:2]
-                raise UnsupportedError(f"rule blocks use different {key}s ({a} and {bb}); a .fz "
-                                       "system has one", span)
             result[key] = next(iter(found), None) or declared.get(key)
+        self.blocks: tuple[RuleBlock, ...] = ()
+        if not plain:
+            self.blocks = tuple(made)
+        else:
+            rules = [r.model_copy(update={"block": 0}) for r in rules]
         return rules, result
+
+    def _activation(self, l: Line) -> dict[str, Any]:
+        """fuzzylite's activation line: ``General``, ``First 2 0.5``, ``Highest 3``,
+        ``Threshold >= 0.4``, ...; {} for General (the default)."""
+        words = self._words(l)
+        if not words or words[0][0] in ("General", "none"):
+            return {}
+        cls, cspan = words[0]
+        kind = ACTIVATIONS_BACK.get(cls)
+        if kind is None:
+            raise UnsupportedError(f"activation '{cls}' is not supported; fuzzydsl reads "
+                                   f"{', '.join(ACTIVATIONS_BACK)}", cspan)
+        args = words[1:]
+        out: dict[str, Any] = {"activation": kind}
+        if kind in ("first", "last") and args:
+            out["rules"] = int(number(*args[0]))
+            if len(args) > 1:
+                out["threshold"] = number(*args[1])
+        elif kind in ("highest", "lowest") and args:
+            out["rules"] = int(number(*args[0]))
+        elif kind == "threshold":
+            if len(args) != 2:
+                raise FuzzySyntaxError("Threshold takes a comparison and a value: 'Threshold > 0.5'",
+                                       l.value_span)
+            out["comparison"] = args[0][0]
+            out["threshold"] = number(*args[1])
+        return out
 
     def _rule(self, l: Line) -> tuple[Rule, dict[str, Span]]:
         toks = [(m.group(), line_span(l.line, l.offset + m.start(), l.offset + m.end(),
@@ -366,7 +405,7 @@ class _Reader:
         aggs = getattr(self, "_aggs", {})
         defuzz = getattr(self, "_defuzz", {})
         raw_of = {v: k for k, v in self.var_names.items()}
-        mamdani = [o for o in outputs if not o.is_sugeno]
+        mamdani = [o for o in outputs if not o.is_sugeno and not o.is_tsukamoto]
         agg_values = {aggs[raw_of[o.name]][0] for o in mamdani}
         if None in agg_values:
             o = next(o for o in mamdani if aggs[raw_of[o.name]][0] is None)
@@ -377,13 +416,16 @@ class _Reader:
             raise UnsupportedError("the outputs use different aggregations; a .fz system has one",
                                    aggs[raw_of[o.name]][1])
         aggregation = agg_values.pop() if agg_values else "max"
-        first = (mamdani or outputs)[0]
+        first = (mamdani or [o for o in outputs if o.is_sugeno] or outputs)[0]
         system_defuzz = defuzz[raw_of[first.name]][0]
         new_outputs = []
         for o in outputs:
             d = defuzz[raw_of[o.name]][0]
             if o.is_sugeno and system_defuzz in INTEGRAL and d == "weighted_average":
                 d = None  # a Sugeno output under a Mamdani system default takes weighted_average
+            if o.is_tsukamoto:  # its weighted defuzzifier is what makes it Tsukamoto
+                new_outputs.append(o)
+                continue
             new_outputs.append(o.model_copy(update={"defuzzifier": None if d == system_defuzz else d}))
         settings = Settings(and_=ops.get("conjunction") or "min", or_=ops.get("disjunction") or "max",
                             implication=ops.get("implication") or "min", aggregation=aggregation,
@@ -418,14 +460,14 @@ class _Reader:
             outputs.append(o.model_copy(update={"resolution": None if common is not None else r}))
         settings = system.settings.model_copy(update={"resolution": common})
         return System(name=system.name, doc=system.doc, settings=settings, inputs=system.inputs,
-                      outputs=tuple(outputs), rules=system.rules, span=system.span,
-                      name_span=system.name_span)
+                      outputs=tuple(outputs), rules=system.rules, blocks=system.blocks,
+                      span=system.span, name_span=system.name_span)
 
     def _sugeno_losses(self, system: System) -> None:
         aggs = getattr(self, "_aggs", {})
         raw_of = {v: k for k, v in self.var_names.items()}
         for o in system.outputs:
-            if not o.is_sugeno:
+            if not (o.is_sugeno or o.is_tsukamoto):
                 continue
             agg, span, _ = aggs[raw_of[o.name]]
             if agg in (None, "sum"):

@@ -61,6 +61,12 @@ class RuleParser:
         while self.peek() == "and":
             self.take()
             cons.append(self.consequent())
+        # fuzzylite applies a consequent's hedges to the rule's degree and keeps the result for
+        # the consequents after it: their hedges, written out, are their own after all earlier
+        carried: tuple[str, ...] = ()
+        for k, c in enumerate(cons):
+            carried = c.hedges + carried
+            cons[k] = c.model_copy(update={"hedges": carried})
         if self.peek() == "with":
             self.take()
             w, wspan = self.take("a weight")
@@ -98,10 +104,8 @@ class RuleParser:
             return e
         raw, vspan = self.take("an input variable")
         name = self.r.var_names.get(raw)
-        if name is None or name not in self.r.inputs:
-            what = ("an output: rules that test an output (a chained engine) are not supported"
-                    if name in self.r.outputs else "not an input variable")
-            raise FuzzyValueError(f"'{raw}' is {what}", vspan)
+        if name is None or (name not in self.r.inputs and name not in self.r.outputs):
+            raise FuzzyValueError(f"'{raw}' is not a variable", vspan)
         self.take("is")
         negated = False
         hedges: list[str] = []
@@ -116,7 +120,7 @@ class RuleParser:
                 continue
             hedges.append(word)
             if word == "any":
-                var = self.r.inputs[name]
+                var = self.r.inputs.get(name) or self.r.outputs[name]
                 return Is(variable=name, term=var.terms[0].name, hedges=tuple(hedges),
                           negated=negated, span=start, variable_span=vspan, term_span=span)
         raw_term, tspan = self.take("a term")
@@ -132,12 +136,15 @@ class RuleParser:
         if name is None or name not in self.r.outputs:
             raise FuzzyValueError(f"'{raw}' is not an output variable", vspan)
         self.take("is")
-        if self.peek() in ("not",) + HEDGES:
+        hedges: list[str] = []
+        while self.peek() in ("not",) + HEDGES:
             word, span = self.take()
-            raise UnsupportedError(f"a hedge on a consequent ('{word}') has no fuzzydsl form", span)
+            if word == "any":
+                raise UnsupportedError("'any' on a consequent has no fuzzydsl form", span)
+            hedges.append(word)
         raw_term, tspan = self.take("a term")
         term = self.r.term_names[name].get(raw_term)
         if term is None:
             raise FuzzyValueError(f"'{raw}' has no term '{raw_term}'", tspan)
-        return Consequent(variable=name, term=term, span=tspan, variable_span=vspan,
-                          term_span=tspan)
+        return Consequent(variable=name, term=term, hedges=tuple(hedges), span=tspan,
+                          variable_span=vspan, term_span=tspan)
