@@ -155,6 +155,7 @@ class _Layout:
         self.items: list[Item] = []
         self.free_rules = iter(r for r in system.rules if r.cell is None)
         self.tables = iter(system.tables)
+        self.sections = 0  # rules sections seen: the i-th is rule block i when there are blocks
 
     def add(self, text: str, depth: int, tokens: list[Token], kind: str = "stmt",
             sort_key: int | None = None) -> None:
@@ -203,9 +204,15 @@ class _Layout:
         name = next((c for c in head if isinstance(c, Token) and c.type == "NAME"), None)
         self.add("rules" + (f" {name}" if name is not None else "") + " {", 0, _tokens_of(head),
                  "open")
+        block = self.model.block(self.sections)
+        self.sections += 1
         for entry in body:
             if entry.data == "rule":
                 self.add(INDENT + printer.rule_line(next(self.free_rules)), 1, _tokens(entry))
+            elif entry.data == "setting":
+                key = str(entry.children[0].children[0]).lower()
+                self.add(INDENT + printer.block_setting_line(key, block), 1, _tokens(entry),
+                         sort_key=printer.BLOCK_ORDER.index(key))
             else:
                 self.table(entry)
         self.add("}", 0, [close], "close")

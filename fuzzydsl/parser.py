@@ -16,7 +16,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
                      line_column, split_lines)
-from .model import MAX_NESTING, Rule, Span, System, Table, Variable
+from .model import MAX_NESTING, Rule, RuleBlock, Span, System, Table, Variable
 from .text.lexer import check_characters, lark_parser, lexable
 from .text.lexer import token_span as _span
 from .text.messages import syntax_error
@@ -89,16 +89,22 @@ def _assemble(items: list[Any], path: str | None) -> System:
     variables = [i for i in items if isinstance(i, Variable)]
     rules: list[Rule] = []
     tables: list[Table] = []
-    for block in (i for i in items if isinstance(i, list)):
-        for entry in block:
+    sections = [i for i in items if isinstance(i, tuple)]
+    # named sections or sections with settings make rule blocks: then every section is one
+    blocks = ([b or RuleBlock() for b, _ in sections]
+              if any(b is not None for b, _ in sections) else [])
+    for index, (_, entries) in enumerate(sections):
+        at = index if blocks else 0
+        for entry in entries:
             if isinstance(entry, Table):
+                entry = entry.model_copy(update={"block": at})
                 tables.append(entry)
                 rules.extend(entry.cell_rules(len(tables) - 1))
             else:
-                rules.append(entry)
+                rules.append(entry.model_copy(update={"block": at}) if at else entry)
     return System(inputs=tuple(v for v in variables if v.kind == "input"),
                   outputs=tuple(v for v in variables if v.kind == "output"),
-                  rules=tuple(rules), tables=tuple(tables), path=path, **head)
+                  rules=tuple(rules), tables=tuple(tables), blocks=tuple(blocks), path=path, **head)
 
 
 def read_text(path: str | Path) -> str:

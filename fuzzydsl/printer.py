@@ -20,7 +20,7 @@ import math
 import re
 from typing import Iterable, Sequence
 
-from .model import (And, Cell, Consequent, Is, Name, Not, Or, Rule, Settings, System, Table,
+from .model import (And, Cell, Consequent, Is, Name, Not, Or, Rule, RuleBlock, Settings, System, Table,
                     TableRow, Term, Variable)
 
 __all__ = ["to_fz", "number", "expression", "rule_line", "setting_lines", "system_header",
@@ -134,6 +134,12 @@ def variable_header(v: Variable) -> str:
         parts += ["resolution", number(v.resolution) if v.resolution != "exact" else "exact"]
     if v.out_of_range is not None:
         parts += ["out_of_range", v.out_of_range]
+    if not v.enabled:
+        parts += ["enabled", "false"]
+    if v.lock_previous:
+        parts += ["lock_previous", "true"]
+    if v.lock_range:
+        parts += ["lock_range", "true"]
     return " ".join(parts) + " {"
 
 
@@ -235,7 +241,44 @@ def expression(e: Is | Not | And | Or) -> str:
 
 
 def consequents(cons: Iterable[Consequent]) -> str:
-    return ", ".join(f"{c.variable} is {c.term}" for c in cons)
+    return ", ".join(" ".join([c.variable, "is", *c.hedges, c.term]) for c in cons)
+
+
+# --- rule blocks ------------------------------------------------------------------------------
+
+BLOCK_ORDER = ("and", "or", "implication", "activation", "enabled")
+
+
+def activation_text(block: RuleBlock) -> str:
+    """``general``, ``highest(2)``, ``first(2, 0.5)``, ``threshold(">=", 0.5)``."""
+    a = block.activation
+    if a == "threshold":
+        return f"threshold({quote(block.comparison or '>')}, {number(block.threshold or 0.0)})"
+    if a in ("first", "last") and block.threshold is not None:
+        return f"{a}({block.rules or 1}, {number(block.threshold)})"
+    if a in ("first", "last", "highest", "lowest") and block.rules is not None:
+        return f"{a}({block.rules})"
+    return a
+
+
+def block_setting_line(key: str, block: RuleBlock) -> str:
+    if key == "activation":
+        return f"activation = {activation_text(block)}"
+    if key == "enabled":
+        return f"enabled = {'true' if block.enabled else 'false'}"
+    value = getattr(block, {"and": "and_", "or": "or_"}.get(key, key))
+    return f"{key} = {value}"
+
+
+def block_settings(block: RuleBlock) -> list[str]:
+    """The keys a block states: its own operators, a non-general activation, enabled = false."""
+    keys = []
+    for key in BLOCK_ORDER:
+        value = getattr(block, {"and": "and_", "or": "or_"}.get(key, key))
+        if (value is not None if key in ("and", "or", "implication") else
+                value != "general" if key == "activation" else not value):
+            keys.append(key)
+    return keys
 
 
 def rule_line(rule: Rule) -> str:
@@ -399,10 +442,20 @@ def to_fz(system: System, *, regroup_tables: bool = False) -> str:
         blocks.append([system_header(system) + "}"])
     for v in system.inputs + system.outputs:
         blocks.append(variable_lines(v))
-    if regroup_tables and not system.tables:
+    if regroup_tables and not system.tables and not system.blocks:
         entries = regroup(system)
     else:
         entries = _rule_entries(system)
-    if entries:
+    if system.blocks:  # one section per rule block, in order, each with its settings
+        # blocks that state nothing would read back as one plain block: then each says enabled
+        silent = all(not b.name and not block_settings(b) for b in system.blocks)
+        for index, block in enumerate(system.blocks):
+            mine = [e for e in entries if e.block == index]
+            lines = rules_lines(mine)
+            lines[0] = "rules" + (f" {block.name}" if block.name else "") + " {"
+            keys = ["enabled"] if silent else block_settings(block)
+            lines[1:1] = [INDENT + block_setting_line(k, block) for k in keys]
+            blocks.append(lines)
+    elif entries:
         blocks.append(rules_lines(entries))
     return "\n\n".join("\n".join(b) for b in blocks) + "\n"

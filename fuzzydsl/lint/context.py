@@ -57,7 +57,9 @@ class Context:
         self.system = system
         self.checks = checks
         self.epsilon = float(epsilon)
-        self.inputs = system.inputs
+        # an input without terms is never tested (linear outputs read it): the partition and
+        # coverage checks see the inputs that have terms
+        self.inputs = tuple(v for v in system.inputs if v.terms)
         self.index = {v.name: i for i, v in enumerate(self.inputs)}
         self._grids: dict[str, np.ndarray] = {}
         self._mus: dict[str, np.ndarray] = {}
@@ -110,6 +112,10 @@ class Context:
         """The combinations (broadcastable to ``shape``) where ``expr`` holds, read crisply."""
         nd = len(self.inputs)
         if isinstance(expr, Is):
+            if expr.variable not in self.index:  # an output: what earlier rules concluded
+                return np.ones((1,) * nd, dtype=bool)  # unknown here: taken as able to hold
+            if not self.inputs[self.index[expr.variable]].enabled:
+                return np.zeros((1,) * nd, dtype=bool)  # a disabled input's propositions are 0
             i = self.index[expr.variable]
             var = self.inputs[i]
             arr = np.zeros(len(var.terms), dtype=bool)
@@ -129,7 +135,7 @@ class Context:
         return out
 
     def rule_covers(self, rule: Rule) -> np.ndarray:
-        if rule.weight <= 0:
+        if rule.weight <= 0 or not self.system.block(rule.block).enabled:
             return np.zeros(self.shape, dtype=bool)
         return np.broadcast_to(self.covers(rule.antecedent), self.shape)
 

@@ -55,11 +55,19 @@ def grid(var: Variable, n: int = 2001) -> Array:
 
 def memberships(var: Variable, x: Array) -> Array:
     """(terms × points) memberships of every term of ``var``."""
+    if not var.terms:  # an input without terms: read by linear outputs, tested by no rule
+        return np.zeros((0, len(x)))
     return np.vstack([mu(t, x) for t in var.terms])
 
 
 def proposition(system: System, p: Is, values: Mapping[str, Array]) -> Array:
     var = system.variables[p.variable]
+    if p.variable not in values and var.kind == "output":
+        # what earlier rules concluded about an output is not known without inference: taken as
+        # able to hold fully (coverage may then be overestimated, never a rule declared dead)
+        return np.ones(np.broadcast_shapes(*(np.shape(v) for v in values.values())) or ())
+    if not var.enabled:
+        return np.zeros(np.shape(values[p.variable]))
     m = mu(var.term(p.term), values[p.variable])
     for h in reversed(p.hedges):  # the hedge written last applies first (innermost)
         m = HEDGES[h](m)
@@ -71,7 +79,7 @@ Cache = dict[tuple[str, str, tuple[str, ...], bool], Array]
 
 
 def activation(system: System, expr: Expression, values: Mapping[str, Array],
-               cache: Cache | None = None) -> Array:
+               cache: Cache | None = None, ops: tuple[str, str] | None = None) -> Array:
     """The antecedent's degree at the points ``values`` (one array per input it mentions).
     ``cache`` (a dict kept by the caller for one set of points) reuses each proposition's degrees
     across rules."""
@@ -83,18 +91,31 @@ def activation(system: System, expr: Expression, values: Mapping[str, Array],
             cache[key] = proposition(system, expr, values)
         return cache[key]
     if isinstance(expr, Not):
-        return 1.0 - activation(system, expr.operand, values, cache)
-    norm = (TNORMS[system.settings.and_] if isinstance(expr, And)
-            else SNORMS[system.settings.or_])
-    parts = [activation(system, op, values, cache) for op in expr.operands]
+        return 1.0 - activation(system, expr.operand, values, cache, ops)
+    and_, or_ = ops if ops is not None else (system.settings.and_, system.settings.or_)
+    norm = TNORMS[and_] if isinstance(expr, And) else SNORMS[or_]
+    parts = [activation(system, op, values, cache, ops) for op in expr.operands]
     return np.asarray(norms.fold(norm, parts))
 
 
 def firing(system: System, rule: Rule, values: Mapping[str, Array],
            cache: Cache | None = None) -> Array:
-    """The rule's firing strength: weight × activation of its antecedent."""
-    return rule.weight * np.asarray(activation(system, rule.antecedent, values, cache),
-                                    dtype=float)
+    """The rule's firing strength: weight × activation of its antecedent, with its block's
+    operators; 0 where its block is disabled or its activation's threshold refuses it."""
+    block = system.block(rule.block)
+    and_, or_, _ = system.block_ops(rule.block)
+    d = rule.weight * np.asarray(activation(system, rule.antecedent, values, cache, (and_, or_)),
+                                 dtype=float)
+    if not block.enabled:
+        return np.zeros_like(d)
+    if block.activation in ("first", "last") and block.threshold:
+        return np.where(d >= block.threshold, d, 0.0)
+    if block.activation == "threshold":
+        import operator
+        compare = {"<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
+                   ">=": operator.ge, ">": operator.gt}[block.comparison or ">"]
+        return np.where(compare(d, block.threshold or 0.0), d, 0.0)
+    return d
 
 
 def variables_of(expr: Expression) -> set[str]:

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ValidationError
 from ..errors import FuzzyNameError, FuzzySyntaxError, FuzzyValueError, did_you_mean
 from ..membership import MATLAB_ALIASES
 from ..model import (HEDGES, MAX_MAGNITUDE, And, Cell, Consequent, Is, Name, Not, Or, Rule,
-                     Settings, Span, check_resolution, Table, TableRow, Term, Variable, canonical)
+                     RuleBlock, Settings, Span, check_resolution, Table, TableRow, Term, Variable, canonical)
 from .lexer import KEYWORDS, UNSAFE_CHARACTERS
 from .lexer import token_span as _span  # short: it is on nearly every line
 from .partition import PARTITION_SHAPES, PendingTerm
@@ -23,8 +23,10 @@ M = TypeVar("M", bound=BaseModel)
 
 SETTING_KEYS = ("and", "or", "implication", "aggregation", "defuzzifier", "resolution",
                 "out_of_range")
-INPUT_OPTIONS = ("out_of_range",)
-OUTPUT_OPTIONS = ("defuzzifier", "resolution")
+INPUT_OPTIONS = ("out_of_range", "enabled")
+OUTPUT_OPTIONS = ("defuzzifier", "resolution", "enabled", "lock_previous", "lock_range")
+FLAGS = ("enabled", "lock_previous", "lock_range")  # options that take true or false
+BLOCK_KEYS = ("and", "or", "implication", "activation", "enabled")
 
 
 def _number(tok: Token) -> float:
@@ -68,6 +70,9 @@ class ToModel(Transformer[Token, Any]):
     def keyword(self, children: list[Token]) -> tuple[str, Any, Any]:
         key, val = children
         return ("keyword", (str(key), val), key)
+
+    def string(self, children: list[Token]) -> tuple[str, Any, Any]:
+        return ("string", _unquote(children[0]), children[0])
 
     def pair(self, children: list[Token]) -> tuple[str, Any, Any]:
         x, y = children
@@ -133,7 +138,8 @@ class ToModel(Transformer[Token, Any]):
                     raise FuzzyNameError(f"unknown {kind} option '{key}'", _span(key_tok),
                                          hint=did_you_mean(key, allowed + ("unit", "default"))
                                          or f"{kind}s take {', '.join(allowed + ('unit', 'default'))}")
-                what, value = key, _option_value(key, val_tok)
+                what, value = key, (_flag(key, val_tok) if key in FLAGS
+                                    else _option_value(key, val_tok))
             if what == "default" and kind == "input":
                 raise FuzzyNameError("only outputs take a 'default'", _span(tok))
             if what in seen_attr:
@@ -202,8 +208,10 @@ class ToModel(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def consequent(self, meta: Any, children: list[Token]) -> Consequent:
-        var, _is, term = children
-        return Consequent(variable=str(var), term=str(term), span=_span(meta),
+        var, _is, *words = children
+        *hedges, term = words
+        names = tuple(str(h).lower() for h in hedges)  # as written: the last applies first
+        return Consequent(variable=str(var), term=str(term), hedges=names, span=_span(meta),
                           variable_span=_span(var), term_span=_span(term))
 
     def consequents(self, children: list[Any]) -> tuple[Consequent, ...]:
@@ -251,8 +259,36 @@ class ToModel(Transformer[Token, Any]):
                      outputs=tuple(name(t) for t in rest), header=header, rows=rows,
                      span=_span(meta))
 
-    def rules(self, children: list[Any]) -> list[Rule | Table]:
-        return [c for c in children if isinstance(c, (Rule, Table))]
+    @v_args(meta=True)
+    def rules(self, meta: Any, children: list[Any]) -> tuple[RuleBlock | None, list[Rule | Table]]:
+        """(the block, when the section is named or has settings, else None; its entries)."""
+        entries = [c for c in children if isinstance(c, (Rule, Table))]
+        name = children[1] if len(children) > 1 and isinstance(children[1], Token) \
+            and children[1].type == "NAME" else None
+        settings = [c for c in children if isinstance(c, tuple)]
+        if name is None and not settings:
+            return None, entries
+        values: dict[str, Any] = {}
+        spans: dict[str, Span] = {}
+        for key_tok, val in settings:
+            key = str(key_tok).lower()
+            if key not in BLOCK_KEYS:
+                raise FuzzyNameError(f"unknown rule block setting '{key_tok}'", _span(key_tok),
+                                     hint=did_you_mean(key, BLOCK_KEYS)
+                                     or f"rule blocks take {', '.join(BLOCK_KEYS)}")
+            if key in spans:
+                raise FuzzyNameError(f"setting '{key}' is given twice", _span(key_tok))
+            spans[key] = _span(val) if isinstance(val, Token) else val.span
+            if key == "activation":
+                values.update(_activation(val))
+            elif key == "enabled":
+                values["enabled"] = _flag(key, val)
+            else:
+                values[{"and": "and_", "or": "or_"}.get(key, key)] = _option_value(key, val)
+        if name is not None:
+            _not_keyword(name)
+        return _build(RuleBlock, name=None if name is None else str(name), span=_span(meta),
+                      spans=spans, **values), entries
 
 
 def _not_keyword(tok: Token) -> None:
@@ -284,6 +320,46 @@ def _unquote(tok: Token) -> str:
     return body
 
 
+def _flag(key: str, tok: Any) -> bool:
+    if not isinstance(tok, Token) or str(tok).lower() not in ("true", "false"):
+        raise FuzzyValueError(f"'{key}' takes true or false", _span(tok) if isinstance(tok, Token)
+                              else tok.span)
+    return str(tok).lower() == "true"
+
+
+def _activation(val: Any) -> dict[str, Any]:
+    """``activation = general | highest(2) | first(2, 0.5) | threshold(">=", 0.5) | ...``."""
+    from ..model import ACTIVATIONS
+    if isinstance(val, Token):
+        name, args, span = str(val).lower(), [], _span(val)
+    else:
+        name, args, span = str(val.name).lower(), val.args, val.span
+    if name not in ACTIVATIONS:
+        raise FuzzyValueError(f"unknown activation '{name}'", span,
+                              hint=did_you_mean(name, ACTIVATIONS)
+                              or f"activations are {', '.join(ACTIVATIONS)}")
+    out: dict[str, Any] = {"activation": name}
+    kinds = [a[0] for a in args]
+    if name in ("first", "last", "highest", "lowest") and args:
+        most = 2 if name in ("first", "last") else 1
+        if len(args) > most or any(k != "number" for k in kinds):
+            raise FuzzyValueError(f"{name}(rules{', threshold' if most == 2 else ''}) takes "
+                                  f"numbers", span)
+        if args[0][1] != int(args[0][1]):
+            raise FuzzyValueError(f"{name}: the number of rules must be whole", span)
+        out["rules"] = int(args[0][1])
+        if len(args) == 2:
+            out["threshold"] = args[1][1]
+    elif name == "threshold":
+        if kinds != ["string", "number"]:
+            raise FuzzyValueError('threshold takes a comparison and a value: threshold(">=", 0.5)',
+                                  span)
+        out["comparison"], out["threshold"] = args[0][1], args[1][1]
+    elif args:
+        raise FuzzyValueError(f"activation {name} takes no parameters", span)
+    return out
+
+
 def _option_value(key: str, tok: Token) -> int | str:
     """A setting's or option's value, checked for its kind (number, name, 'exact')."""
     if key == "resolution":
@@ -298,8 +374,9 @@ def _option_value(key: str, tok: Token) -> int | str:
             return "exact"
         raise FuzzyValueError(f"resolution must be a whole number or 'exact'; got '{tok}'",
                               _span(tok))
-    if tok.type != "NAME":
-        raise FuzzyValueError(f"'{key}' takes a name, got {tok}", _span(tok))
+    if not isinstance(tok, Token) or tok.type != "NAME":
+        raise FuzzyValueError(f"'{key}' takes a name, got {tok if isinstance(tok, Token) else 'a call'}",
+                              _span(tok) if isinstance(tok, Token) else tok.span)
     value = canonical(str(tok))
     if key == "out_of_range" and value not in ("clamp", "error"):
         raise FuzzyValueError(f"out_of_range must be 'clamp' or 'error'; got '{tok}'", _span(tok),

@@ -40,23 +40,26 @@ from ..registry import check
 Memo = dict[AntecedentKey, tuple[float, float]]
 
 
-def bounds(ctx: Context, expr: Expression, memo: Memo | None = None) -> tuple[float, float]:
-    """(lower bound of the smallest, upper bound of the largest) activation over the input space."""
+def bounds(ctx: Context, expr: Expression, memo: Memo | None = None,
+           ops: tuple[str, str] | None = None) -> tuple[float, float]:
+    """(lower bound of the smallest, upper bound of the largest) activation over the input space,
+    with the rule block's operators ``ops`` (and, or; default the system's)."""
     memo = {} if memo is None else memo
+    settings = ctx.system.settings
+    ops = ops or (settings.and_, settings.or_)
     names = variables_of(expr)
     if len(names) == 1:
         key = antecedent_key(expr)
         if key not in memo:
             (name,) = names
-            a = activation(ctx.system, expr, {name: ctx.grid(name)})
+            a = activation(ctx.system, expr, {name: ctx.grid(name)}, ops=ops)
             memo[key] = (float(np.min(a)), float(np.max(a)))
         return memo[key]
     if isinstance(expr, Not):
-        lo, hi = bounds(ctx, expr.operand, memo)
+        lo, hi = bounds(ctx, expr.operand, memo, ops)
         return 1.0 - hi, 1.0 - lo
     assert not isinstance(expr, Is)
-    settings = ctx.system.settings
-    norm = TNORMS[settings.and_] if isinstance(expr, And) else SNORMS[settings.or_]
+    norm = TNORMS[ops[0]] if isinstance(expr, And) else SNORMS[ops[1]]
     parts: list[tuple[float, float]] = []
     if isinstance(expr, And):
         # the propositions on one input are evaluated together, exactly, on its grid
@@ -66,15 +69,16 @@ def bounds(ctx: Context, expr: Expression, memo: Memo | None = None) -> tuple[fl
             if len(vs) == 1:
                 by_var.setdefault(next(iter(vs)), []).append(op)
             else:
-                parts.append(bounds(ctx, op, memo))
-        for name, ops in by_var.items():
-            if len(ops) == 1:
-                parts.append(bounds(ctx, ops[0], memo))
+                parts.append(bounds(ctx, op, memo, ops))
+        for name, group in by_var.items():
+            if len(group) == 1:
+                parts.append(bounds(ctx, group[0], memo, ops))
                 continue
-            a = reduce(norm, [activation(ctx.system, op, {name: ctx.grid(name)}) for op in ops])
+            a = reduce(norm, [activation(ctx.system, op, {name: ctx.grid(name)}, ops=ops)
+                              for op in group])
             parts.append((float(np.min(a)), float(np.max(a))))
     else:
-        parts = [bounds(ctx, op, memo) for op in expr.operands]
+        parts = [bounds(ctx, op, memo, ops) for op in expr.operands]
     lo = reduce(norm, [np.float64(p[0]) for p in parts])
     hi = reduce(norm, [np.float64(p[1]) for p in parts])
     return float(lo), float(hi)
@@ -82,14 +86,16 @@ def bounds(ctx: Context, expr: Expression, memo: Memo | None = None) -> tuple[fl
 
 @check("FZ404", "dead-rule", "warning")
 def dead_rule(ctx: Context) -> Iterator[Diagnostic]:
-    memo: Memo = {}
+    memos: dict[int, Memo] = {}  # one per rule block: each has its own operators
     for r in ctx.system.rules:
+        memo = memos.setdefault(r.block, {})
         if r.weight == 0:
             yield ctx.diag("FZ404", "this rule can never fire: its weight is 0",
                            r.span,
                            fix="remove the rule, or give it a weight above 0")
             continue
-        _, hi = bounds(ctx, r.antecedent, memo)
+        and_, or_, _ = ctx.system.block_ops(r.block)
+        _, hi = bounds(ctx, r.antecedent, memo, (and_, or_))
         if hi <= 1e-12:
             yield ctx.diag(
                 "FZ404", "this rule can never fire: its antecedent is 0 at every point of the "
