@@ -188,7 +188,9 @@ class Sequential:
             mu = np.asarray(membership(t.shape, t.params, X[self.inputs[p.variable]]), dtype=float)
         else:
             o = self.outputs[p.variable]
-            mu = acc[o][var.term_names.index(p.term)].copy()
+            # a degree lies in [0, 1]: summed strengths (Takagi-Sugeno, aggregation = sum) may
+            # pass 1, and a norm or hedge of such a number is no degree
+            mu = np.minimum(acc[o][var.term_names.index(p.term)], 1.0)
         for h in reversed(p.hedges):
             if h != "any":
                 mu = norms.HEDGES[h](mu)

@@ -43,9 +43,12 @@ INVERSES: dict[str, Callable[..., Array]] = {
 
 
 def inverse(shape: str, params: tuple[float, ...], y: Array, low: float, high: float) -> Array:
-    """The point where the term's membership is y; an infinite one (a sigmoid at 0 or 1) is the
-    end of the universe it tends to."""
-    z = INVERSES[shape](np.asarray(y, dtype=float), *params)
+    """The point where the term's membership is y. y above 1 (several rules' degrees summed): a
+    ramp's line continues (fuzzylite's formula); a curve, which has no point above 1, takes 1,
+    where it fully holds. An infinite point (a sigmoid at 0 or 1) is the end of the universe it
+    tends to."""
+    y = np.asarray(y, dtype=float)
+    z = INVERSES[shape](y if shape == "ramp" else np.minimum(y, 1.0), *params)
     return np.where(np.isposinf(z), high, np.where(np.isneginf(z), low, z))
 
 

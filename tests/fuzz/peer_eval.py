@@ -29,10 +29,22 @@ def run(job: dict) -> dict:
                 return {"error": f"rule not loaded: {rule.text}"}
     for ov in engine.output_variables:
         ov.default_value = float("nan")
+    n = len(next(iter(job["points"].values())))
+    if job.get("sequence"):
+        # one point at a time, in order: activation methods other than General refuse vectors,
+        # and lock-previous carries each value to the next point
+        series: dict = {ov.name: [] for ov in engine.output_variables}
+        for k in range(n):
+            for iv in engine.input_variables:
+                iv.value = float(job["points"][iv.name][k])
+            engine.process()
+            for ov in engine.output_variables:
+                x = float(np.take(ov.value, -1))
+                series[ov.name].append(None if math.isnan(x) else x)
+        return {"outputs": series}
     for iv in engine.input_variables:
         iv.value = np.asarray(job["points"][iv.name], dtype=float)
     engine.process()
-    n = len(next(iter(job["points"].values())))
     out = {}
     for ov in engine.output_variables:
         v = np.broadcast_to(np.asarray(ov.value, dtype=float), (n,))

@@ -14,7 +14,8 @@ TNORM_NAMES: dict[str, str] = {
 SNORM_NAMES: dict[str, str] = {
     "max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum",
     "drastic_sum": "DrasticSum", "einstein_sum": "EinsteinSum", "hamacher_sum": "HamacherSum",
-    "nilpotent_maximum": "NilpotentMaximum", "sum": "UnboundedSum",
+    "nilpotent_maximum": "NilpotentMaximum", "normalized_sum": "NormalizedSum",
+    "sum": "UnboundedSum",
 }
 DEFUZZIFIER_NAMES: dict[str, str] = {
     "centroid": "Centroid", "bisector": "Bisector", "mom": "MeanOfMaximum",

@@ -25,9 +25,9 @@ from __future__ import annotations
 from typing import Iterable
 
 from ...model import exact_obstacle
-from ...model import And, Expression, Is, Not, Rule, System, Variable
+from ...model import And, Expression, Is, Not, Rule, RuleBlock, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
-from .names import (DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
+from .names import (ACTIVATION_NAMES, DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
                     SNORM_NAMES, TNORM_NAMES)
 
 
@@ -61,16 +61,32 @@ def to_fll(system: System, *, resolution: int | None = None, name: str | None = 
         lines.extend(_input(system, var))
     for var in system.outputs:
         lines.extend(_output(system, var, resolution))
-    lines += [
-        "RuleBlock: rules",
-        "  enabled: true",
-        f"  conjunction: {TNORM_NAMES[s.and_]}",
-        f"  disjunction: {SNORM_NAMES[s.or_]}",
-        f"  implication: {TNORM_NAMES[s.implication]}",
-        "  activation: General",
-    ]
-    lines.extend(f"  rule: {_rule(system, r)}" for r in system.rules)
+    for index in range(max(1, len(system.blocks))):
+        block = system.block(index)
+        and_, or_, impl = system.block_ops(index)
+        lines += [
+            f"RuleBlock: {block.name or ('rules' if index == 0 else f'rules{index + 1}')}",
+            f"  enabled: {'true' if block.enabled else 'false'}",
+            f"  conjunction: {TNORM_NAMES[and_]}",
+            f"  disjunction: {SNORM_NAMES[or_]}",
+            f"  implication: {TNORM_NAMES[impl]}",
+            f"  activation: {_activation(block)}",
+        ]
+        for r in system.rules:
+            if r.block == index:
+                lines.extend(f"  rule: {text}" for text in _rules(system, r))
     return "\n".join(lines) + "\n"
+
+
+def _activation(block: RuleBlock) -> str:
+    cls = ACTIVATION_NAMES[block.activation]
+    if block.activation == "threshold":
+        return f"{cls} {block.comparison or '>'} {num(block.threshold or 0.0)}"
+    if block.activation in ("first", "last"):
+        return f"{cls} {block.rules or 1} {num(block.threshold or 0.0)}"
+    if block.activation in ("highest", "lowest"):
+        return f"{cls} {block.rules or 1}"
+    return cls
 
 
 def _description(var: Variable) -> list[str]:
@@ -84,7 +100,7 @@ def _input(system: System, var: Variable) -> list[str]:
     lock = "true" if mode == "clamp" else "false  # fuzzydsl: out_of_range error"
     return [f"InputVariable: {_check_name(var.name, 'input')}",
             *_description(var),
-            "  enabled: true",
+            f"  enabled: {'true' if var.enabled else 'false'}",
             f"  range: {num(var.low)} {num(var.high)}",
             f"  lock-range: {lock}",
             *_terms(var)]
@@ -92,9 +108,10 @@ def _input(system: System, var: Variable) -> list[str]:
 
 def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
     defuzz = system.defuzzifier_of(var)
-    if var.is_sugeno:
+    if var.is_sugeno or var.is_tsukamoto:
         aggregation = "none"  # each rule weighs its own consequent (see module docstring)
-        defuzzifier = f"{DEFUZZIFIER_NAMES[defuzz]} TakagiSugeno"
+        kind = "TakagiSugeno" if var.is_sugeno else "Tsukamoto"
+        defuzzifier = f"{DEFUZZIFIER_NAMES[defuzz]} {kind}"
     else:
         aggregation = SNORM_NAMES[system.settings.aggregation]
         res = resolution or system.resolution_of(var)
@@ -107,13 +124,14 @@ def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
         default = f"{num(0.5 * (var.low + var.high))}  # fuzzydsl: no default declared; mid-range"
     return [f"OutputVariable: {_check_name(var.name, 'output')}",
             *_description(var),
-            "  enabled: true",
+            f"  enabled: {'true' if var.enabled else 'false'}",
             f"  range: {num(var.low)} {num(var.high)}",
-            "  lock-range: false",  # a Sugeno output may leave its range; ours is not clipped
+            # without lock_range a Sugeno output may leave its range: ours is not clipped
+            f"  lock-range: {'true' if var.lock_range else 'false'}",
             f"  aggregation: {aggregation}",
             f"  defuzzifier: {defuzzifier}",
             f"  default: {default}",
-            "  lock-previous: false",
+            f"  lock-previous: {'true' if var.lock_previous else 'false'}",
             *_terms(var)]
 
 
@@ -126,15 +144,33 @@ def _terms(var: Variable) -> Iterable[str]:
         yield f"  term: {_check_name(t.name, 'term')} {cls} {' '.join(num(p) for p in params)}"
 
 
-def _rule(system: System, rule: Rule) -> str:
-    cons = " and ".join(f"{c.variable} is {c.term}" for c in rule.consequents)
-    text = f"if {_expr(system, rule.antecedent, False, top=True)} then {cons}"
-    if rule.weight != 1.0:
-        text += f" with {num(rule.weight)}"
-    return text
+def _rules(system: System, rule: Rule) -> list[str]:
+    """The rule as FLL rules. fuzzylite carries a consequent's hedges into the consequents after
+    it: a hedged consequent goes last; with several, the rule becomes one rule per consequent
+    where that means the same (the same antecedent, so the same degree, under general or
+    threshold activation; the others count or normalise rules, so splitting would change them)."""
+    cons = sorted(rule.consequents, key=lambda c: bool(c.hedges))  # stable: hedged ones last
+    groups = [cons]
+    if sum(1 for c in cons if c.hedges) > 1:
+        activation = system.block(rule.block).activation
+        if activation not in ("general", "threshold"):
+            raise FllExportError(
+                f"rule at line {rule.span.line}: several hedged consequents need one FLL rule "
+                f"each (fuzzylite carries a consequent's hedges into the next), which changes "
+                f"what activation {activation} counts; give each its own rule")
+        groups = [[c] for c in cons]
+    ante = _expr(system, rule.antecedent, False, top=True, block=rule.block)
+    out = []
+    for group in groups:
+        text = f"if {ante} then " + " and ".join(
+            " ".join([c.variable, "is", *c.hedges, c.term]) for c in group)
+        if rule.weight != 1.0:
+            text += f" with {num(rule.weight)}"
+        out.append(text)
+    return out
 
 
-def _expr(system: System, e: Expression, negate: bool, top: bool = False) -> str:
+def _expr(system: System, e: Expression, negate: bool, top: bool = False, block: int = 0) -> str:
     """FLL antecedent text. FLL has ``not`` only as a hedge on one proposition, so a ``not`` over a
     compound is pushed down to the leaves by De Morgan, which is exact only for dual norms."""
     if isinstance(e, Is):
@@ -148,18 +184,17 @@ def _expr(system: System, e: Expression, negate: bool, top: bool = False) -> str
             words = (["not"] if neg else []) + list(e.hedges) + [e.term]
         return f"{e.variable} is {' '.join(words)}"
     if isinstance(e, Not):
-        return _expr(system, e.operand, not negate, top)
+        return _expr(system, e.operand, not negate, top, block)
     op = "and" if isinstance(e, And) else "or"
     if negate:
-        s = system.settings
-        tnorm, snorm = s.and_, s.or_
+        tnorm, snorm, _ = system.block_ops(block)
         if DUALS.get(tnorm) != snorm:
             raise FllExportError(
                 f"FLL writes 'not' only before a term; 'not (... {op} ...)' can be rewritten only "
                 f"when 'and = {tnorm}' and 'or = {snorm}' are De Morgan duals "
                 f"(e.g. min/max, prod/probor)")
         op = "or" if op == "and" else "and"
-    parts = [_expr(system, o, negate) for o in e.operands]
+    parts = [_expr(system, o, negate, block=block) for o in e.operands]
     # Left-associative and fully parenthesised, as our engine folds n-ary operands; FLL's infix
     # parser then needs no precedence rules.
     text = parts[0]
@@ -189,7 +224,7 @@ def dumps(system: System) -> Exported:
         if o.default is None:
             losses.append(Loss(f"output '{o.name}' has no default: fuzzylite returns nan where no "
                                "rule fires, fuzzydsl the middle of the range", o.span, LOST))
-        if o.is_sugeno:
+        if o.is_sugeno or o.is_tsukamoto:
             continue
         res = system.resolution_of(o)
         d = system.defuzzifier_of(o)

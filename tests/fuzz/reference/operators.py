@@ -100,6 +100,13 @@ def s_sum(a: Fraction, b: Fraction, m: Margin | None = None) -> Fraction:
     return a + b
 
 
+def s_normalized_sum(a: Fraction, b: Fraction, m: Margin | None = None) -> Fraction:
+    """(a + b) / max(1, a + b) (fuzzylite's NormalizedSum)."""
+    total = a + b
+    _threshold(m, a, b)
+    return total / max(ONE, total)
+
+
 TNORMS: dict[str, Norm] = {
     "min": t_min, "prod": t_prod, "bounded_difference": t_bounded_difference,
     "drastic_product": t_drastic_product, "einstein_product": t_einstein_product,
@@ -108,7 +115,7 @@ TNORMS: dict[str, Norm] = {
 SNORMS: dict[str, Norm] = {
     "max": s_max, "probor": s_probor, "bounded_sum": s_bounded_sum, "drastic_sum": s_drastic_sum,
     "einstein_sum": s_einstein_sum, "hamacher_sum": s_hamacher_sum,
-    "nilpotent_maximum": s_nilpotent_maximum,
+    "nilpotent_maximum": s_nilpotent_maximum, "normalized_sum": s_normalized_sum,
 }
 AGGREGATIONS: dict[str, Norm] = {**SNORMS, "sum": s_sum}
 
@@ -125,6 +132,8 @@ def hedge(name: str, x: Fraction, m: Margin | None = None) -> Fraction:
         return sqrt(x / 2) if x <= HALF else 1 - sqrt((1 - x) / 2)
     if name == "any":
         return ONE
+    if name == "not":  # on a consequent: the complement of the rule's degree
+        return ONE - x
     raise ValueError(f"unknown hedge {name!r}")
 
 
