@@ -32,7 +32,8 @@ INDENT = "    "
 # system settings in their canonical order: (key as written, Settings field)
 SETTING_ORDER = (("and", "and_"), ("or", "or_"), ("implication", "implication"),
                  ("aggregation", "aggregation"), ("defuzzifier", "defuzzifier"),
-                 ("resolution", "resolution"), ("out_of_range", "out_of_range"))
+                 ("resolution", "resolution"), ("out_of_range", "out_of_range"),
+                 ("sampling", "sampling"))
 
 _UNIT = re.compile(r"[A-Za-z%°µ][A-Za-z0-9%°µ/^*.·-]*")
 _KEYWORDS = {"system", "input", "output", "unit", "default", "rules", "if", "then", "is", "and",

@@ -188,6 +188,13 @@ def compile_lut(system: System, grid: Mapping[str, int] | int | None = None, *,
     """
     from ..engine import Engine
 
+    if system.stateful:  # a table maps inputs to outputs; a held value depends on the past
+        from .errors import located
+        held = next(o for o in system.outputs if o.lock_previous)
+        raise located(system, f"output '{held.name}' holds its previous value (lock_previous): "
+                      "a lookup table cannot, its value depends on the points before",
+                      held.span, hint="evaluate it with the engine and a State, or drop "
+                      "lock_previous for a table")
     engine = engine or Engine(system)
     names = [v.name for v in system.inputs]
     outs = [v.name for v in system.outputs]

@@ -51,14 +51,15 @@ class Engine:
 
     ``resolution`` overrides every output's resolution (``"exact"``, a number of samples, or None
     to keep the file's); ``grid`` picks the sample points (``"linspace"``, MATLAB's and the
-    language's, or ``"midpoint"``, pyfuzzylite's) — both for cross-checks against other tools.
+    language's default, or ``"midpoint"``, pyfuzzylite's); None: the system's ``sampling``.
     ``backend`` ``"numpy"`` (the reference) or ``"c"``: the generated C, compiled once and called
     on the points this engine has read and checked (``fuzzydsl.compile.native``); ``firing=True``
     still runs the reference, which alone knows the rules' strengths.
     """
 
     def __init__(self, system: System, *, resolution: int | Literal["exact"] | None = None,
-                 grid: str = "linspace", backend: str = "numpy") -> None:
+                 grid: str | None = None, backend: str = "numpy") -> None:
+        grid = grid or system.settings.sampling  # the system's own sampling unless overridden
         if grid not in ("linspace", "midpoint"):
             raise ValueError(f"grid must be 'linspace' or 'midpoint', not {grid!r}")
         if backend != "numpy" and backend not in BACKENDS:

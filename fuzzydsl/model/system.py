@@ -80,6 +80,9 @@ class Settings(Frozen):
     defuzzifier: str = "centroid"
     resolution: int | Literal["exact"] | None = None  # None: exact where possible, else 101
     out_of_range: Literal["clamp", "error"] = "clamp"
+    # where a sampled output is sampled: N points with both ends (MATLAB's) or the midpoints of
+    # N equal cells (fuzzylite's)
+    sampling: Literal["linspace", "midpoint"] = "linspace"
     spans: Any = Field(default_factory=SpanMap)  # where each setting was written (a SpanMap)
 
     @model_validator(mode="after")

@@ -22,7 +22,7 @@ from .partition import PARTITION_SHAPES, PendingTerm
 M = TypeVar("M", bound=BaseModel)
 
 SETTING_KEYS = ("and", "or", "implication", "aggregation", "defuzzifier", "resolution",
-                "out_of_range")
+                "out_of_range", "sampling")
 INPUT_OPTIONS = ("out_of_range", "enabled")
 OUTPUT_OPTIONS = ("defuzzifier", "resolution", "enabled", "lock_previous", "lock_range")
 FLAGS = ("enabled", "lock_previous", "lock_range")  # options that take true or false
@@ -378,6 +378,9 @@ def _option_value(key: str, tok: Token) -> int | str:
         raise FuzzyValueError(f"'{key}' takes a name, got {tok if isinstance(tok, Token) else 'a call'}",
                               _span(tok) if isinstance(tok, Token) else tok.span)
     value = canonical(str(tok))
+    if key == "sampling" and value not in ("linspace", "midpoint"):
+        raise FuzzyValueError(f"sampling must be 'linspace' or 'midpoint'; got '{tok}'", _span(tok),
+                              hint=did_you_mean(value, ("linspace", "midpoint")))
     if key == "out_of_range" and value not in ("clamp", "error"):
         raise FuzzyValueError(f"out_of_range must be 'clamp' or 'error'; got '{tok}'", _span(tok),
                               hint=did_you_mean(value, ("clamp", "error")))

@@ -122,6 +122,8 @@ class Firing(GenBase):
         return f"fz_h_{name}({e})"
 
     def norm(self, kind: str, name: str, a: str, b: str) -> str:
+        if name == "normalized_sum":  # (a + b) / max(1, a + b) is min(1, a + b), bit for bit
+            name = "bounded_sum"
         key = f"{kind}_{name}"
         if key in ("t_prod",):
             return f"({a} * {b})"

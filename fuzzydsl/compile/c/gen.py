@@ -18,7 +18,14 @@ class GenBase:
 
     def __init__(self, system: System, real: str, mode: str) -> None:
         from ...engine import Engine
+        from ..errors import located
 
+        if system.sequential is not None:
+            # the rule-by-rule semantics (engine/sequential.py) have no C emitter yet
+            raise located(system, f"the C backend cannot compile {system.sequential} yet (the "
+                          "reference engine evaluates them)", system.name_span,
+                          hint="fuzzyc eval and --target lut evaluate this system"
+                          + ("" if not system.stateful else "; lut refuses lock_previous too"))
         self.system = system
         self.engine = Engine(system)
         self.ir: IR = self.engine.ir

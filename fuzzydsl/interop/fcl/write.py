@@ -12,6 +12,9 @@ from .names import FL_SHAPES, HEDGES, METHOD_OUT, SNORM_OUT, TNORM_OUT
 def dumps(system: System) -> Exported:
     """The model as FCL text; raises UnsupportedError (at the .fz span) for what FCL cannot say."""
     s, st = system, system.settings
+    if s.sequential is not None:
+        raise UnsupportedError(f"this FCL writer cannot hold {s.sequential} (fuzzylite's "
+                               "vocabulary); convert to .fll, which can", s.span)
     losses: list[Loss] = [Loss(f"the description of '{v.name}' is dropped: FCL has no place for "
                                "it; it changes no number", v.span, NOTE)
                           for v in s.inputs + s.outputs if v.doc]
@@ -63,10 +66,11 @@ def dumps(system: System) -> Exported:
     if not any(s.outputs) or all(o.is_sugeno for o in s.outputs):
         accu = None
     else:
-        accu = SNORM_OUT[st.aggregation]
+        accu = SNORM_OUT.get(st.aggregation) or SNORM_OUT['bounded_sum']  # normalized_sum
     out.append("RULEBLOCK rules")
     out.append(f"    AND : {TNORM_OUT[st.and_]};")
-    out.append(f"    OR : {SNORM_OUT[st.or_]};")
+    # normalized_sum, (a + b) / max(1, a + b), is min(1, a + b) bit for bit: FCL's BSUM
+    out.append(f"    OR : {SNORM_OUT.get(st.or_) or SNORM_OUT['bounded_sum']};")
     out.append(f"    ACT : {TNORM_OUT[st.implication]};")
     if accu:
         out.append(f"    ACCU : {accu};")

@@ -13,6 +13,11 @@ from .names import (AGG_METHODS, AND_METHODS, DUALS, IMP_METHODS, MAMDANI_DEFUZZ
 def dumps(system: System) -> Exported:
     """The model as ``.fis`` text; raises UnsupportedError (at the .fz span) for what a .fis
     cannot say, and lists what it can say only approximately."""
+    if system.sequential is not None:
+        # MATLAB's FIS has one rule list, every rule fired, outputs never tested, no held
+        # values; its negated consequent complements the term, not the rule's degree
+        raise UnsupportedError(f"a .fis cannot hold {system.sequential} (fuzzylite's "
+                               "vocabulary); convert to .fll, which can", system.span)
     return _Writer(system).write()
 
 
@@ -99,7 +104,11 @@ class _Writer:
         if v.is_sugeno:
             return
         res = self.s.resolution_of(v)
-        if res != MATLAB_RESOLUTION:
+        if isinstance(res, int) and self.s.settings.sampling == "midpoint":
+            self.losses.append(Loss(
+                f"output '{v.name}': sampling = midpoint (the midpoints of {res} cells) becomes "
+                f"MATLAB's {MATLAB_RESOLUTION} points including both ends", v.span, LOST))
+        elif res != MATLAB_RESOLUTION:
             what = "the exact centroid" if res in (None, "exact") and method == "centroid" else (
                 f"{res} samples" if isinstance(res, int) else f"{MATLAB_RESOLUTION} samples")
             if isinstance(res, int) or method == "centroid":

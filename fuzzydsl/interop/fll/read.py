@@ -144,7 +144,8 @@ class _Reader:
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise UnsupportedError("an infinite range cannot be sampled or clamped",
                                    rng.value_span)
-        if not lo < hi:
+        empty = not lo < hi
+        if empty and (kind != "output" or lo != hi):
             raise UnsupportedError(f"range [{num(lo)}, {num(hi)}] is empty; a .fz range needs "
                                    "low < high", rng.value_span)
         terms: list[Term] = []
@@ -156,11 +157,22 @@ class _Reader:
         self.term_names = getattr(self, "term_names", {})
         mapping: dict[str, str] = {}
         for tl, t in zip(b.all("term"), terms):
-            mapping.setdefault(self._words(tl)[0][0], t.name)  # fuzzylite finds the first
+            # fuzzylite 8's rules look terms up in a dict by name: a repeated name means the last
+            mapping[self._words(tl)[0][0]] = t.name
         self.term_names[name] = mapping
         if not terms and kind == "output":
             raise UnsupportedError(f"{kind} '{raw}' has no terms; a .fz output needs at least "
                                    "one", b.head.value_span)
+        if empty:
+            # a Takagi-Sugeno output computes its value from its terms, not its range: a point
+            # range [v, v] becomes [v - 1, v + 1], whose middle (the no-rule value) is still v
+            if not terms[0].is_sugeno or self._bool(b.get("lock-range"), False):
+                raise UnsupportedError(f"range [{num(lo)}, {num(hi)}] is empty; a .fz range "
+                                       "needs low < high", rng.value_span)
+            self.losses.append(Loss(f"output '{raw}': the empty range [{num(lo)}, {num(hi)}] "
+                                    f"becomes [{num(lo - 1)}, {num(hi + 1)}] (a Takagi-Sugeno "
+                                    "output computes without its range)", rng.value_span, NOTE))
+            lo, hi = lo - 1.0, hi + 1.0
         attrs: dict[str, Any] = {} if enabled else {"enabled": False}
         if kind == "input":
             lock = b.get("lock-range")
@@ -440,17 +452,9 @@ class _Reader:
             d, res, span = defuzz[raw_of[o.name]]
             if res is None:
                 continue
-            if res == FUZZYLITE_DEFAULT_RESOLUTION and exact_obstacle(system, o) is None:
-                chosen[o.name] = None
-                self.losses.append(Loss(
-                    f"output '{o.name}': fuzzylite integrates the centroid on {res} midpoints, "
-                    "fuzzydsl exactly; they agree to ~1e-6 of the range", span, NOTE))
-            else:
-                chosen[o.name] = res
-                self.losses.append(Loss(
-                    f"output '{o.name}': {d} on {res} samples — fuzzylite takes {res} midpoints, "
-                    f"fuzzydsl {res} points including both ends (MATLAB's rule); results differ "
-                    f"by about 1/{res} of the range", span, LOST))
+            # fuzzylite integrates on the midpoints of `res` cells: the system samples the same
+            # way (sampling = midpoint), so the numbers are fuzzylite's, not an approximation
+            chosen[o.name] = res
         sampled = {r for r in chosen.values() if r is not None}
         common = sampled.pop() if len(sampled) == 1 and all(
             r is not None for r in chosen.values()) else None
@@ -458,7 +462,10 @@ class _Reader:
         for o in system.outputs:
             r = chosen.get(o.name)
             outputs.append(o.model_copy(update={"resolution": None if common is not None else r}))
-        settings = system.settings.model_copy(update={"resolution": common})
+        update: dict[str, Any] = {"resolution": common}
+        if chosen:
+            update["sampling"] = "midpoint"
+        settings = system.settings.model_copy(update=update)
         return System(name=system.name, doc=system.doc, settings=settings, inputs=system.inputs,
                       outputs=tuple(outputs), rules=system.rules, blocks=system.blocks,
                       span=system.span, name_span=system.name_span)

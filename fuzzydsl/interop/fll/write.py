@@ -232,6 +232,8 @@ def dumps(system: System) -> Exported:
             losses.append(Loss(f"output '{o.name}': the exact centroid becomes fuzzylite's "
                                f"midpoint rule on {FUZZYLITE_DEFAULT_RESOLUTION} cells (agrees to "
                                "~1e-6 of the range)", o.span, NOTE))
+        elif system.settings.sampling == "midpoint" and isinstance(res, int):
+            continue  # fuzzylite's own sampling: the same numbers
         else:
             n = res if isinstance(res, int) else 101
             written = res if isinstance(res, int) else FUZZYLITE_DEFAULT_RESOLUTION

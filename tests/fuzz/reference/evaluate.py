@@ -128,7 +128,11 @@ class Reference:
         info["defuzzifier"] = d
         if isinstance(res, int) or not exactable:
             n = res if isinstance(res, int) else DEFAULT_RESOLUTION
-            xs = [q(float(v)) for v in np.linspace(float(o.low), float(o.high), n)]
+            if getattr(s, "sampling", "linspace") == "midpoint":  # cell midpoints, as doubles
+                step = (float(o.high) - float(o.low)) / n
+                xs = [q(float(o.low) + (k + 0.5) * step) for k in range(n)]
+            else:
+                xs = [q(float(v)) for v in np.linspace(float(o.low), float(o.high), n)]
             info.update(mode=f"sampled {n}", xs=xs,
                         samples={t.name: [t.degree(x) for x in xs] for t in terms})
         else:
