@@ -16,7 +16,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from .errors import (FuzzyError, FuzzyFileError, FuzzyNameError, FuzzySyntaxError, FuzzyValueError,
                      line_column, split_lines)
-from .model import MAX_NESTING, Rule, RuleBlock, Span, System, Table, Variable
+from .model import MAX_NESTING, Rule, Span, System, Table, Variable
 from .text.lexer import check_characters, lark_parser, lexable
 from .text.lexer import token_span as _span
 from .text.messages import syntax_error
@@ -90,10 +90,9 @@ def _assemble(items: list[Any], path: str | None) -> System:
     rules: list[Rule] = []
     tables: list[Table] = []
     sections = [i for i in items if isinstance(i, tuple)]
-    # named sections or sections with settings make rule blocks: then every section is one
-    blocks = ([b or RuleBlock() for b, _ in sections]
-              if any(b is not None for b, _ in sections) else [])
-    for index, (_, entries) in enumerate(sections):
+    # sections with settings make rule blocks: then every section is one
+    blocks = [b for b, _, _ in sections] if any(has for _, has, _ in sections) else []
+    for index, (_, _, entries) in enumerate(sections):
         at = index if blocks else 0
         for entry in entries:
             if isinstance(entry, Table):

@@ -449,7 +449,7 @@ def to_fz(system: System, *, regroup_tables: bool = False) -> str:
         entries = _rule_entries(system)
     if system.blocks:  # one section per rule block, in order, each with its settings
         # blocks that state nothing would read back as one plain block: then each says enabled
-        silent = all(not b.name and not block_settings(b) for b in system.blocks)
+        silent = all(not block_settings(b) for b in system.blocks)
         for index, block in enumerate(system.blocks):
             mine = [e for e in entries if e.block == index]
             lines = rules_lines(mine)

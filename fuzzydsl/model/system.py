@@ -148,13 +148,6 @@ class System(Frozen):
             if not 0 <= rule.block < n:
                 raise FuzzyValueError(f"rule names block {rule.block}, but the system has {n}",
                                       rule.span)
-        seen: dict[str, RuleBlock] = {}
-        for b in self.blocks:
-            if b.name is not None:
-                if b.name in seen:
-                    raise FuzzyNameError(f"duplicate rule block '{b.name}'", b.span,
-                                         hint=f"first defined at line {seen[b.name].span.line}")
-                seen[b.name] = b
 
     def block(self, index: int) -> RuleBlock:
         """Block ``index`` (the implicit plain block when the system declares none)."""

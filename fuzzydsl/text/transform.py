@@ -260,14 +260,13 @@ class ToModel(Transformer[Token, Any]):
                      span=_span(meta))
 
     @v_args(meta=True)
-    def rules(self, meta: Any, children: list[Any]) -> tuple[RuleBlock | None, list[Rule | Table]]:
-        """(the block, when the section is named or has settings, else None; its entries)."""
+    def rules(self, meta: Any, children: list[Any]) -> tuple[RuleBlock, bool, list[Rule | Table]]:
+        """(the section as a rule block, whether it has settings, its entries): sections make
+        rule blocks only when one has settings; a name alone is a label, as it always was."""
         entries = [c for c in children if isinstance(c, (Rule, Table))]
         name = children[1] if len(children) > 1 and isinstance(children[1], Token) \
             and children[1].type == "NAME" else None
         settings = [c for c in children if isinstance(c, tuple)]
-        if name is None and not settings:
-            return None, entries
         values: dict[str, Any] = {}
         spans: dict[str, Span] = {}
         for key_tok, val in settings:
@@ -288,7 +287,7 @@ class ToModel(Transformer[Token, Any]):
         if name is not None:
             _not_keyword(name)
         return _build(RuleBlock, name=None if name is None else str(name), span=_span(meta),
-                      spans=spans, **values), entries
+                      spans=spans, **values), bool(settings), entries
 
 
 def _not_keyword(tok: Token) -> None:

@@ -55,7 +55,7 @@ def meaning(s: System, *, names: bool = True) -> Any:
         if o.is_sugeno:
             grid: Any = None
         elif isinstance(res, int):
-            grid = res
+            grid = (res, st.sampling)  # N points with both ends, or the midpoints of N cells
         else:
             grid = "exact" if exact_obstacle(s, o) is None else 101
         fallback = o.default if o.default is not None else (o.low + o.high) / 2

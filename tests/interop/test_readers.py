@@ -39,8 +39,11 @@ def test_one_system_in_three_formats_computes_the_same() -> None:
     outs = [Engine(s, resolution="exact").evaluate(at)["power"] for s in systems]
     np.testing.assert_allclose(outs[1], outs[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(outs[2], outs[0], rtol=0, atol=1e-12)
-    # the same outputs and rules (the ramps of heater.fcl are written as points)
-    assert meaning(systems[1])[-2:] == meaning(systems[2])[-2:]
+    # the same outputs and rules (the ramps of heater.fcl are written as points), the .fll's
+    # centroid being fuzzylite's midpoint rule on 1000 cells where the .fcl's is exact
+    fll_exact = systems[2].model_copy(update={"settings": systems[2].settings.model_copy(
+        update={"resolution": None, "sampling": "linspace"})})
+    assert meaning(systems[1])[-2:] == meaning(fll_exact)[-2:]
 
 
 def test_fis_carries_matlab_semantics() -> None:
@@ -184,7 +187,8 @@ def test_fcl_errors_are_located(text: str, line: int, col: int, words: str) -> N
 
 def test_fll_reads_back_the_exporters_conventions() -> None:
     """fll.to_fll writes lock-range with a '# fuzzydsl: out_of_range error' comment, singletons
-    as 'Rectangle v v' and an exact centroid as Centroid 1000: all come back."""
+    as 'Rectangle v v' and an exact centroid as Centroid 1000: all come back (the centroid as
+    what FLL means by it, the midpoint rule on 1000 cells)."""
     from fuzzydsl.loading import loads
 
     s = loads("system s { out_of_range = error }\ninput x [0, 1] { a = singleton(0.5) b = ramp(0, 1) }\n"
@@ -193,7 +197,8 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
     back = fll.loads(fll.dumps(s).text).system
     assert back.input("x").out_of_range == "error"
     assert back.input("x").term("a").shape == "singleton"
-    assert back.output("y").resolution is None and back.settings.resolution is None
+    assert back.output("y").resolution is None and back.settings.resolution == 1000
+    assert back.settings.sampling == "midpoint"
 
 
 @pytest.mark.parametrize("body, line, col, words", [
@@ -202,7 +207,7 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
      "OutputVariable: y\n  range: 0 1\n  defuzzifier: Centroid\n  aggregation: Maximum\n"
      "  term: b Triangle 0 0.5 1\nRuleBlock: r\n  implication: Minimum\n"
-     "  rule: if x is a then y is very b\n", 11, 29, "hedge on a consequent"),
+     "  rule: if x is a then y is any b\n", 11, 29, "'any' on a consequent"),
     ("InputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
      "OutputVariable: y\n  range: 0 1\n  defuzzifier: Centroid\n  aggregation: Maximum\n"
      "  term: b Triangle 0 0.5 1\nRuleBlock: r\n  implication: Minimum\n"

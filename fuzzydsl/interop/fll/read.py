@@ -357,8 +357,8 @@ class _Reader:
                     block_used[key] = op
                 rules.append(rule.model_copy(update={"block": index}))
             raw = b.head.value.strip()
-            name = raw if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", raw, re.ASCII) and raw not in \
-                [m.name for m in made] and raw.lower() not in _FZ_KEYWORDS else None
+            name = raw if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", raw, re.ASCII) \
+                and raw.lower() not in _FZ_KEYWORDS else None
             made.append(RuleBlock(name=name, enabled=enabled, and_=ops["conjunction"],
                                   or_=ops["disjunction"], implication=ops["implication"],
                                   span=b.head.key_span, **activation))
