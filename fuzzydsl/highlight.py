@@ -37,7 +37,9 @@ _OPERATORS = ("min", "max", "prod", "product", "probor", "sum", "centroid", "bis
               "som", "lom", "weighted_average", "weighted_sum", "clamp", "error", "exact",
               "bounded_difference", "drastic_product", "einstein_product", "hamacher_product",
               "nilpotent_minimum", "bounded_sum", "drastic_sum", "einstein_sum", "hamacher_sum",
-              "nilpotent_maximum", "true", "false")
+              "nilpotent_maximum", "true", "false", "normalized_sum", "linspace", "midpoint",
+              # rule blocks' activation methods (fuzzylite's)
+              "general", "first", "last", "highest", "lowest", "proportional", "threshold")
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 

@@ -221,11 +221,13 @@ def _labels(result: Any) -> list[str]:
 def test_completion_in_context(client: Client) -> None:
     head = AVOIDANCE[: AVOIDANCE.index("rules {")] + "rules {\n    "
     cases = [
-        ("if ", {"IR1", "IR2", "IR3", "IR8", "IR9"}, {"Vxob"}),
+        ("if ", {"IR1", "IR2", "IR3", "IR8", "IR9", "Vxob"}, {"is", "then"}),  # rules may test outputs
         ("if IR1 is ", {"Far", "Middle", "Close", "very", "not"}, {"IR2", "Zero"}),
         ("if IR1 is Far and ", {"IR2", "IR9"}, {"Far"}),
         ("if IR1 is Far then ", {"Vxob", "Vyob", "Omegaob"}, {"IR1"}),
-        ("if IR1 is Far then Vyob is ", {"BackwardBig", "Zero", "ForwardBig"}, {"Far", "very"}),
+        # a consequent's hedges modify the rule's degree ('any' is no consequent hedge)
+        ("if IR1 is Far then Vyob is ", {"BackwardBig", "Zero", "ForwardBig", "very"},
+         {"Far", "any"}),
         ("if IR1 is Far then Vxob is Zero, ", {"Vyob", "Omegaob"}, {"IR1"}),
     ]
     for i, (typed, want, unwanted) in enumerate(cases):

@@ -106,16 +106,17 @@ def firing(system: System, rule: Rule, values: Mapping[str, Array],
     and_, or_, _ = system.block_ops(rule.block)
     d = rule.weight * np.asarray(activation(system, rule.antecedent, values, cache, (and_, or_)),
                                  dtype=float)
+    out: Array = d
     if not block.enabled:
-        return np.zeros_like(d)
-    if block.activation in ("first", "last") and block.threshold:
-        return np.where(d >= block.threshold, d, 0.0)
-    if block.activation == "threshold":
+        out = np.zeros_like(d)
+    elif block.activation in ("first", "last") and block.threshold:
+        out = np.where(d >= block.threshold, d, 0.0)
+    elif block.activation == "threshold":
         import operator
         compare = {"<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
                    ">=": operator.ge, ">": operator.gt}[block.comparison or ">"]
-        return np.where(compare(d, block.threshold or 0.0), d, 0.0)
-    return d
+        out = np.where(compare(d, block.threshold or 0.0), d, 0.0)
+    return out
 
 
 def variables_of(expr: Expression) -> set[str]:

@@ -20,10 +20,11 @@ import re
 from dataclasses import dataclass
 
 from ..membership import SHAPES
-from ..model import (AGGREGATIONS, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS, TNORMS, System)
+from ..model import (AGGREGATIONS, CONSEQUENT_HEDGES, DEFUZZIFIERS, HEDGES, OUT_OF_RANGE, SNORMS,
+                     TNORMS, System)
 from ..text.lexer import lexable
 from ..text.partition import PARTITION_SHAPES
-from ..text.transform import SETTING_KEYS
+from ..text.transform import BLOCK_KEYS, SETTING_KEYS
 
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"?|->|[A-Za-z_][A-Za-z0-9_]*|[+-]?\d[\d.eE+-]*|\n|\S')
 
@@ -67,6 +68,11 @@ def complete(text_before: str, system: System | None) -> list[Item]:
         return []
     if block == "table":
         return _table_body(toks, start, system)
+    if not any(w in ("if", "table") for w in low):  # a rules section's head: block settings
+        if low and low[-1] == "=" and len(low) >= 2:
+            return _values(low[-2])
+        return ([Item(k, "keyword", "rule block setting") for k in BLOCK_KEYS]
+                + _keywords("if", "table"))
     return _rules(words, low, system)
 
 
@@ -106,7 +112,10 @@ def _keywords(*words: str) -> list[Item]:
 def _values(key: str) -> list[Item]:
     table = {"and": TNORMS, "or": SNORMS, "implication": TNORMS, "aggregation": AGGREGATIONS,
              "defuzzifier": DEFUZZIFIERS, "resolution": ("exact", "101", "201"),
-             "out_of_range": OUT_OF_RANGE}
+             "out_of_range": OUT_OF_RANGE, "sampling": ("linspace", "midpoint"),
+             "enabled": ("true", "false"),
+             "activation": ("general", "first(1, 0)", "last(1, 0)", "highest(1)", "lowest(1)",
+                            "proportional", 'threshold(">", 0.5)')}
     return [Item(v, "value", key) for v in table.get(key, ())]
 
 
@@ -154,9 +163,11 @@ def _rules(words: list[str], low: list[str], system: System | None) -> list[Item
         k -= 1
     if k >= 2 and low[k - 1] == "is":
         var = words[k - 2]
-        if system is not None and var in {v.name for v in system.outputs}:
-            return _terms(system, var)
         extra = [] if k < len(low) else [Item("not", "keyword")]
+        if system is not None and var in {v.name for v in system.outputs} and k - 2 > i_then > i_if:
+            # a consequent: its hedges modify the rule's degree
+            return _terms(system, var) + [Item(h, "hedge") for h in CONSEQUENT_HEDGES
+                                          if h != "not"] + extra
         return _terms(system, var) + [Item(h, "hedge") for h in HEDGES] + extra
     last = low[-1] if low else ""
     if i_then > i_if:  # in the consequents
@@ -164,7 +175,8 @@ def _rules(words: list[str], low: list[str], system: System | None) -> list[Item
             return _outputs(system)
         return _keywords("weight", "if", "table")
     if last in ("if", "and", "or", "not", "("):
-        return _inputs(system) + ([Item("not", "keyword")] if last != "not" else [])
+        # a rule may test an output too: the degree earlier rules concluded
+        return _inputs(system) + _outputs(system) + ([Item("not", "keyword")] if last != "not" else [])
     if last == "is":
         return []
     return _keywords("and", "or", "then")
