@@ -187,8 +187,8 @@ def test_fcl_errors_are_located(text: str, line: int, col: int, words: str) -> N
 
 def test_fll_reads_back_the_exporters_conventions() -> None:
     """fll.to_fll writes lock-range with a '# fuzzydsl: out_of_range error' comment, singletons
-    as 'Rectangle v v' and an exact centroid as Centroid 1000: all come back (the centroid as
-    what FLL means by it, the midpoint rule on 1000 cells)."""
+    as 'Rectangle v v' and an exact centroid as Centroid 1000 marked '# fuzzydsl: exact
+    centroid' (fuzzylite reads the midpoint rule): all come back."""
     from fuzzydsl.loading import loads
 
     s = loads("system s { out_of_range = error }\ninput x [0, 1] { a = singleton(0.5) b = ramp(0, 1) }\n"
@@ -197,8 +197,8 @@ def test_fll_reads_back_the_exporters_conventions() -> None:
     back = fll.loads(fll.dumps(s).text).system
     assert back.input("x").out_of_range == "error"
     assert back.input("x").term("a").shape == "singleton"
-    assert back.output("y").resolution is None and back.settings.resolution == 1000
-    assert back.settings.sampling == "midpoint"
+    assert back.output("y").resolution is None and back.settings.resolution is None
+    assert back.settings.sampling == "linspace"  # nothing sampled: the default stays
 
 
 @pytest.mark.parametrize("body, line, col, words", [

@@ -60,10 +60,11 @@ def expected_after(fmt: str, s: System) -> System:
         upd: dict = {"unit": None} if fmt == "fll" else {}
         if not o.is_sugeno:
             res = s.resolution_of(o)
+            exact = not isinstance(res, int) and exact_obstacle(s, o) is None
             if fmt == "fis":
                 upd["resolution"] = 101
                 upd["default"] = (o.low + o.high) / 2
-            elif fmt == "fll":  # fuzzylite's centroid: the midpoint rule, at 1000 cells by default
+            elif fmt == "fll" and not exact:
                 upd["resolution"] = res if isinstance(res, int) else 1000
             elif fmt == "fcl":
                 upd["resolution"] = None
@@ -73,7 +74,9 @@ def expected_after(fmt: str, s: System) -> System:
     ins = [v.model_copy(update={"unit": None}) for v in s.inputs] if fmt == "fll" else s.inputs
     settings = s.settings.model_copy(update={"resolution": None}) if fmt in ("fis", "fcl") \
         else s.settings
-    if fmt == "fll" and any(not o.is_sugeno for o in s.outputs):
+    sampled = [o for o in s.outputs if not o.is_sugeno and (isinstance(s.resolution_of(o), int)
+                                                             or exact_obstacle(s, o) is not None)]
+    if fmt == "fll" and sampled:  # fuzzylite samples the midpoints of its cells
         settings = settings.model_copy(update={"sampling": "midpoint"})
     return System(name=s.name, doc=s.doc, settings=settings, inputs=tuple(ins),
                   outputs=tuple(outs), rules=s.rules)
@@ -101,10 +104,7 @@ def test_round_trip(path: Path, fmt: str) -> None:
     if not lost and not split:  # nothing that changes numbers: only notes (units) may differ
         assert meaning(back) == meaning(want)
         notes = [l.message for l in exported.losses if l.severity != LOST]
-        # a unit dropped, or the exact centroid read back as fuzzylite's midpoint rule on 1000
-        # cells (the note says so; they agree to ~1e-6 of the range)
-        assert meaning(back) == meaning(original) or any("unit" in n or "midpoint rule" in n
-                                                         for n in notes)
+        assert meaning(back) == meaning(original) or any("unit" in n for n in notes)
     at = points(original)
     got, ref = outputs(back, at), outputs(want, at)
     for name in ref:

@@ -64,3 +64,6 @@ ACTIVATION_NAMES: dict[str, str] = {
     "lowest": "Lowest", "proportional": "Proportional", "threshold": "Threshold",
 }
 ACTIVATIONS_BACK = {v: k for k, v in ACTIVATION_NAMES.items()}
+
+# the comment the writer puts after an exact centroid's 'Centroid 1000': the reader restores exact
+EXACT_MARK = "# fuzzydsl: exact centroid"

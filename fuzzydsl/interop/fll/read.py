@@ -13,7 +13,7 @@ from ...model import Rule, RuleBlock, Settings, Span, System, Term, Variable
 from ..common import (Kind, LOST, NOTE, Imported, Loss, Namer, UnsupportedError, clamp_is_invisible,
                       line_span, num, source_lines, unclamped_note)
 from .lines import Block, Line, number
-from .names import (ACTIVATIONS_BACK, DEFUZZ_BACK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
+from .names import (ACTIVATIONS_BACK, DEFUZZ_BACK, EXACT_MARK, FUZZYLITE_DEFAULT_RESOLUTION, INTEGRAL, PARAM_COUNT, SHAPES_BACK,
                     SNORM_NAMES, SNORMS_BACK, TNORMS_BACK, UNSUPPORTED_TERMS)
 from .rules import RuleParser
 
@@ -241,7 +241,8 @@ class _Reader:
                     raise FuzzyValueError(f"resolution must be a whole number from 2 to "
                                           f"999999999; got {shown}", span)
                 res = int(digits)
-            self._defuzz[raw] = (defuzz, res, df.value_span)
+            exact_mark = df.comment.startswith(EXACT_MARK.lstrip("# "))
+            self._defuzz[raw] = (defuzz, res, df.value_span, exact_mark)
         else:
             kind = words[1][0] if len(words) > 1 else "Automatic"
             if kind not in ("TakagiSugeno", "Tsukamoto", "Automatic"):
@@ -256,7 +257,7 @@ class _Reader:
                                        df.value_span)
             if not sugeno:
                 attrs["defuzzifier"] = defuzz  # Tsukamoto: the model checks the terms
-            self._defuzz[raw] = (defuzz, None, df.value_span)
+            self._defuzz[raw] = (defuzz, None, df.value_span, False)
         agg = b.get("aggregation") or b.get("accumulation")
         value = agg.value if agg else "none"
         if agg is not None and value != "none" and value not in SNORMS_BACK:
@@ -449,8 +450,14 @@ class _Reader:
         raw_of = {v: k for k, v in self.var_names.items()}
         chosen: dict[str, int | None] = {}
         for o in system.outputs:
-            d, res, span = defuzz[raw_of[o.name]]
+            d, res, span, exact_mark = defuzz[raw_of[o.name]]
             if res is None:
+                continue
+            if exact_mark and exact_obstacle(system, o) is None:
+                chosen[o.name] = None  # fuzzydsl's own export of an exact centroid
+                self.losses.append(Loss(
+                    f"output '{o.name}': '{EXACT_MARK}' — the exact centroid, which fuzzylite "
+                    f"approximates on {res} midpoints (~1e-6 of the range)", span, NOTE))
                 continue
             # fuzzylite integrates on the midpoints of `res` cells: the system samples the same
             # way (sampling = midpoint), so the numbers are fuzzylite's, not an approximation
@@ -463,7 +470,7 @@ class _Reader:
             r = chosen.get(o.name)
             outputs.append(o.model_copy(update={"resolution": None if common is not None else r}))
         update: dict[str, Any] = {"resolution": common}
-        if chosen:
+        if any(r is not None for r in chosen.values()):
             update["sampling"] = "midpoint"
         settings = system.settings.model_copy(update=update)
         return System(name=system.name, doc=system.doc, settings=settings, inputs=system.inputs,

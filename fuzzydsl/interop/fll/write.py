@@ -27,7 +27,7 @@ from typing import Iterable
 from ...model import exact_obstacle
 from ...model import And, Expression, Is, Not, Rule, RuleBlock, System, Variable
 from ..common import LOST, NOTE, Exported, Loss, UnsupportedError, num
-from .names import (ACTIVATION_NAMES, DEFUZZIFIER_NAMES, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
+from .names import (ACTIVATION_NAMES, DEFUZZIFIER_NAMES, EXACT_MARK, DUALS, FUZZYLITE_DEFAULT_RESOLUTION, RESERVED, SHAPE_NAMES,
                     SNORM_NAMES, TNORM_NAMES)
 
 
@@ -115,9 +115,12 @@ def _output(system: System, var: Variable, resolution: int | None) -> list[str]:
     else:
         aggregation = SNORM_NAMES[system.settings.aggregation]
         res = resolution or system.resolution_of(var)
+        exact = not isinstance(res, int) and exact_obstacle(system, var) is None
         if not isinstance(res, int):
             res = FUZZYLITE_DEFAULT_RESOLUTION
-        defuzzifier = f"{DEFUZZIFIER_NAMES[defuzz]} {res}"
+        # fuzzylite reads the midpoint rule; fuzzydsl's reader takes the mark back to exact
+        defuzzifier = f"{DEFUZZIFIER_NAMES[defuzz]} {res}" + (
+            f"  {EXACT_MARK}" if exact and resolution is None else "")
     if var.default is not None:
         default = num(var.default)
     else:  # our engine's no-rule value without a default: the middle of the range (MATLAB's)
