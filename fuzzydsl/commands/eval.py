@@ -251,7 +251,7 @@ def _fired(system: System, firing: np.ndarray) -> list[tuple[int, Rule]]:
 
 def describe(rule: Rule) -> str:
     """``if e is NS and ed is PS then dKp is PS, dKi is Z [weight w]``, rebuilt from the model."""
-    then = ", ".join(f"{c.variable} is {c.term}" for c in rule.consequents)
+    then = ", ".join(" ".join([c.variable, "is", *c.hedges, c.term]) for c in rule.consequents)
     weight = f" weight {rule.weight:g}" if rule.weight != 1.0 else ""
     return f"if {_expr(rule.antecedent, top=True)} then {then}{weight}"
 

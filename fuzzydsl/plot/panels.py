@@ -258,10 +258,10 @@ def rule_text(system: System, r: int) -> str:
     rule."""
     rule = system.rules[r]
     weight = f"  (weight {rule.weight:g})" if rule.weight != 1.0 else ""
-    then = ", ".join(f"{c.variable} {c.term}" for c in rule.consequents)
+    then = ", ".join(" ".join([c.variable, *c.hedges, c.term]) for c in rule.consequents)
     if rule.cell is not None:
         return f"→ {then}{weight}"
-    then = ", ".join(f"{c.variable} {c.term}" for c in rule.consequents)
+    then = ", ".join(" ".join([c.variable, *c.hedges, c.term]) for c in rule.consequents)
     return f"{_compact(rule.antecedent, True)} → {then}{weight}"
 
 
