@@ -324,8 +324,10 @@ def test_cross_check_systems_cover_the_vocabulary() -> None:
             if r.weight != 1.0:
                 used["misc"].add("weight")
     assert used["and"] >= set(TNORMS)
-    assert used["or"] >= set(SNORMS)
-    assert used["agg"] >= set(SNORMS) | {"sum"}
+    # normalized_sum (fuzzylite's) is checked against pyfuzzylite on the random systems of
+    # tests/fuzz/test_vocab.py, not in these fixed cross-check systems
+    assert used["or"] >= set(SNORMS) - {"normalized_sum"}
+    assert used["agg"] >= (set(SNORMS) - {"normalized_sum"}) | {"sum"}
     assert used["impl"] >= {"min", "prod"}
     assert used["defuzz"] >= set(DEFUZZIFIERS)
     assert used["shape"] >= set(SHAPES)

@@ -69,8 +69,8 @@ def _crash(reader: str, stage: str, exc: BaseException) -> Failure:
 def _meaning(system: object) -> tuple:
     """``meaning`` with the rules as a multiset: printing regroups them into tables, and no
     aggregation depends on their order."""
-    m = meaning(system)
-    return m[:-1] + (tuple(sorted(m[-1], key=repr)),)
+    m = meaning(system)  # ..., rules, rule blocks
+    return m[:-2] + (tuple(sorted(m[-2], key=repr)), m[-1])
 
 
 def source_lines(text: str) -> list[str]:

@@ -46,9 +46,11 @@ def expression(e: Expression, order: dict[str, int], duals: bool = False,
 
 def meaning(s: System, *, names: bool = True) -> Any:
     st = s.settings
-    order = {v.name: i for i, v in enumerate(s.inputs)}
+    # rules may test outputs too (fuzzylite's vocabulary): they come after the inputs
+    order = {v.name: i for i, v in enumerate(s.inputs + s.outputs)}
     inputs = tuple((v.name, v.low, v.high, v.unit, v.out_of_range or st.out_of_range,
-                    tuple((t.name, t.shape, t.params) for t in v.terms)) for v in s.inputs)
+                    tuple((t.name, t.shape, t.params) for t in v.terms), v.enabled)
+                   for v in s.inputs)
     outputs = []
     for o in s.outputs:
         res = s.resolution_of(o)
@@ -60,11 +62,14 @@ def meaning(s: System, *, names: bool = True) -> Any:
             grid = "exact" if exact_obstacle(s, o) is None else 101
         fallback = o.default if o.default is not None else (o.low + o.high) / 2
         outputs.append((o.name, o.low, o.high, o.unit, s.defuzzifier_of(o), grid, fallback,
-                        tuple((t.name, t.shape, t.params) for t in o.terms)))
+                        tuple((t.name, t.shape, t.params) for t in o.terms),
+                        (o.enabled, o.lock_previous, o.lock_range)))
     mamdani = any(not o.is_sugeno for o in s.outputs)
     duals = (st.and_, st.or_) in DUALS
     rules = tuple((expression(r.antecedent, order, duals),
-                   tuple(sorted((c.variable, c.term) for c in r.consequents)), r.weight)
-                  for r in s.rules)
+                   tuple(sorted((c.variable, c.term, c.hedges) for c in r.consequents)), r.weight,
+                   r.block) for r in s.rules)
     ops = (st.and_, st.or_) + ((st.implication, st.aggregation) if mamdani else ())
-    return ((s.name, s.doc) if names else ()) + (ops, inputs, tuple(outputs), rules)
+    blocks = tuple((s.block_ops(i), b.enabled, b.activation, b.rules, b.threshold, b.comparison)
+                   for i, b in enumerate(s.blocks))
+    return ((s.name, s.doc) if names else ()) + (ops, inputs, tuple(outputs), rules, blocks)

@@ -43,7 +43,7 @@ def test_one_system_in_three_formats_computes_the_same() -> None:
     # centroid being fuzzylite's midpoint rule on 1000 cells where the .fcl's is exact
     fll_exact = systems[2].model_copy(update={"settings": systems[2].settings.model_copy(
         update={"resolution": None, "sampling": "linspace"})})
-    assert meaning(systems[1])[-2:] == meaning(fll_exact)[-2:]
+    assert meaning(systems[1])[-3:-1] == meaning(fll_exact)[-3:-1]  # outputs, rules
 
 
 def test_fis_carries_matlab_semantics() -> None:

@@ -99,7 +99,7 @@ def test_round_trip(path: Path, fmt: str) -> None:
     lost = [l for l in exported.losses if l.severity == LOST]
     want = expected_after(fmt, original)
     split = any("written as" in l.message for l in exported.losses)  # and/or rules split for .fis
-    keep = slice(None, -1) if split else slice(None)
+    keep = slice(None, -2) if split else slice(None)  # without the rules (and the blocks)
     assert meaning(back)[keep] == meaning(want)[keep], [l.message for l in lost]
     if not lost and not split:  # nothing that changes numbers: only notes (units) may differ
         assert meaning(back) == meaning(want)
