@@ -104,16 +104,21 @@ def assemble(items: list[Any], path: str | None) -> System:
     variables = [i for i in items if isinstance(i, Variable)]
     rules: list[Rule] = []
     tables: list[Table] = []
-    for block in (i for i in items if isinstance(i, list)):
-        for entry in block:
+    sections = [i for i in items if isinstance(i, tuple)]
+    # sections with settings make rule blocks: then every section is one
+    blocks = [b for b, _, _ in sections] if any(has for _, has, _ in sections) else []
+    for index, (_, _, entries) in enumerate(sections):
+        at = index if blocks else 0
+        for entry in entries:
             if isinstance(entry, Table):
+                entry = entry.model_copy(update={"block": at})
                 tables.append(entry)
                 rules.extend(entry.cell_rules(len(tables) - 1))
             else:
-                rules.append(entry)
+                rules.append(entry.model_copy(update={"block": at}) if at else entry)
     return System(inputs=tuple(v for v in variables if v.kind == "input"),
                   outputs=tuple(v for v in variables if v.kind == "output"),
-                  rules=tuple(rules), tables=tuple(tables), path=path, **head)
+                  rules=tuple(rules), tables=tuple(tables), blocks=tuple(blocks), path=path, **head)
 
 
 def read_text(path: str | Path) -> str:

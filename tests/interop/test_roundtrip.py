@@ -74,6 +74,10 @@ def expected_after(fmt: str, s: System) -> System:
     ins = [v.model_copy(update={"unit": None}) for v in s.inputs] if fmt == "fll" else s.inputs
     settings = s.settings.model_copy(update={"resolution": None}) if fmt in ("fis", "fcl") \
         else s.settings
+    sampled = [o for o in s.outputs if not o.is_sugeno and (isinstance(s.resolution_of(o), int)
+                                                             or exact_obstacle(s, o) is not None)]
+    if fmt == "fll" and sampled:  # fuzzylite samples the midpoints of its cells
+        settings = settings.model_copy(update={"sampling": "midpoint"})
     return System(name=s.name, doc=s.doc, settings=settings, inputs=tuple(ins),
                   outputs=tuple(outs), rules=s.rules)
 
@@ -95,7 +99,7 @@ def test_round_trip(path: Path, fmt: str) -> None:
     lost = [l for l in exported.losses if l.severity == LOST]
     want = expected_after(fmt, original)
     split = any("written as" in l.message for l in exported.losses)  # and/or rules split for .fis
-    keep = slice(None, -1) if split else slice(None)
+    keep = slice(None, -2) if split else slice(None)  # without the rules (and the blocks)
     assert meaning(back)[keep] == meaning(want)[keep], [l.message for l in lost]
     if not lost and not split:  # nothing that changes numbers: only notes (units) may differ
         assert meaning(back) == meaning(want)

@@ -14,7 +14,8 @@ TNORM_NAMES: dict[str, str] = {
 SNORM_NAMES: dict[str, str] = {
     "max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum",
     "drastic_sum": "DrasticSum", "einstein_sum": "EinsteinSum", "hamacher_sum": "HamacherSum",
-    "nilpotent_maximum": "NilpotentMaximum", "sum": "UnboundedSum",
+    "nilpotent_maximum": "NilpotentMaximum", "normalized_sum": "NormalizedSum",
+    "sum": "UnboundedSum",
 }
 DEFUZZIFIER_NAMES: dict[str, str] = {
     "centroid": "Centroid", "bisector": "Bisector", "mom": "MeanOfMaximum",
@@ -58,3 +59,13 @@ PARAM_COUNT = {"triangle": 3, "trapezoid": 4, "rectangle": 2, "ramp": 2, "gaussi
 UNSUPPORTED_TERMS: tuple[str, ...] = ()
 # the hedges a rule may put before a term (HEDGE_NAMES less the leading "not")
 HEDGES = ("very", "somewhat", "extremely", "seldom", "any")
+
+# fuzzylite's activation classes → the .fz activation names (General is the default)
+ACTIVATION_NAMES: dict[str, str] = {
+    "general": "General", "first": "First", "last": "Last", "highest": "Highest",
+    "lowest": "Lowest", "proportional": "Proportional", "threshold": "Threshold",
+}
+ACTIVATIONS_BACK = {v: k for k, v in ACTIVATION_NAMES.items()}
+
+# the comment the writer puts after an exact centroid's 'Centroid 1000': the reader restores exact
+EXACT_MARK = "# fuzzydsl: exact centroid"

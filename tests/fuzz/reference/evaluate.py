@@ -154,7 +154,7 @@ class Reference:
         info["defuzzifier"] = d
         if isinstance(res, int) or not exactable:
             n = res if isinstance(res, int) else DEFAULT_RESOLUTION
-            if self.grid == "midpoint":
+            if self.grid == "midpoint" or getattr(s, "sampling", "linspace") == "midpoint":
                 grid = float(o.low) + (np.arange(n) + 0.5) * ((float(o.high) - float(o.low)) / n)
             else:
                 grid = np.linspace(float(o.low), float(o.high), n)
