@@ -28,11 +28,12 @@ class _ChainLayout(fmt._Layout):
     def __init__(self, systems: list[System], syntax: list[ChainSyntax]) -> None:
         # no super().__init__: its one model is set per section (a chain may have none)
         self.items = []
-        self.sections = iter(systems)
+        self.members = iter(systems)
         self.syntax = iter(syntax)
 
     def system(self, node: Tree[Token]) -> None:
-        self.model: System = next(self.sections)
+        self.model: System = next(self.members)
+        self.sections = 0  # the rule-block counter of fmt._Layout, per system
         self.free_rules = iter(r for r in self.model.rules if r.cell is None)
         self.tables = iter(self.model.tables)
         super().system(node)
