@@ -175,6 +175,14 @@ def foot_jump(system: Any, ir: IR, o: int, fallback: np.ndarray, X: np.ndarray) 
                 outputs=(var.name,))
 
 
+def records(found: list[Jump]) -> list[dict[str, Any]]:
+    """The jumps as a table's metadata records it (``meta["not_a_bound"]``), one dict each."""
+    return [{"cause": j.cause, "line": getattr(j.span, "line", None),
+             "column": getattr(j.span, "column", None),
+             "outputs": list(j.outputs) if j.outputs is not None else None}
+            for j in found]
+
+
 def refuse_jumps(system: Any, table: Any, bounds: Mapping[str, float]) -> None:
     """``--max-error`` asks for a bound; where an output can jump the table has none (its error
     near the jump is the jump's size on every grid): refuse, at the source of the jump."""

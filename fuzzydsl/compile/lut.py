@@ -71,6 +71,7 @@ from pathlib import Path
 from ..inputs import warns_when_clamped
 from ..model import System
 from .errors import CompileError
+from .jumps import records as _jump_records
 from .jumps import refuse_jumps as _refuse_jumps
 from .lut_file import FORMAT, FORMAT_VERSION
 from .lut_grid import (DEFAULT_BUDGET, DEFAULT_MAX_BYTES, DEFAULT_NODES, _mib, aligned_size,
@@ -138,10 +139,7 @@ def _build(system: System, engine: Any, axes: Sequence[Array], seed: int,
         "safety": SAFETY, "seed": seed, "points": n_points,
         # a sampled maximum is an estimate; where the output can jump it is no bound at all
         "kind": "not a bound" if found else "estimate",
-        "not_a_bound": [{"cause": j.cause, "line": getattr(j.span, "line", None),
-                         "column": getattr(j.span, "column", None),
-                         "outputs": list(j.outputs) if j.outputs is not None else None}
-                        for j in found],
+        "not_a_bound": _jump_records(found),
     }
     return table
 

@@ -35,7 +35,7 @@ from ..errors import FuzzyFileError
 from ..inputs import matrix_inputs, matrix_outputs
 from ..model import System
 from .errors import CompileError
-from .jumps import refuse_jumps
+from .jumps import records, refuse_jumps
 from .lut_file import npz_bytes
 from .lut_grid import DEFAULT_MAX_BYTES, _mib
 from .lut_kuhn import Kuhn, firing_nodes, flips
@@ -326,10 +326,7 @@ def _build(system: System, engine: Any, axes: list[Array], seed: int, scale: flo
         "safety": SAFETY, "floor": FLOOR, "seed": seed, "points": int(X.shape[1]),
         "firing_max_error": fire_err,
         "kind": "not a bound" if found else "estimate",
-        "not_a_bound": [{"cause": j.cause, "line": getattr(j.span, "line", None),
-                         "column": getattr(j.span, "column", None),
-                         "outputs": list(j.outputs) if j.outputs is not None else None}
-                        for j in found],
+        "not_a_bound": records(found),
     }
     return table
 
