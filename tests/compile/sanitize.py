@@ -13,7 +13,8 @@ far out of range, and random points inside. Any sanitizer report fails the run. 
   ``check()`` names the first such input;
 * double, exact mode: the outputs equal the engine's at the point (±inf clamped to the range
   end, as the engine clamps) to 1e-9 of each output's range; double, lut mode: they equal the
-  numpy table (``LookupTable.evaluate``) to 1e-9. Float builds are checked for the sanitizers,
+  numpy table (``LookupTable.evaluate``) to 1e-9 of the larger of the range and the table's
+  largest magnitude (the two interpolate in different orders). Float builds are checked for the sanitizers,
   finiteness and the no-rule values only (their agreement is ``test_c.py``'s).
 
     python tests/compile/sanitize.py            # CI: rules/, tests/systems/, 12 random systems
@@ -280,7 +281,14 @@ def _check(e: dict, got: list[list[str]], mode: str, real: str) -> list[str]:
             ref = model.evaluate({v.name: X[i] for i, v in enumerate(system.inputs)})
         for k, o in enumerate(outs):
             diff = np.abs(Y[k] - np.asarray(ref[o.name]))
-            for j in np.flatnonzero(~(diff <= 1e-9 * span[k])):
+            # the C and numpy interpolate the same table values in different orders (numpy
+            # through per-cell polynomial coefficients), so they differ by a few ulps of the
+            # largest value in the table, which a Sugeno output of a ±1e38 input makes far
+            # larger than the output's declared range
+            scale = span[k]
+            if mode == "lut":
+                scale = max(scale, float(np.max(np.abs(model.values[..., k]))))
+            for j in np.flatnonzero(~(diff <= 1e-9 * scale)):
                 bad.append(f"{want_engine[j][2]}: '{o.name}' = {Y[k, j]!r}, "
                            f"{'table' if mode == 'lut' else 'engine'} {ref[o.name][j]!r}")
     return bad
