@@ -25,6 +25,16 @@ ZERO, ONE = F(0), F(1)
 #: relative closeness (per rule, plus a margin) below which the doubles cannot decide
 CLOSE = 2.0 ** -46
 SUBNORMAL = 2.0 ** -1074  # the spacing of the subnormal doubles (absolute, per rounding)
+#: every double is an integer multiple of 2^-1074, so sums of doubles are exact in integers
+FIXED_ONE = 1 << 1074
+#: the aggregations whose exact value of doubles is a (bounded) sum of doubles
+FIXED_SUMS = ("sum", "bounded_sum")
+
+
+def _fixed(v: float) -> int:
+    """v as an integer count of 2^-1074 (exact: a double's denominator is a power of two)."""
+    n, d = v.as_integer_ratio()
+    return n * (FIXED_ONE // d)
 
 
 def _hamacher_t(a: F, b: F) -> F:
@@ -96,7 +106,16 @@ LINEAR: dict[str, Callable[..., F]] = {
 
 
 class Exact:
-    """Rational re-evaluation of one output's sampled aggregate at chosen samples."""
+    """Rational re-evaluation of one output's sampled aggregate at chosen samples.
+
+    The cost is bounded by what distinct values there are to decide, not by the samples: the
+    exact μ of a sample depends only on the multiset of its implied values I(w_r, μ_t(x)), since
+    every aggregation is a t-conorm (commutative, associative, S(a, 0) = a). So the samples of a
+    point are grouped by that key and each distinct key is evaluated once, and a point whose
+    samples near the maximum all share one key ties exactly, as its doubles say. With ``min``
+    implication the implied value min(w, μ) is itself a double (min is exact), so the samples
+    of a clipped plateau share one key. I(w, 0) = 0, I(w, 1) = w and I(1, μ) = μ hold for every
+    t-norm and 1 absorbs every aggregation but ``sum``, which spares most rational arithmetic."""
 
     def __init__(self, x: Array, samples: Array, shapes: list[tuple[str, tuple[float, ...]]],
                  rules: Array, rule_terms: Array, implication: str, aggregation: str,
@@ -104,44 +123,109 @@ class Exact:
         self.x = x
         self.samples = samples  # (T, R) term samples (doubles)
         self.shapes = shapes
-        self._degree: dict[tuple[int, int], float] = {}
-        self.rules = [int(r) for r in rules]
-        self.terms = [int(t) for t in rule_terms]
+        # exact degrees rounded once to doubles, filled on demand (NaN: not computed yet)
+        self.exact_degrees = np.full(samples.shape, np.nan)
+        self.rules = np.asarray(rules, dtype=np.intp)
+        self.terms = np.asarray(rule_terms, dtype=np.intp)
+        self.implication = implication
         self.imp = TNORMS[implication]
         self.agg = AGGREGATIONS[aggregation]
         self.how = defuzzifier
         self.close = CLOSE * (len(self.rules) + 4)
         self.floor = SUBNORMAL * (len(self.rules) + 4)
+        self._pairs = implication != "min"  # a key holds the degrees, not implied values
+        self._absorbs = aggregation != "sum"  # S(1, a) = 1
+        # min implication and a (bounded) sum: integers at 2^-1074 instead of Fractions
+        self._fixed = not self._pairs and aggregation in FIXED_SUMS
+        self._bounded = self._fixed and aggregation == "bounded_sum"  # of min(w, μ) values
 
-    def _values(self, w: list[F], ks: Array) -> list[F]:
-        """Exact μ at the samples ks for the rules' exact strengths w (0 where none fired)."""
-        cache: dict[tuple[float, ...], F] = {}
-        out = []
-        live = [(wr, t) for wr, t in zip(w, self.terms) if wr > 0]
-        for k in ks:
-            key = tuple(self.degree(t, int(k)) for _, t in live)
-            got = cache.get(key)
+    def degrees(self, terms: Array, ks: Array) -> Array:
+        """(len(terms), len(ks)): the terms' degrees at the samples ks, each the exact value
+        rounded once to a double (the engine's (x − a)/(b − a) rounds b − a first and can be
+        an ulp off, which decides a tie)."""
+        block: Array = self.exact_degrees[np.ix_(terms, ks)]
+        for i, k in zip(*np.nonzero(np.isnan(block))):
+            t, kk = int(terms[i]), int(ks[k])
+            shape, params = self.shapes[t]
+            fn = LINEAR.get(shape)
+            got = (float(self.samples[t, kk]) if fn is None
+                   else float(fn(F(float(self.x[kk])), *(F(p) for p in params))))
+            self.exact_degrees[t, kk] = block[i, k] = got
+        return block
+
+    def _values(self, w: Array, ks: Array, skip_ties: bool = True) -> list[Any] | None:
+        """Exact μ at the samples ks for the rules' strengths w (doubles, 0 where none fired);
+        with ``skip_ties``, None when every sample has the same key, so that they tie exactly
+        and the doubles' decision (which then sees equal doubles too) stands."""
+        live = np.flatnonzero(w > 0)
+        if not len(live):
+            return None if skip_ties else [0] * len(ks)
+        wl = w[live]
+        m = self.degrees(self.terms[live], ks)  # (L, K)
+        if self._pairs:
+            keys = m  # the strengths are the same for every sample of the point
+        else:
+            keys = np.sort(np.minimum(wl[:, None], m), axis=0)  # the multiset of min(w, μ)
+            if self._bounded:
+                # a double sum of L terms is within L ulps of the exact one, so a sum this far
+                # above 1 is exactly 1 after bounding: one key for all such samples
+                over = keys.sum(axis=0) * (1.0 - (len(live) + 1) * 2.0 ** -52) >= 1.0
+                keys[:, over] = 1.0
+        if skip_ties and (keys == keys[:, :1]).all():
+            return None
+        cols = [col.tobytes() for col in np.ascontiguousarray(keys.T)]
+        exact: dict[bytes, Any] = {}  # Fractions, or integers at 2^-1074 (FIXED_SUMS)
+        out: list[Any] = []
+        for c, col in zip(cols, keys.T):
+            got = exact.get(c)
             if got is None:
-                acc: F | None = None
-                for (wr, _), m in zip(live, key):
-                    v = self.imp(wr, F(m))
-                    acc = v if acc is None else self.agg(acc, v)
-                got = ZERO if acc is None else acc
-                cache[key] = got
+                got = exact[c] = self._exact(wl, col)
             out.append(got)
         return out
 
-    def degree(self, t: int, k: int) -> float:
-        """Term t's degree at sample k, the exact value rounded once to a double (the engine's
-        (x − a)/(b − a) rounds b − a first and can be an ulp off, which decides a tie)."""
-        got = self._degree.get((t, k))
-        if got is None:
-            shape, params = self.shapes[t]
-            fn = LINEAR.get(shape)
-            got = (float(self.samples[t, k]) if fn is None
-                   else float(fn(F(float(self.x[k])), *(F(p) for p in params))))
-            self._degree[(t, k)] = got
-        return got
+    def _exact(self, wl: Array, col: Array) -> F | int:
+        """The exact aggregate of one key: the implied values of the live rules folded by the
+        aggregation (in any order: it is a t-conorm), stopping at 1, which absorbs."""
+        if self._fixed:
+            total = sum(_fixed(v) for v in col.tolist() if v != 0.0)
+            return min(total, FIXED_ONE) if self._bounded else total
+        acc = ZERO
+        for wr, mr in zip(wl.tolist(), col.tolist()):
+            if self._pairs:
+                if mr == 0.0:
+                    continue  # I(w, 0) = 0 for every t-norm, and S(a, 0) = a
+                v = F(wr) if mr == 1.0 else F(mr) if wr == 1.0 else self.imp(F(wr), F(mr))
+            elif mr == 0.0:
+                continue
+            else:
+                v = F(mr)  # min(w, μ), already the exact implied value
+            acc = v if acc == 0 else self.agg(acc, v)
+            if self._absorbs and acc == 1:
+                break
+        return acc
+
+    def _settled(self, firing: Array, near: Array) -> Array:
+        """(N,): the points whose samples near the maximum provably tie, decided for the whole
+        block in numpy: every live rule's key entry is the same at all of them (so the keys
+        are), or, for a bounded sum, every one of them is a sum far enough above 1."""
+        rows = np.flatnonzero(near.any(axis=1))
+        inside = near[rows]  # (K, N)
+        degrees = self.degrees(np.arange(len(self.shapes)), rows)  # (T, K)
+        same = np.ones(near.shape[1], dtype=bool)
+        total = np.zeros(inside.shape) if self._bounded else None
+        for r, t in zip(self.rules.tolist(), self.terms.tolist()):
+            w = firing[r]
+            v = (np.broadcast_to(degrees[t][:, None], inside.shape) if self._pairs
+                 else np.minimum(w[None, :], degrees[t][:, None]))
+            high = np.where(inside, v, -np.inf).max(axis=0)
+            low = np.where(inside, v, np.inf).min(axis=0)
+            same &= (high == low) | (w <= 0)
+            if total is not None:
+                total += v
+        if total is not None:
+            margin = 1.0 - (len(self.rules) + 1) * 2.0 ** -52
+            same |= np.all((total * margin >= 1.0) | ~inside, axis=0)
+        return same
 
     def refine(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
         """Overwrite value[j] where the double decision on mu[:, j] was close; firing holds
@@ -154,10 +238,14 @@ class Exact:
         top = np.max(mu, axis=0)
         # relative slack for the roundings, and absolute slack for subnormals (which have none)
         near = mu >= (top * (1.0 - self.close) - self.floor)[None, :]
-        for j in np.flatnonzero(ok & (np.count_nonzero(near, axis=0) >= 2)):
+        todo = np.flatnonzero(ok & (np.count_nonzero(near, axis=0) >= 2))
+        if len(todo):
+            todo = todo[~self._settled(firing[:, todo], near[:, todo])]
+        for j in todo:
             ks = np.flatnonzero(near[:, j])
-            w = [F(float(firing[r, j])) for r in self.rules]
-            vals = self._values(w, ks)
+            vals = self._values(firing[self.rules, j], ks)
+            if vals is None:
+                continue
             best = max(vals)
             at = ks[[v == best for v in vals]]
             if self.how == "mom":
@@ -173,10 +261,10 @@ class Exact:
         slack = total * (self.close * mu.shape[0]) + self.floor * mu.shape[0]
         gap = np.abs(cs - 0.5 * total)
         for j in np.flatnonzero(ok & np.any(gap <= slack[None, :], axis=0)):
-            w = [F(float(firing[r, j])) for r in self.rules]
-            vals = self._values(w, np.arange(mu.shape[0]))
-            whole = sum(vals, ZERO)
-            run = ZERO
+            vals = self._values(firing[self.rules, j], np.arange(mu.shape[0]), skip_ties=False)
+            assert vals is not None
+            whole: Any = sum(vals[1:], vals[0])  # Fractions or integers, as _exact gives
+            run: Any = 0 * vals[0]
             for k, v in enumerate(vals):
                 run += v
                 if 2 * run >= whole:

@@ -12,9 +12,10 @@ far out of range, and random points inside. Any sanitizer report fails the run. 
   in C"), and so does an out-of-range value of an input declared ``out_of_range = error``;
   ``check()`` names the first such input;
 * double, exact mode: the outputs equal the engine's at the point (±inf clamped to the range
-  end, as the engine clamps) to 1e-9 of each output's range; double, lut mode: they equal the
-  numpy table (``LookupTable.evaluate``) to 1e-9 of the larger of the range and the table's
-  largest magnitude (the two interpolate in different orders). Float builds are checked for the sanitizers,
+  end, as the engine clamps) to 1e-9 of the larger of each output's range and the value;
+  double, lut mode: they equal the numpy table (``LookupTable.evaluate``) to 1e-9 of the
+  larger of the range, the value and the table's largest magnitude (the two interpolate in
+  different orders). Float builds are checked for the sanitizers,
   finiteness and the no-rule values only (their agreement is ``test_c.py``'s).
 
     python tests/compile/sanitize.py            # CI: rules/, tests/systems/, 12 random systems
@@ -285,9 +286,11 @@ def _check(e: dict, got: list[list[str]], mode: str, real: str) -> list[str]:
             # through per-cell polynomial coefficients), so they differ by a few ulps of the
             # largest value in the table, which a Sugeno output of a ±1e38 input makes far
             # larger than the output's declared range
-            scale = span[k]
+            # (exact mode: a Sugeno output's linear terms can leave a tiny declared range far
+            # behind, [0, 1e-30] with values of 16, so the error is relative to the value too)
+            scale = np.maximum(span[k], np.abs(np.asarray(ref[o.name], dtype=float)))
             if mode == "lut":
-                scale = max(scale, float(np.max(np.abs(model.values[..., k]))))
+                scale = np.maximum(scale, float(np.max(np.abs(model.values[..., k]))))
             for j in np.flatnonzero(~(diff <= 1e-9 * scale)):
                 bad.append(f"{want_engine[j][2]}: '{o.name}' = {Y[k, j]!r}, "
                            f"{'table' if mode == 'lut' else 'engine'} {ref[o.name][j]!r}")
