@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import os
 import random
 import shutil
 import subprocess
@@ -220,7 +221,10 @@ def test_random_systems_keep_to_their_recorded_bound() -> None:
     from tests.fuzz.points import points
     from tests.fuzz.spec import render
 
-    seed0 = random.Random().randrange(10**6)  # cases not chosen: a new draw every run
+    # seeds the test did not choose, but the same in every run, so that CI is reproducible;
+    # FUZZDSL_FIRING_SEED=random draws new ones (a failure prints its seed)
+    chosen = os.environ.get("FUZZDSL_FIRING_SEED", "271828")
+    seed0 = random.Random().randrange(10**6) if chosen == "random" else int(chosen)
     checked = 0
     for seed in range(seed0, seed0 + 12):
         system = loads(render(seeded(seed)), validate=False)
