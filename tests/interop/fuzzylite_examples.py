@@ -115,7 +115,10 @@ def _compare(system: object, got: object, want: np.ndarray, fallback: bool
             # a held (lock_previous) or default value where fuzzylite found nothing is no mismatch
             if not out.lock_previous:
                 mism += int(np.sum(~nan & fell))
-        ok = ~nan
+        # an infinite recorded value is fuzzylite's Tsukamoto inverse of a sigmoid at degree 0
+        # or 1; fuzzydsl takes the universe's end there (engine/tsukamoto.py), so those points
+        # are no measure of the error
+        ok = np.isfinite(want[:, j])
         if ok.any():
             worst = max(worst, float(np.max(np.abs(mine[ok] - want[ok, j]))) / (out.high - out.low))
     return worst, mism

@@ -36,9 +36,17 @@ def files() -> list[Path]:
 
 
 def unsupported(fll: Path) -> set[str]:
-    """The term classes of the file that the importer does not read yet."""
-    classes = set(re.findall(r"^\s*term:\s*\S+\s+(\w+)", fll.read_text(), re.MULTILINE))
-    return classes & set(UNSUPPORTED_TERMS)
+    """What the importer does not read yet: the file's term classes it lacks, and "the
+    formula reads output" where a Function term's formula names an output variable (fuzzylite
+    reads the outputs defuzzified before it; fuzzydsl's formulas read x and the inputs)."""
+    text = fll.read_text()
+    classes = set(re.findall(r"^\s*term:\s*\S+\s+(\w+)", text, re.MULTILINE))
+    missing = classes & set(UNSUPPORTED_TERMS)
+    outputs = re.findall(r"^OutputVariable:\s*(\S+)", text, re.MULTILINE)
+    formulas = re.findall(r"^\s*term:\s*\S+\s+Function\s+(.*)$", text, re.MULTILINE)
+    if any(re.search(rf"\b{re.escape(o)}\b", f) for o in outputs for f in formulas):
+        missing.add("the formula reads output")
+    return missing
 
 
 @pytest.mark.parametrize("fll", files(), ids=lambda p: p.stem)

@@ -75,7 +75,9 @@ class RuleParser:
                 raise FuzzyValueError(f"rule weight must lie in [0, 1]; got {w}", wspan)
         if self.peek() is not None:
             raise FuzzySyntaxError(f"unexpected '{self.peek()}' after the rule", self.here())
-        if any(not self.r.outputs[c.variable].is_sugeno for c in cons):
+        # Takagi-Sugeno and Tsukamoto outputs take the firing degree as it is: no implication
+        if any(not (self.r.outputs[c.variable].is_sugeno or self.r.outputs[c.variable].is_tsukamoto)
+               for c in cons):
             self.needs.setdefault("implication", self.span)
         return Rule(antecedent=ante, consequents=tuple(cons), weight=weight, span=self.span,
                     weight_span=wspan), self.needs
