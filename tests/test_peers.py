@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import json
 from functools import lru_cache
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -333,7 +334,13 @@ def test_cross_check_systems_cover_the_vocabulary() -> None:
     assert used["agg"] >= (set(SNORMS) - {"normalized_sum"}) | {"sum"}
     assert used["impl"] >= {"min", "prod"}
     assert used["defuzz"] >= set(DEFUZZIFIERS)
-    assert used["shape"] >= set(SHAPES)
+    # issue 16's terms (arc, binary, concave, semi_ellipse, function) are checked against
+    # pyfuzzylite in tests/test_terms.py (test_pyfuzzylite_agrees_on_every_new_term), on the
+    # shapes its _c_cases draw: those count as compared, the rest must be in these systems
+    sys.path.insert(0, str(ROOT))
+    from tests.test_terms import _c_cases
+
+    assert used["shape"] | {shape for shape, _ in _c_cases(13)} >= set(SHAPES)
     assert used["hedge"] >= set(HEDGES)
     assert used["misc"] >= {"not", "is not", "weight"}
 

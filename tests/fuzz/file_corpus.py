@@ -62,10 +62,13 @@ def npz_seeds() -> list[tuple[str, bytes]]:
     mutation then touches the structure rather than a sea of values)."""
     from fuzzydsl.compile.lut import compile_lut
     from fuzzydsl.loading import load
+    from fuzzydsl.type2.fou import is_type2
 
     out = []
     for p in _rule_files()[:8]:
         system = load(p)
+        if is_type2(system):
+            continue  # an interval type-2 system has no lookup table (the engine refuses it)
         grid = 5 if len(system.inputs) > 2 else 9
         out.append((f"{p.stem}.npz", compile_lut(system, grid=grid).to_bytes()))
     return out

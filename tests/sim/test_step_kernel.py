@@ -131,7 +131,8 @@ def test_c_table_interpolation_on_the_shipped_tuners(name, points):
 
 
 def _numpy_form(ctrl):
-    """The same controller with its C step switched off (``best`` holds ``straight`` as goal)."""
+    """The same controller with its C step switched off (``best_geometric`` holds ``straight``
+    as goal; ``best`` is the rule-based navigator since issue 15, with no C step)."""
     goal = getattr(ctrl, "goal", ctrl)
     assert goal.native is not None
     goal.native = None
@@ -176,7 +177,7 @@ def test_c_straight_controller_equals_numpy_step_by_step(seed, turn_from, finish
             n = int(keep.sum())
 
 
-@pytest.mark.parametrize("name", ["straight", "best"])
+@pytest.mark.parametrize("name", ["straight", "best_geometric"])
 def test_runs_with_the_c_controller_equal_runs_with_the_numpy_one(name):
     rng = np.random.default_rng(11)
     runs = random_runs(rng, 8, 400)
