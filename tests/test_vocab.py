@@ -150,17 +150,22 @@ def test_mistakes_are_located(tmp_path: Path, name: str, extra: str, message: st
     assert r.returncode != 0 and "Traceback" not in r.stderr and f"bad.fz:{err.span.line}:" in r.stderr
 
 
-def test_c_and_lut_refuse_with_the_reason(tmp_path: Path) -> None:
+def test_c_compiles_and_lut_refuses_with_the_reason(tmp_path: Path) -> None:
+    """The C backend runs the rule blocks (tests/compile/test_c_sequential.py holds it to the
+    engine); a table cannot hold lock_previous."""
     path = tmp_path / "vocab.fz"
     path.write_text(EXAMPLE)
-    for target, word in (("c", "cannot compile"), ("lut", "lock_previous")):
-        out = tmp_path / f"out-{target}"
-        args = ["compile", str(path), "--target", target, "-o",
-                str(out if target == "c" else out.with_suffix(".npz"))]
-        r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", *args], capture_output=True,
-                           text=True)
-        assert r.returncode != 0 and word in r.stderr and "Traceback" not in r.stderr, r.stderr
-        assert not out.exists() and not out.with_suffix(".npz").exists()  # nothing half-written
+    out = tmp_path / "out-c"
+    r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "compile", str(path), "--target",
+                        "c", "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.suffix for p in out.iterdir()) == [".c", ".h"]
+    npz = tmp_path / "out-lut.npz"
+    r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "compile", str(path), "--target",
+                        "lut", "-o", str(npz)], capture_output=True, text=True)
+    assert r.returncode != 0 and "lock_previous" in r.stderr and "Traceback" not in r.stderr, \
+        r.stderr
+    assert not npz.exists()  # nothing half-written
 
 
 def test_lut_compiles_a_stateless_block_system() -> None:

@@ -154,7 +154,9 @@ class Engine:
             res = self.evaluate(matrix[0], firing=firing, state=state)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
         X, shape, scalar = self._read_inputs(cast(Inputs, inputs))  # a mapping (checked there)
-        if self._seq is not None and (self._kernel is None or firing):
+        # a kernel evaluates a batch from a fresh state: a caller's state needs the reference
+        if self._seq is not None and (self._kernel is None or firing
+                                      or (state is not None and self.stateful)):
             return self._evaluate_sequential(X, shape, scalar, firing, state)
         if self._kernel is not None and not firing:
             return self._evaluate_kernel(X, shape, scalar)

@@ -71,12 +71,13 @@ from .firing_table import FiringTableMode
 from .literals import FLT_MAX, MAX_STRING, Num
 from .lut_mode import LutMode
 from .outputs import MAX_SAMPLES
+from .sequential import SequentialFiring
 from .sparse import Sparse
 
 __all__ = ["FLT_MAX", "MAX_SAMPLES", "MAX_STRING", "Num", "generate_c", "write_c"]
 
 
-class _Gen(Sparse, LutMode, FiringTableMode):
+class _Gen(SequentialFiring, Sparse, LutMode, FiringTableMode):
     """Everything the templates need, computed from the IR and the engine's plans."""
 
 
@@ -119,7 +120,15 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         ctx[key] = [g.string(t) for t in texts]
     ctx["long_strings"] = g.long_strings
     env = _env()
-    if mode == "lut" and table is not None and getattr(table, "meta", {}).get("form") == "firing":
+    firing_form = (mode == "lut" and table is not None
+                   and getattr(table, "meta", {}).get("form") == "firing")
+    if firing_form and system.sequential is not None:
+        from ..errors import located
+
+        raise located(system, f"a firing table cannot drive the C of {system.sequential} (their "
+                      "strengths are per consequent, rule block by rule block)",
+                      system.name_span, hint="use --mode exact, or an output table")
+    if firing_form and table is not None:
         # the strengths from the firing table, then the exact mode's output blocks
         g.tables = []
         ctx["input_lines"] = []
@@ -134,7 +143,11 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         body = _render_pruned(env.get_template("exact.c.j2"), ctx)
     elif mode == "exact":
         g.tables = []
-        if firing != "dense" and g.plan_sparse(force=firing == "sparse"):
+        if g.seq is not None:  # fuzzylite's rule-by-rule semantics (sequential.py)
+            ctx["input_lines"] = g.seq_inputs_code()
+            ctx["firing_lines"] = g.seq_firing_code()
+            ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
+        elif firing != "dense" and g.plan_sparse(force=firing == "sparse"):
             # the blocks first: they say which levels and rule strengths the rule loop fills
             ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
             ctx["input_lines"] = g.sparse_decls() + g.sparse_inputs_code()

@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from ...ir import IR
+from ...engine.outputs import OutputPlan
+from ...engine.sequential import Sequential
 from ...model import System
 from ..lut import compiler_version, source_hash
 from ..names import c_string, comment_text, unique_idents
@@ -18,17 +20,13 @@ class GenBase:
 
     def __init__(self, system: System, real: str, mode: str) -> None:
         from ...engine import Engine
-        from ..errors import located
 
-        if system.sequential is not None:
-            # the rule-by-rule semantics (engine/sequential.py) have no C emitter yet
-            raise located(system, f"the C backend cannot compile {system.sequential} yet (the "
-                          "reference engine evaluates them)", system.name_span,
-                          hint="fuzzyc eval and --target lut evaluate this system"
-                          + ("" if not system.stateful else "; lut refuses lock_previous too"))
         self.system = system
         self.engine = Engine(system)
         self.ir: IR = self.engine.ir
+        # fuzzylite's rule-by-rule semantics (engine/sequential.py): its plans, whose "rules" are
+        # the (rule, consequent) pseudo-rules; None for a plain one-pass system
+        self.seq: Sequential | None = self.engine._seq
         # what is being generated, for the message when a constant does not fit the type
         self.where: tuple[str, Any] = (f"system '{system.name}'", system.name_span)
         self.num = Num(real, self._literal_error)
@@ -43,6 +41,11 @@ class GenBase:
         self.sys_cname = names[0]
         self.in_cnames = names[1: 1 + len(system.inputs)]
         self.out_cnames = names[1 + len(system.inputs):]
+
+    def out_plan(self, o: int) -> OutputPlan | None:
+        """Output o's engine plan (a sequential system's reads pseudo-rule strengths; None for a
+        Tsukamoto output, which has no plan)."""
+        return self.engine.outputs[o] if self.seq is None else self.seq.plans[o]
 
     def _literal_error(self, v: float, source: bool = False) -> None:
         from ..errors import located
@@ -85,7 +88,8 @@ class GenBase:
                        {"clamp": ir.inputs[i].clamp, "unit": v.unit or ""})
                   for i, (v, c) in enumerate(zip(s.inputs, self.in_cnames))]
         outputs = [Var(v.name, c, describe(v, "output", ir.outputs[k].fallback), n(v.low),
-                        n(v.high), {"fallback": n(ir.outputs[k].fallback), "unit": v.unit or ""})
+                        n(v.high), {"fallback": n(ir.outputs[k].fallback), "unit": v.unit or "",
+                         "lock_previous": v.lock_previous})
                    for k, (v, c) in enumerate(zip(s.outputs, self.out_cnames))]
         sys = {"name": s.name, "cname": self.sys_cname, "upper": self.sys_cname.upper(),
                "name_comment": comment_text(s.name),
@@ -94,6 +98,9 @@ class GenBase:
         ops = (f"and {st.and_}, or {st.or_}, implication {st.implication}, aggregation "
                f"{st.aggregation}")
         return {
+            "sequential": s.sequential is not None,
+            # lock_previous: a caller-owned state (exact mode; lut refuses such systems)
+            "stateful": s.stateful and self.mode == "exact",
             "sys": sys, "inputs": inputs, "outputs": outputs, "real": self.real,
             "compiler": comment_text(compiler_version()),
             # the file name only: the same source gives the same bytes from any folder

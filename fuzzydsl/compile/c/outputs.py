@@ -50,7 +50,8 @@ class Outputs(Firing):
         return lines
 
     def output_block(self, o: int) -> dict[str, Any]:
-        plan = self.engine.outputs[o]
+        plan = self.out_plan(o)
+        assert plan is not None  # a Tsukamoto output has its own block (sequential.py)
         out = self.ir.outputs[o]
         n = self.num
         var = self.system.outputs[o]

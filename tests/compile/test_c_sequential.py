@@ -1,0 +1,213 @@
+"""The generated C of systems with fuzzylite's rule-by-rule semantics (``System.sequential``:
+rule blocks with their own operators and activation, disabled parts, rules testing outputs,
+hedged consequents, Tsukamoto outputs, lock_previous / lock_range) against the reference engine
+(``engine/sequential.py``).
+
+Random systems of fuzzylite's vocabulary (``tests/fuzz/vocab_generate.py``) are compiled warning
+free by gcc and clang (-std=c99 -Wall -Wextra -Werror -pedantic) and evaluated as one time series
+(``fz_<sys>_eval_batch``: one fresh state through the points, as ``Engine.evaluate`` of the batch
+with a fresh ``State``) on random points and the corners of the input box:
+
+- double: every output within 1e-9 of its range of the engine's;
+- float: the float type's rounding moves a degree by ~1e-7, which an activation decision
+  (threshold, first/last, highest/lowest), a held value or a Tsukamoto inverse (infinite slope at
+  1) can turn into a jump, so float is held to FLOAT_TOL of the range at FLOAT_SHARE of the
+  points of each output, and never NaN.
+
+A stateful system is also run point by point through one caller-owned state
+(``fz_<sys>_eval_state``) against ``Engine.evaluate(point, state=...)``."""
+
+from __future__ import annotations
+
+import ctypes
+import itertools
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+import fuzzydsl  # noqa: E402
+from fuzzydsl.compile.c import generate_c  # noqa: E402
+from fuzzydsl.engine import Engine  # noqa: E402
+from fuzzydsl.errors import FuzzyError  # noqa: E402
+from fuzzydsl.parser import parse  # noqa: E402
+from tests.fuzz.vocab_generate import points as vocab_points  # noqa: E402
+from tests.fuzz.vocab_generate import system as vocab_system  # noqa: E402
+
+COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
+pytestmark = pytest.mark.skipif(not COMPILERS, reason="neither gcc nor clang")
+FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-fPIC", "-shared"]
+SEEDS = range(40)
+N_POINTS = 200
+DOUBLE_TOL = 1e-9
+FLOAT_TOL = 1e-4
+FLOAT_SHARE = 0.95
+
+
+def _build(files: dict[str, str], cc: str, where: Path) -> ctypes.CDLL:
+    where.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (where / name).write_text(text, encoding="utf-8")
+    src = next(where / n for n in files if n.endswith(".c"))
+    lib = where / "lib.so"
+    r = subprocess.run([cc, *FLAGS, str(src), "-o", str(lib), "-lm"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and not r.stderr.strip(), f"{cc}:\n{r.stderr}"
+    return ctypes.CDLL(str(lib))
+
+
+def _cname(files: dict[str, str]) -> str:
+    return Path(next(n for n in files if n.endswith(".c"))).stem
+
+
+def _batch(lib: ctypes.CDLL, cname: str, X: np.ndarray, n_out: int, real: str) -> np.ndarray:
+    """fz_<sys>_eval_batch on the rows of X (one series)."""
+    dt = np.float64 if real == "double" else np.float32
+    xin = np.ascontiguousarray(X, dtype=dt)
+    out = np.empty((len(X), n_out), dtype=dt)
+    fn = getattr(lib, f"fz_{cname}_eval_batch")
+    fn.restype = None
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long]
+    fn(xin.ctypes.data, out.ctypes.data, len(X))
+    return out.astype(np.float64)
+
+
+def _points(system: fuzzydsl.System, seed: int) -> np.ndarray:
+    """N_POINTS random points (vocab_generate's), then every corner of the input box."""
+    names = [v.name for v in system.inputs]
+    rand = [[p[n] for n in names] for p in vocab_points(seed, names, N_POINTS)]
+    corners = [list(c) for c in itertools.product(*[(v.low, v.high) for v in system.inputs])]
+    return np.array(rand + corners, dtype=float)
+
+
+def _engine(system: fuzzydsl.System, X: np.ndarray) -> np.ndarray:
+    engine = Engine(system)
+    got = engine.evaluate({v.name: X[:, i] for i, v in enumerate(system.inputs)},
+                          state=engine.new_state())
+    return np.column_stack([np.asarray(got[o.name], dtype=float) for o in system.outputs])
+
+
+def _scale(system: fuzzydsl.System) -> np.ndarray:
+    return np.array([o.high - o.low for o in system.outputs])
+
+
+def test_random_vocabulary_systems_match_the_engine(tmp_path: Path) -> None:
+    exercised = compared = 0
+    for seed in SEEDS:
+        system = parse(vocab_system(seed))  # as tests/fuzz/test_vocab.py: no lint
+        compared += 1
+        exercised += system.sequential is not None
+        X = _points(system, seed)
+        want = _engine(system, X)
+        scale = _scale(system)
+        for real in ("double", "float"):
+            files = generate_c(system, float_type=real, mode="exact")
+            for cc in COMPILERS:
+                lib = _build(files, cc, tmp_path / f"{seed}-{real}-{cc}")
+                got = _batch(lib, _cname(files), X, len(system.outputs), real)
+                assert not np.isnan(got).any(), (seed, real, cc)
+                err = np.abs(got - want) / scale
+                if real == "double":
+                    assert err.max() <= DOUBLE_TOL, (seed, cc, float(err.max()),
+                                                     np.unravel_index(err.argmax(), err.shape))
+                else:
+                    share = np.mean(err <= FLOAT_TOL, axis=0)
+                    assert share.min() >= FLOAT_SHARE, (seed, cc, share)
+    assert compared == len(SEEDS)
+    # the generator's systems are (nearly) all sequential: the new path carried the comparison
+    assert exercised >= 30, exercised
+
+
+def test_a_series_through_one_state_matches_the_engine(tmp_path: Path) -> None:
+    stateful = 0
+    for seed in SEEDS:
+        system = parse(vocab_system(seed))
+        if not system.stateful:
+            continue
+        stateful += 1
+        files = generate_c(system, float_type="double", mode="exact")
+        cname = _cname(files)
+        lib = _build(files, COMPILERS[0], tmp_path / f"state-{seed}")
+
+        fields = [(v.name, ctypes.c_double) for v in system.inputs]
+        In = type("In", (ctypes.Structure,), {"_fields_": [(f"f{i}", ctypes.c_double)
+                                                           for i in range(len(fields))]})
+        Out = type("Out", (ctypes.Structure,), {"_fields_": [(f"f{j}", ctypes.c_double)
+                                                             for j in range(len(system.outputs))]})
+        held = sum(o.lock_previous for o in system.outputs)
+        State = type("State", (ctypes.Structure,), {"_fields_": [(f"f{j}", ctypes.c_double)
+                                                                 for j in range(held)]})
+        st = State()
+        getattr(lib, f"fz_{cname}_reset")(ctypes.byref(st))
+        step = getattr(lib, f"fz_{cname}_eval_state")
+        engine = Engine(system)
+        est = engine.new_state()
+        X = _points(system, seed)
+        scale = _scale(system)
+        holds = 0
+        for row in X:
+            p = {v.name: float(row[i]) for i, v in enumerate(system.inputs)}
+            want = engine.evaluate(p, state=est)
+            xin, out = In(*row), Out()
+            step(ctypes.byref(st), ctypes.byref(xin), ctypes.byref(out))
+            for j, o in enumerate(system.outputs):
+                assert abs(getattr(out, f"f{j}") - want[o.name]) <= DOUBLE_TOL * scale[j], \
+                    (seed, o.name, p)
+                holds += bool(o.lock_previous and want.fallback[o.name])
+        # the held values, as the engine's state has them
+        fresh = {o.name: st_v for o, st_v in zip([o for o in system.outputs if o.lock_previous],
+                                                  [getattr(st, f"f{j}") for j in range(held)])}
+        for name, v in fresh.items():
+            assert abs(v - est.previous[name]) <= DOUBLE_TOL * 10, (seed, name)
+        # and a fresh eval never holds: each call starts from the defaults
+        one = getattr(lib, f"fz_{cname}_eval")
+        out = Out()
+        one(ctypes.byref(In(*X[-1])), ctypes.byref(out))
+        want1 = engine.evaluate({v.name: float(X[-1][i]) for i, v in enumerate(system.inputs)})
+        for j, o in enumerate(system.outputs):
+            assert abs(getattr(out, f"f{j}") - want1[o.name]) <= DOUBLE_TOL * scale[j]
+    assert stateful >= 5, stateful
+
+
+def test_the_header_documents_the_state(tmp_path: Path) -> None:
+    s = fuzzydsl.loads("""system s { }
+input x [0, 1] { a = triangle(0, 0.2, 0.4) }
+output y [0, 1] default 0.5 lock_previous true { lo = triangle(0, 0.2, 0.5) }
+rules { if x is a then y is lo }
+""")
+    files = generate_c(s)
+    h = files["s.h"]
+    assert "fz_s_state" in h and "fz_s_reset" in h and "fz_s_eval_state" in h
+    assert "lock_previous" in h
+    lib = _build(files, COMPILERS[0], tmp_path / "h")
+    X = np.array([[0.1], [0.9], [0.9], [0.2], [0.95]])
+    got = _batch(lib, "s", X, 1, "double")[:, 0]
+    want = _engine(s, X)[:, 0]
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
+    assert got[1] == got[0] and got[2] == got[0]  # held, not the default 0.5
+    assert got[4] == got[3]
+
+
+def test_a_firing_table_of_a_sequential_system_is_refused_located() -> None:
+    from fuzzydsl.compile.lut_firing import compile_firing
+
+    plain = """system s { }
+input x [0, 1] { a = triangle(0, 0.2, 0.4) }
+output y [0, 1] { lo = triangle(0, 0.2, 0.5) }
+rules { if x is a then y is lo }
+"""
+    # the table of the plain system, handed with its lock_range twin (the table's own compiler
+    # refuses a sequential system before this)
+    table = compile_firing(fuzzydsl.loads(plain), 5)
+    s = fuzzydsl.loads(plain.replace("[0, 1] {", "[0, 1] lock_range true {", 2)
+                       .replace("input x [0, 1] lock_range true", "input x [0, 1]"))
+    assert s.sequential is not None
+    with pytest.raises(FuzzyError) as info:
+        generate_c(s, mode="lut", table=table)
+    assert "firing table" in info.value.message and info.value.span is not None
