@@ -97,12 +97,31 @@ def _scale(system: fuzzydsl.System) -> np.ndarray:
     return np.array([o.high - o.low for o in system.outputs])
 
 
+def _constructs(system: fuzzydsl.System) -> set[str]:
+    """What of fuzzylite's vocabulary the system uses, for the coverage check."""
+    found = {f"activation {b.activation}" for b in system.blocks}
+    found |= {"disabled block" for b in system.blocks if not b.enabled}
+    for o in system.outputs:
+        found |= {w for w, on in (("tsukamoto", o.is_tsukamoto), ("lock_previous", o.lock_previous),
+                                  ("lock_range", o.lock_range), ("disabled output", not o.enabled))
+                  if on}
+    outs = {o.name for o in system.outputs}
+    for r in system.rules:
+        if any(c.hedges for c in r.consequents):
+            found.add("hedged consequent")
+        if any(p.variable in outs for p in fuzzydsl.model.propositions(r.antecedent)):
+            found.add("rule testing an output")
+    return found
+
+
 def test_random_vocabulary_systems_match_the_engine(tmp_path: Path) -> None:
     exercised = compared = 0
+    seen: set[str] = set()
     for seed in SEEDS:
         system = parse(vocab_system(seed))  # as tests/fuzz/test_vocab.py: no lint
         compared += 1
         exercised += system.sequential is not None
+        seen |= _constructs(system)
         X = _points(system, seed)
         want = _engine(system, X)
         scale = _scale(system)
@@ -122,6 +141,11 @@ def test_random_vocabulary_systems_match_the_engine(tmp_path: Path) -> None:
     assert compared == len(SEEDS)
     # the generator's systems are (nearly) all sequential: the new path carried the comparison
     assert exercised >= 30, exercised
+    every = {f"activation {a}" for a in ("general", "first", "last", "highest", "lowest",
+                                         "proportional", "threshold")}
+    every |= {"disabled block", "tsukamoto", "lock_previous", "lock_range", "disabled output",
+              "hedged consequent", "rule testing an output"}
+    assert every <= seen, every - seen
 
 
 def test_a_series_through_one_state_matches_the_engine(tmp_path: Path) -> None:
@@ -211,3 +235,37 @@ rules { if x is a then y is lo }
     with pytest.raises(FuzzyError) as info:
         generate_c(s, mode="lut", table=table)
     assert "firing table" in info.value.message and info.value.span is not None
+
+
+def test_pyfuzzylite_examples_match_the_engine_in_c(tmp_path: Path) -> None:
+    """Every pyfuzzylite example that imports compiles to C, which matches the engine to 1e-6
+    of each output's range on the .fld's input rows (one series); the sequential ones count."""
+    sys.path.insert(0, str(ROOT / "tests" / "interop"))
+    import fuzzylite_examples as fx
+
+    from fuzzydsl.interop.fll import loads as fll_loads
+
+    base = fx.examples_dir()
+    if base is None:
+        pytest.skip("pyfuzzylite examples not unpacked (tests/interop/fetch_fuzzylite_examples.sh)")
+    built = sequential = 0
+    for fll in sorted(base.rglob("*.fll")):
+        try:
+            system = fll_loads(fll.read_text(), str(fll)).system
+        except FuzzyError:
+            continue  # the importer's refusals are test_fuzzylite_examples.py's
+        fld = fll.with_suffix(".fld")
+        if not fld.exists():
+            continue
+        header, data = fx.read_fld(fld)
+        X = data[:200, : len(system.inputs)]
+        files = generate_c(system, float_type="double", mode="exact")
+        # one folder per file: a library path loaded twice is the first library (dlopen)
+        lib = _build(files, COMPILERS[0], tmp_path / "-".join(fll.relative_to(base).parts))
+        got = _batch(lib, _cname(files), X, len(system.outputs), "double")
+        err = np.abs(got - _engine(system, X)) / _scale(system)
+        assert err.max() <= 1e-6, (fll.name, float(err.max()))
+        built += 1
+        sequential += system.sequential is not None
+    assert built >= 59, built  # measured: all 59 that import (pyfuzzylite 8.0.6)
+    assert sequential >= 4, sequential  # laundry, the two chained dimmers, sugeno_tip_calculator
