@@ -1,6 +1,8 @@
 """The generated C under AddressSanitizer and UndefinedBehaviorSanitizer, on hostile inputs.
 
-The C of ``rules/*.fz``, ``tests/systems/*.fz`` and N random systems (``random_systems.py``) is
+The C of ``rules/*.fz``, ``tests/systems/*.fz``, N random systems (``random_systems.py``) and V
+systems of fuzzylite's vocabulary (``tests/fuzz/vocab_generate.py``: rule blocks, Tsukamoto,
+lock_previous, ...; each point evaluated afresh, as ``fz_<sys>_eval`` does) is
 built in the four combinations (exact/lut x double/float) with
 ``-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all``, linked with a
 generated harness (one executable per combination) and run on, per input: NaN, ±inf, ±DBL_MAX,
@@ -18,7 +20,7 @@ far out of range, and random points inside. Any sanitizer report fails the run. 
   different orders). Float builds are checked for the sanitizers,
   finiteness and the no-rule values only (their agreement is ``test_c.py``'s).
 
-    python tests/compile/sanitize.py            # CI: rules/, tests/systems/, 12 random systems
+    python tests/compile/sanitize.py            # CI: rules/, tests/systems/, 12 random, 8 vocab
     python tests/compile/sanitize.py -n 50 --seed 3 --cc gcc
 """
 
@@ -122,10 +124,14 @@ int main(void)
     return "\n".join(out)
 
 
-def _systems(n: int, seed: int, work: Path) -> list[tuple[str, Any]]:
+def _systems(n: int, seed: int, work: Path, vocab: int = 0) -> list[tuple[str, Any]]:
     import fuzzydsl
     import random_systems
     from fuzzydsl.errors import FuzzyError
+    from fuzzydsl.parser import parse
+
+    sys.path.insert(0, str(ROOT))
+    from tests.fuzz.vocab_generate import system as vocab_system
 
     paths = sorted((ROOT / "rules").glob("*.fz")) + sorted((ROOT / "tests" / "systems").glob("*.fz"))
     out = [(str(p.relative_to(ROOT)), fuzzydsl.load(p)) for p in paths]
@@ -143,10 +149,12 @@ def _systems(n: int, seed: int, work: Path) -> list[tuple[str, Any]]:
             continue
         except Exception:  # noqa: BLE001 - loader crashes are not the C backend's (item 9/12)
             continue
+    # as tests/fuzz/test_vocab.py reads them: parsed, not linted
+    out += [(f"vocab{v} (seed {seed + v})", parse(vocab_system(seed + v))) for v in range(vocab)]
     return out
 
 
-def run(n: int, seed: int, cc: str, jobs: int = 2, verbose: bool = False) -> int:
+def run(n: int, seed: int, cc: str, jobs: int = 2, verbose: bool = False, vocab: int = 8) -> int:
     from fuzzydsl.compile.c import generate_c
     from fuzzydsl.compile.lut import compile_lut
     from fuzzydsl.compile.names import unique_idents
@@ -157,7 +165,7 @@ def run(n: int, seed: int, cc: str, jobs: int = 2, verbose: bool = False) -> int
     checked = 0
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        systems = _systems(n, seed, work)
+        systems = _systems(n, seed, work, vocab)
         rng = np.random.default_rng(seed)
         plans: dict[tuple[str, str], list[dict]] = {c: [] for c in COMBOS}
         for name, system in systems:
@@ -279,7 +287,12 @@ def _check(e: dict, got: list[list[str]], mode: str, real: str) -> list[str]:
         Y = np.array([y for _, y, _ in want_engine]).T
         model = e["table"] if mode == "lut" else system
         with np.errstate(all="ignore"):
-            ref = model.evaluate({v.name: X[i] for i, v in enumerate(system.inputs)})
+            if mode == "exact" and system.stateful:  # fz_eval: every point from a fresh state
+                one = [model.evaluate({v.name: float(X[i, j]) for i, v in enumerate(system.inputs)})
+                       for j in range(X.shape[1])]
+                ref = {o.name: np.array([r[o.name] for r in one]) for o in outs}
+            else:
+                ref = model.evaluate({v.name: X[i] for i, v in enumerate(system.inputs)})
         for k, o in enumerate(outs):
             diff = np.abs(Y[k] - np.asarray(ref[o.name]))
             # the C and numpy interpolate the same table values in different orders (numpy
@@ -303,8 +316,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cc", default=os.environ.get("CC") or ("clang" if shutil.which("clang") else "gcc"))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--vocab", type=int, default=8, help="systems of fuzzylite's vocabulary")
     args = ap.parse_args(argv)
-    return run(args.n, args.seed, args.cc, args.jobs)
+    return run(args.n, args.seed, args.cc, args.jobs, vocab=args.vocab)
 
 
 if __name__ == "__main__":
