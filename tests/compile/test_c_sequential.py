@@ -11,8 +11,9 @@ with a fresh ``State``) on random points and the corners of the input box:
 - double: every output within 1e-9 of its range of the engine's;
 - float: the float type's rounding moves a degree by ~1e-7, which an activation decision
   (threshold, first/last, highest/lowest), a held value or a Tsukamoto inverse (infinite slope at
-  1) can turn into a jump, so float is held to FLOAT_TOL of the range at FLOAT_SHARE of the
-  points of each output, and never NaN.
+  1) can turn into a jump, so float is held to FLOAT_TOL (1e-5) of the range at FLOAT_SHARE
+  (99 %) of the points of each output, to FLOAT_MAX (1e-3) at all, and never NaN. Measured on
+  these 40 systems: median 2e-8, 99.9 % within 1e-6, the worst 1.5e-4 (one point of seed 28).
 
 A stateful system is also run point by point through one caller-owned state
 (``fz_<sys>_eval_state``) against ``Engine.evaluate(point, state=...)``."""
@@ -46,8 +47,9 @@ FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-fPIC",
 SEEDS = range(40)
 N_POINTS = 200
 DOUBLE_TOL = 1e-9
-FLOAT_TOL = 1e-4
-FLOAT_SHARE = 0.95
+FLOAT_TOL = 1e-5
+FLOAT_SHARE = 0.99
+FLOAT_MAX = 1e-3
 
 
 def _build(files: dict[str, str], cc: str, where: Path) -> ctypes.CDLL:
@@ -138,6 +140,7 @@ def test_random_vocabulary_systems_match_the_engine(tmp_path: Path) -> None:
                 else:
                     share = np.mean(err <= FLOAT_TOL, axis=0)
                     assert share.min() >= FLOAT_SHARE, (seed, cc, share)
+                    assert err.max() <= FLOAT_MAX, (seed, cc, float(err.max()))
     assert compared == len(SEEDS)
     # the generator's systems are (nearly) all sequential: the new path carried the comparison
     assert exercised >= 30, exercised

@@ -12,6 +12,18 @@ The C API (``<sys>`` is the mangled system name, see ``fuzzydsl.compile.names``)
     int  fz_<sys>_check(const fz_<sys>_in *in);     0, or 1 + the index of a rejected input
     extern const char *const fz_<sys>_input_names[], fz_<sys>_input_units[], ... (UTF-8)
 
+A system with fuzzylite's rule-by-rule semantics (``System.sequential``: rule blocks, rules
+testing outputs, consequent hedges, Tsukamoto, locks) is written out block by block in the order
+of ``engine/sequential.py`` (``sequential.py`` here), into one strength per (rule, consequent)
+that the output blocks below reduce. With ``lock_previous`` outputs the header adds::
+
+    typedef struct fz_<sys>_state { double <output>; ... } fz_<sys>_state;  (held values)
+    void fz_<sys>_reset(fz_<sys>_state *st);       each held value = the output's default
+    void fz_<sys>_eval_state(fz_<sys>_state *st, const fz_<sys>_in *in, fz_<sys>_out *out);
+
+``fz_<sys>_eval`` then starts from a fresh state every call, ``fz_<sys>_eval_batch`` takes its
+points as one series from a fresh state (``Engine.evaluate`` of the batch with a new state).
+
 C99, no allocation, no mutable globals (tables are ``static const``), ``<math.h>`` only in
 exact mode and nothing at all in lut mode.
 
@@ -45,7 +57,8 @@ a uniform axis finds its cell arithmetically, a non-uniform one by a branchless 
 its ``static const`` node array (with the inverse cell widths beside it, so no division).
 
 The generator is split by what it writes: ``literals`` (numbers and comments), ``gen`` (the
-shared state and context), ``firing`` (memberships, norms, rule strengths), ``sparse`` (the
+shared state and context), ``firing`` (memberships, norms, rule strengths), ``sequential`` (the
+rule-by-rule firing, Tsukamoto outputs, held and clamped values), ``sparse`` (the
 sparse firing), ``outputs`` (the per-output defuzzification blocks), ``closed`` (the max-min
 closed form), ``lut_mode`` (the embedded table). ``fz_<sys>_eval_batch`` is the batch entry
 point ``compile/native.py`` calls through ctypes; its signature is unchanged.
