@@ -272,3 +272,88 @@ def test_pyfuzzylite_examples_match_the_engine_in_c(tmp_path: Path) -> None:
         sequential += system.sequential is not None
     assert built >= 59, built  # measured: all 59 that import (pyfuzzylite 8.0.6)
     assert sequential >= 4, sequential  # laundry, the two chained dimmers, sugeno_tip_calculator
+
+
+# what the generator does not write: 'any', not (...), nested and/or, a rule block concluding
+# only a disabled block's outputs, Tsukamoto concave and sigmoid terms, sampled defuzzifiers (mom,
+# bisector), a Takagi-Sugeno output tested by later rules, threshold "==", drastic_product,
+# nilpotent_maximum
+HAND = [
+"""system hand { and = prod  or = probor  implication = min  aggregation = max }
+input x [0, 1] { a = triangle(0, 0.3, 0.7)  b = gaussian(0.7, 0.2)  c = ramp(0.2, 0.9) }
+input u [-1, 1] { n = triangle(-1, -1, 0.2)  p = triangle(-0.2, 1, 1) }
+output y [0, 10] default 3 defuzzifier mom resolution 101 lock_range true { lo = triangle(0, 2, 5)  hi = triangle(4, 8, 10) }
+output s [0, 1] { k = constant(0.3)  l = linear(0.5, 0.2, 0.1) }
+output z [0, 10] defuzzifier weighted_sum lock_previous true { d = concave(6, 1)  g = sigmoid(5, 2)  r = ramp(1, 9) }
+rules b0 {
+  and = einstein_product
+  activation = threshold("==", 0.5)
+  if x is a then s is k
+  if x is any c and u is p then s is l
+}
+rules b1 {
+  activation = first(2, 0.2)
+  if not (x is a or u is very n) then y is lo weight 0.7
+  if x is not seldom b then y is hi, z is somewhat g
+  if s is k or u is p then z is d
+  if s is l or s is k then z is r
+}
+rules b2 {
+  activation = lowest(2)
+  if x is extremely c then y is seldom hi
+  if u is n then y is lo
+  if z is r then y is very lo
+  if x is b then z is not g
+}
+rules b3 {
+  activation = proportional
+  or = nilpotent_maximum
+  if x is a or u is n then y is hi
+  if x is b or u is p then y is lo, z is r
+}
+""",
+"""system chain2 { and = min  or = max  implication = prod  aggregation = sum }
+input x [0, 1] { a = triangle(0, 0.3, 0.7)  b = triangle(0.3, 0.7, 1)  c = ramp(0.5, 1) }
+output s [0, 1] lock_previous true { k = constant(0.3)  l = linear(0.5, 0.1) }
+output y [0, 10] defuzzifier bisector resolution 64 { lo = triangle(0, 2, 5)  hi = triangle(4, 8, 10) }
+output t [0, 10] lock_previous true lock_range true defuzzifier weighted_average { d = z_shape(1, 9)  g = s_shape(2, 8) }
+rules b0 {
+  activation = last(1, 0.1)
+  if x is a then s is k
+  if x is b then s is l
+  if x is c then s is very k
+}
+rules b1 {
+  activation = highest(2)
+  and = drastic_product
+  if s is k and x is not a then y is lo
+  if s is l then y is hi, t is g
+  if s is very k or x is b then y is lo, t is d
+  if x is c then t is g
+}
+rules b2 {
+  enabled = false
+  if x is a then y is hi
+}
+""",
+]
+
+
+@pytest.mark.parametrize("text", HAND, ids=["hand-a", "hand-b"])
+def test_hand_written_systems_match_the_engine(tmp_path: Path, text: str) -> None:
+    system = parse(text)
+    assert system.sequential is not None
+    rng = np.random.default_rng(7)
+    X = np.column_stack([rng.uniform(v.low, v.high, N_POINTS) for v in system.inputs])
+    X = np.vstack([X] + [np.array(c, dtype=float)[None] for c in
+                         itertools.product(*[(v.low, v.high) for v in system.inputs])])
+    want = _engine(system, X)
+    assert all(len(np.unique(want[:, j])) > 1 or not o.enabled
+               for j, o in enumerate(system.outputs) if o.name != "s")  # outputs that move
+    for real in ("double", "float"):
+        files = generate_c(system, float_type=real)
+        for cc in COMPILERS:
+            lib = _build(files, cc, tmp_path / f"{real}-{cc}")
+            err = np.abs(_batch(lib, _cname(files), X, len(system.outputs), real) - want) \
+                / _scale(system)
+            assert err.max() <= (DOUBLE_TOL if real == "double" else FLOAT_MAX), (real, cc)

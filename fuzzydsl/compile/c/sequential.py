@@ -78,6 +78,9 @@ class SequentialFiring(Outputs):
             block, ops = s.block(b), s.block_ops(b)
             kind = block.activation
             lines.append(f"/* rule block {b + 1}: activation {kind} */")
+            if not any(s.outputs[seq.pseudo[k][1]].enabled for r in rules for k in seq.of_rule[r]):
+                # it concludes only disabled outputs: nothing it computes is read
+                continue
             if kind in ("general", "first", "last", "threshold"):
                 limit = block.rules or 1
                 thr = block.threshold if block.threshold is not None else 0.0
