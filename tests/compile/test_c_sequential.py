@@ -202,12 +202,15 @@ def test_a_series_through_one_state_matches_the_engine(tmp_path: Path) -> None:
     assert stateful >= 5, stateful
 
 
-def test_the_header_documents_the_state(tmp_path: Path) -> None:
-    s = fuzzydsl.loads("""system s { }
+HELD = """system s { }
 input x [0, 1] { a = triangle(0, 0.2, 0.4) }
 output y [0, 1] default 0.5 lock_previous true { lo = triangle(0, 0.2, 0.5) }
 rules { if x is a then y is lo }
-""")
+"""
+
+
+def test_the_header_documents_the_state(tmp_path: Path) -> None:
+    s = fuzzydsl.loads(HELD)
     files = generate_c(s)
     h = files["s.h"]
     assert "fz_s_state" in h and "fz_s_reset" in h and "fz_s_eval_state" in h
@@ -357,3 +360,29 @@ def test_hand_written_systems_match_the_engine(tmp_path: Path, text: str) -> Non
             err = np.abs(_batch(lib, _cname(files), X, len(system.outputs), real) - want) \
                 / _scale(system)
             assert err.max() <= (DOUBLE_TOL if real == "double" else FLOAT_MAX), (real, cc)
+
+
+def test_a_block_concluding_only_disabled_outputs_builds_clean(tmp_path: Path) -> None:
+    # seed 162 of the peer profile: a highest(n) block whose outputs are all disabled left its
+    # degree array unused (-Werror=unused-variable)
+    system = parse(vocab_system(162, peer=True))
+    files = generate_c(system)
+    for cc in COMPILERS:
+        _build(files, cc, tmp_path / cc)
+
+
+def test_the_c_backend_with_a_state_follows_the_series(tmp_path: Path, monkeypatch) -> None:
+    """Engine(backend="c") evaluates a batch from a fresh state in C; given a caller's state it
+    takes the reference, which carries it from call to call (a kernel call cannot)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # the native library cache
+    system = parse(HELD)
+    ref, c = Engine(system), Engine(system, backend="c")
+    s_ref, s_c = ref.new_state(), c.new_state()
+    for x in (0.1, 0.9, 0.9, 0.25, 0.95):  # 0.9 and 0.95: no rule fires, the value is held
+        want, got = ref.evaluate({"x": x}, state=s_ref), c.evaluate({"x": x}, state=s_c)
+        assert got["y"] == want["y"]
+    assert c.evaluate({"x": 0.9})["y"] == 0.5  # no state: the default
+    xs = np.array([0.1, 0.9, 0.9, 0.25, 0.95])
+    got_b, want_b = c.evaluate({"x": xs})["y"], ref.evaluate({"x": xs}, state=ref.new_state())["y"]
+    assert np.allclose(got_b, want_b, rtol=0, atol=1e-12)  # the kernel: one series
+    assert got_b[1] == got_b[0] != 0.5
