@@ -386,3 +386,28 @@ def test_the_c_backend_with_a_state_follows_the_series(tmp_path: Path, monkeypat
     got_b, want_b = c.evaluate({"x": xs})["y"], ref.evaluate({"x": xs}, state=ref.new_state())["y"]
     assert np.allclose(got_b, want_b, rtol=0, atol=1e-12)  # the kernel: one series
     assert got_b[1] == got_b[0] != 0.5
+
+
+def test_lut_mode_of_stateless_sequential_systems_matches_its_table(tmp_path: Path) -> None:
+    """A table of a sequential system without lock_previous embeds like any other (the C no
+    longer refuses the system); a stateful one is refused, located, where the table is built."""
+    from fuzzydsl.compile.lut import compile_lut
+
+    done = 0
+    for seed in SEEDS:
+        system = parse(vocab_system(seed))
+        if system.stateful:
+            with pytest.raises(FuzzyError) as info:
+                generate_c(system, mode="lut")
+            assert "lock_previous" in info.value.message and info.value.span is not None
+            continue
+        table = compile_lut(system, 9)
+        X = _points(system, seed)
+        ref = table.evaluate({v.name: X[:, i] for i, v in enumerate(system.inputs)})
+        want = np.column_stack([np.asarray(ref[o.name], dtype=float) for o in system.outputs])
+        files = generate_c(system, float_type="double", mode="lut", table=table)
+        lib = _build(files, COMPILERS[0], tmp_path / str(seed))
+        got = _batch(lib, _cname(files), X, len(system.outputs), "double")
+        assert (np.abs(got - want) / _scale(system)).max() <= DOUBLE_TOL, seed
+        done += 1
+    assert done >= 10, done

@@ -111,7 +111,9 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given).
     ``firing``: ``"auto"`` takes the sparse firing of ``sparse.py`` where it applies and pays
     off, ``"sparse"`` wherever it applies, ``"dense"`` never (every rule strength written out).
-    All three give the same results (the benchmark's side-by-side rows and the tests' check)."""
+    All three give the same results (the benchmark's side-by-side rows and the tests' check).
+    A system with fuzzylite's rule-by-rule semantics has one firing, written block by block
+    (``sequential.py``), whatever ``firing`` says."""
     if firing not in ("auto", "sparse", "dense"):
         raise CompileError(f"firing must be auto, sparse or dense; got {firing!r}")
     from ...type2.fou import is_type2
