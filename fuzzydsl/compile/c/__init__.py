@@ -12,6 +12,18 @@ The C API (``<sys>`` is the mangled system name, see ``fuzzydsl.compile.names``)
     int  fz_<sys>_check(const fz_<sys>_in *in);     0, or 1 + the index of a rejected input
     extern const char *const fz_<sys>_input_names[], fz_<sys>_input_units[], ... (UTF-8)
 
+A system with fuzzylite's rule-by-rule semantics (``System.sequential``: rule blocks, rules
+testing outputs, consequent hedges, Tsukamoto, locks) is written out block by block in the order
+of ``engine/sequential.py`` (``sequential.py`` here), into one strength per (rule, consequent)
+that the output blocks below reduce. With ``lock_previous`` outputs the header adds::
+
+    typedef struct fz_<sys>_state { double <output>; ... } fz_<sys>_state;  (held values)
+    void fz_<sys>_reset(fz_<sys>_state *st);       each held value = the output's default
+    void fz_<sys>_eval_state(fz_<sys>_state *st, const fz_<sys>_in *in, fz_<sys>_out *out);
+
+``fz_<sys>_eval`` then starts from a fresh state every call, ``fz_<sys>_eval_batch`` takes its
+points as one series from a fresh state (``Engine.evaluate`` of the batch with a new state).
+
 C99, no allocation, no mutable globals (tables are ``static const``), ``<math.h>`` only in
 exact mode and nothing at all in lut mode.
 
@@ -45,7 +57,8 @@ a uniform axis finds its cell arithmetically, a non-uniform one by a branchless 
 its ``static const`` node array (with the inverse cell widths beside it, so no division).
 
 The generator is split by what it writes: ``literals`` (numbers and comments), ``gen`` (the
-shared state and context), ``firing`` (memberships, norms, rule strengths), ``sparse`` (the
+shared state and context), ``firing`` (memberships, norms, rule strengths), ``sequential`` (the
+rule-by-rule firing, Tsukamoto outputs, held and clamped values), ``sparse`` (the
 sparse firing), ``outputs`` (the per-output defuzzification blocks), ``closed`` (the max-min
 closed form), ``lut_mode`` (the embedded table). ``fz_<sys>_eval_batch`` is the batch entry
 point ``compile/native.py`` calls through ctypes; its signature is unchanged.
@@ -71,12 +84,13 @@ from .firing_table import FiringTableMode
 from .literals import FLT_MAX, MAX_STRING, Num
 from .lut_mode import LutMode
 from .outputs import MAX_SAMPLES
+from .sequential import SequentialFiring
 from .sparse import Sparse
 
 __all__ = ["FLT_MAX", "MAX_SAMPLES", "MAX_STRING", "Num", "generate_c", "write_c"]
 
 
-class _Gen(Sparse, LutMode, FiringTableMode):
+class _Gen(SequentialFiring, Sparse, LutMode, FiringTableMode):
     """Everything the templates need, computed from the IR and the engine's plans."""
 
 
@@ -97,7 +111,9 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
     ``mode="lut"`` embeds ``table`` (compiled with ``compile_lut`` when not given).
     ``firing``: ``"auto"`` takes the sparse firing of ``sparse.py`` where it applies and pays
     off, ``"sparse"`` wherever it applies, ``"dense"`` never (every rule strength written out).
-    All three give the same results (the benchmark's side-by-side rows and the tests' check)."""
+    All three give the same results (the benchmark's side-by-side rows and the tests' check).
+    A system with fuzzylite's rule-by-rule semantics has one firing, written block by block
+    (``sequential.py``), whatever ``firing`` says."""
     if firing not in ("auto", "sparse", "dense"):
         raise CompileError(f"firing must be auto, sparse or dense; got {firing!r}")
     from ...type2.fou import is_type2
@@ -119,7 +135,15 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         ctx[key] = [g.string(t) for t in texts]
     ctx["long_strings"] = g.long_strings
     env = _env()
-    if mode == "lut" and table is not None and getattr(table, "meta", {}).get("form") == "firing":
+    firing_form = (mode == "lut" and table is not None
+                   and getattr(table, "meta", {}).get("form") == "firing")
+    if firing_form and system.sequential is not None:
+        from ..errors import located
+
+        raise located(system, f"a firing table cannot drive the C of {system.sequential} (their "
+                      "strengths are per consequent, rule block by rule block)",
+                      system.name_span, hint="use --mode exact, or an output table")
+    if firing_form and table is not None:
         # the strengths from the firing table, then the exact mode's output blocks
         g.tables = []
         ctx["input_lines"] = []
@@ -134,7 +158,11 @@ def generate_c(system: System, *, float_type: str = "double", mode: str = "exact
         body = _render_pruned(env.get_template("exact.c.j2"), ctx)
     elif mode == "exact":
         g.tables = []
-        if firing != "dense" and g.plan_sparse(force=firing == "sparse"):
+        if g.seq is not None:  # fuzzylite's rule-by-rule semantics (sequential.py)
+            ctx["input_lines"] = g.seq_inputs_code()
+            ctx["firing_lines"] = g.seq_firing_code()
+            ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
+        elif firing != "dense" and g.plan_sparse(force=firing == "sparse"):
             # the blocks first: they say which levels and rule strengths the rule loop fills
             ctx["blocks"] = [g.output_block(o) for o in range(g.ir.n_outputs)]
             ctx["input_lines"] = g.sparse_decls() + g.sparse_inputs_code()
