@@ -333,18 +333,29 @@ def test_fll_round_trip_keeps_every_term(tmp_path: Path) -> None:
             assert (t.shape, t.params) == (u.shape, u.params) or t.shape == "binary"
 
 
-def test_fll_refuses_a_formula_of_an_output_with_its_place() -> None:
+def test_fll_reads_an_output_declared_before_and_refuses_one_after_with_its_place() -> None:
     from fuzzydsl.interop.fll import read
 
     text = ("Engine: e\nInputVariable: a\n  range: 0 1\n  term: lo Triangle 0 0 1\n"
             "OutputVariable: y\n  range: 0 1\n  defuzzifier: WeightedAverage\n  default: 0\n"
-            "  term: c Constant 1\nOutputVariable: d\n  range: 0 1\n"
+            "  term: c Constant 0.25\nOutputVariable: d\n  range: 0 1\n"
             "  defuzzifier: WeightedAverage\n  default: 0\n  term: f Function fabs(y - a)\n"
             "RuleBlock:\n  rule: if a is lo then y is c and d is f\n")
+    system = read.loads(text, "e.fll").system
+    assert system.sequential == "Takagi-Sugeno formulas that read outputs"
+    # a = 0.5: lo fires at 0.5; y = 0.25, so d = |0.25 - 0.5|
+    assert abs(system.evaluate({"a": 0.5})["d"] - 0.25) <= 1e-15
+    # d before y: d's formula would read a value not yet computed
+    swapped = text.replace("OutputVariable: y", "OutputVariable: t").replace(
+        "OutputVariable: d", "OutputVariable: y").replace("OutputVariable: t", "OutputVariable: d")
+    swapped = swapped.replace("term: c Constant 0.25", "term: f Function fabs(y - a)", 1)
+    swapped = swapped.replace("term: f Function fabs(y - a)\nRule", "term: c Constant 0.25\nRule")
+    swapped = swapped.replace("then y is c and d is f", "then d is f and y is c")
     with pytest.raises(FuzzyError) as err:
-        read.loads(text, "e.fll")
+        read.loads(swapped, "e.fll")
     shown = err.value.render()
-    assert "e.fll:14:25:" in shown and "reads output 'y'" in shown, shown
+    assert "e.fll:9:25:" in shown and "reads output 'y', declared after 'd'" in shown, shown
+    assert "Traceback" not in shown
 
 
 def test_fis_and_fcl_say_why_they_cannot_hold_a_term() -> None:

@@ -81,7 +81,8 @@ def test_engine_follows_the_reference_as_a_time_series() -> None:
             assert abs(batch[o.name][k] - float(want[o.name].value)) <= tol, (k, o.name)
             assert abs(one[o.name] - float(want[o.name].value)) <= tol, (k, o.name)
     for name, v in state.previous.items():  # one batch and point by point end alike
-        assert abs(v - state2.previous[name]) <= 1e-9 * max(1.0, abs(v)), name
+        w = state2.previous[name]  # NaN: the output has had no value yet (both alike)
+        assert (np.isnan(v) and np.isnan(w)) or abs(v - w) <= 1e-9 * max(1.0, abs(v)), name
 
 
 def test_lock_previous_holds_the_last_value_only_with_a_state() -> None:

@@ -222,26 +222,33 @@ class Engine:
         assert seq is not None
         n = X.shape[1]
         n_rules = len(self.system.rules)
-        values = [np.empty(n) for _ in self.output_names]
-        fired = [np.empty(n, dtype=bool) for _ in self.output_names]
         fire_all = np.empty((n, n_rules)) if firing else None
         ws = self._workspace()
+        chunks: list[tuple[int, int, Array]] = []  # (start, end, pseudo strengths)
         for s in range(0, n, CHUNK):
             e = min(n, s + CHUNK)
-            Xb = X[:, s:e]
-            P, D = seq.strengths(Xb)
-            self._check_finite(D, Xb)
+            P, D = seq.strengths(X[:, s:e])
+            self._check_finite(D, X[:, s:e])
             if fire_all is not None:
                 fire_all[s:e] = D.T
-            for j, (v, ok) in enumerate(seq.outputs_of(P, Xb, ws)):
-                bad = ok & ~np.isfinite(v)
+            chunks.append((s, e, P))
+        # output by output in declaration order: a formula reads the outputs before its own,
+        # finished (held, defaulted, clamped) over the whole series
+        seen: dict[str, Array] = {}
+        final, fell = [], []
+        for j, (name, out) in enumerate(zip(self.output_names, self.ir.outputs)):
+            v, ok = np.empty(n), np.empty(n, dtype=bool)
+            for s, e, P in chunks:
+                Xb = X[:, s:e]
+                vb, okb = seq.output_of(j, P, Xb, ws, {k: a[s:e] for k, a in seen.items()})
+                bad = okb & np.isinf(vb)  # NaN is fuzzylite's "no value" (finish_one)
                 if bad.any():
                     k = int(np.argmax(bad))
-                    raise self._numerical(f"output '{self.output_names[j]}' is {float(v[k])!r}",
-                                          Xb[:, k])
-                values[j][s:e], fired[j][s:e] = v, ok
-        fallbacks = [float(o.fallback) for o in self.ir.outputs]
-        final, fell = seq.finish(list(zip(values, fired)), fallbacks, state)
+                    raise self._numerical(f"output '{name}' is {float(vb[k])!r}", Xb[:, k])
+                v[s:e], ok[s:e] = vb, okb
+            value, fallback, seen[name] = seq.finish_one(j, v, ok, float(out.fallback), state)
+            final.append(value)
+            fell.append(fallback)
         if scalar:
             return Evaluation({name: float(final[j][0]) for j, name in enumerate(self.output_names)},
                               None if fire_all is None else fire_all[0].copy(),

@@ -3,7 +3,7 @@ sampled aggregate and its defuzzifier, or the Takagi-Sugeno average."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -150,18 +150,25 @@ class OutputPlan:
             ufunc.reduce(src[a:b], axis=0, out=h[t])
         return h
 
-    def z_of(self, root: formula.Node, X: Array) -> Array:
-        """A function term's z at the points X (inputs × points)."""
-        values = {name: X[i] for i, name in enumerate(self.input_names)}
+    def z_of(self, root: formula.Node, X: Array,
+             outputs: Mapping[str, Array] | None = None) -> Array:
+        """A function term's z at the points X (inputs × points); ``outputs``: the values of
+        the outputs computed before this one, at the same points, for a formula that reads them
+        (a sequential system's, ``engine/sequential.py``)."""
+        values: dict[str, Array] = {name: X[i] for i, name in enumerate(self.input_names)}
+        if outputs:
+            values.update(outputs)
         return np.broadcast_to(formula.evaluate(root, values), X.shape[1:])
 
-    def evaluate(self, firing: Array, X: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
-        """(values, valid) for the N points of a block; valid False where no rule fired."""
+    def evaluate(self, firing: Array, X: Array, ws: defuzz.Workspace,
+                 outputs: Mapping[str, Array] | None = None) -> tuple[Array, Array]:
+        """(values, valid) for the N points of a block; valid False where no rule fired.
+        ``outputs``: see ``z_of``."""
         if self.sugeno:
             W = self.levels(firing, "sum", ws)
             z = self.coef @ X + self.const
             for t, root in self.z_formulas:
-                z[t] = self.z_of(root, X)
+                z[t] = self.z_of(root, X, outputs)
             return self.sugeno_defuzz(W, z)
         if self.exact:
             form = self.exact_form

@@ -5,7 +5,9 @@ consequents (they modify the activation degree); Tsukamoto outputs; locked outpu
 
 Every point of a batch is independent here, except through an explicit ``State``: an output
 with ``lock_previous`` takes, where no rule fires, the value it had at the point before (the
-batch's points in order, then the next call's). The defuzzification is the one-pass engine's:
+batch's points in order, then the next call's). The outputs are computed in declaration order, so
+that a Takagi-Sugeno formula may read the outputs declared before its own (fuzzylite's ``Function``
+reads the engine's variables' values: those defuzzified before it in the same evaluation). The defuzzification is the one-pass engine's:
 each (rule, consequent) becomes one "pseudo-rule" whose strength is the hedged degree where the
 rule fired and 0 where it did not, and the ordinary output plans reduce those strengths.
 """
@@ -14,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import operator
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -198,46 +200,46 @@ class Sequential:
 
     # -- outputs ---------------------------------------------------------------------------------
 
-    def outputs_of(self, P: Array, X: Array, ws: defuzz.Workspace) -> list[tuple[Array, Array]]:
-        """(values, fired) of every output from the pseudo strengths."""
-        res = []
-        for o, (out, plan) in enumerate(zip(self.system.outputs, self.plans)):
-            n = X.shape[1]
-            if not out.enabled:
-                res.append((np.zeros(n), np.zeros(n, dtype=bool)))
-                continue
-            if plan is None:  # Tsukamoto
-                W = np.zeros((len(out.terms), n))
-                for k, (_, oo, t, _) in enumerate(self.pseudo):
-                    if oo == o:
-                        W[t] += P[k]
-                shapes = [(t.shape, t.params) for t in out.terms]
-                res.append(tsukamoto.defuzzify(W, shapes, out.low, out.high,
-                                               out.defuzzifier == "weighted_sum"))
-                continue
-            v, ok = plan.evaluate(P, X, ws)
-            res.append((np.array(v, dtype=float), np.array(ok, dtype=bool)))
-        return res
+    def output_of(self, o: int, P: Array, X: Array, ws: defuzz.Workspace,
+                  seen: Mapping[str, Array]) -> tuple[Array, Array]:
+        """(value, fired) of output ``o`` from the pseudo strengths; ``seen``: the values of the
+        outputs before it at these points (``finish_one``), which its formulas may read."""
+        out, plan = self.system.outputs[o], self.plans[o]
+        n = X.shape[1]
+        if not out.enabled:
+            return np.zeros(n), np.zeros(n, dtype=bool)
+        if plan is None:  # Tsukamoto
+            W = np.zeros((len(out.terms), n))
+            for k, (_, oo, t, _) in enumerate(self.pseudo):
+                if oo == o:
+                    W[t] += P[k]
+            shapes = [(t.shape, t.params) for t in out.terms]
+            return tsukamoto.defuzzify(W, shapes, out.low, out.high,
+                                       out.defuzzifier == "weighted_sum")
+        v, ok = plan.evaluate(P, X, ws, seen)
+        return np.array(v, dtype=float), np.array(ok, dtype=bool)
 
-    def finish(self, values: list[tuple[Array, Array]], fallbacks: list[float],
-               state: State | None) -> tuple[list[Array], list[Array]]:
-        """Fallbacks, held values and clamping, in fuzzylite's order: where no rule fired, the
-        previous value (lock_previous, from the state), else the default (else the middle of the
-        range); then lock_range clamps."""
-        out_values, out_fell = [], []
-        for (v, ok), out, fb in zip(values, self.system.outputs, fallbacks):
-            v = np.where(ok, v, np.nan)
-            if out.lock_previous:
-                prev = np.nan if state is None else state.previous.get(out.name, np.nan)
-                idx = np.where(ok, np.arange(len(v)), -1)
-                idx = np.maximum.accumulate(idx) if len(idx) else idx
-                held = np.where(idx >= 0, v[np.maximum(idx, 0)], prev)
-                v = np.where(ok, v, held)
-            v = np.where(np.isnan(v), fb, v)
-            if out.lock_range:
-                v = np.clip(v, out.low, out.high)
-            if state is not None and len(v):
-                state.previous[out.name] = float(v[-1])
-            out_values.append(v)
-            out_fell.append(~ok)
-        return out_values, out_fell
+    def finish_one(self, o: int, v: Array, ok: Array, fallback: float,
+                   state: State | None) -> tuple[Array, Array, Array]:
+        """(value, fell back, seen) of output ``o``, in fuzzylite's order: where no rule fired or
+        the value is undefined (NaN: a formula's 0/0, as fuzzylite's), the previous value
+        (lock_previous, from the state), else the default; then lock_range clamps. ``seen`` is
+        fuzzylite's value, what later formulas read: NaN where the output has none; the value
+        reported there is ``fallback`` (the default, else the middle of the range). The state
+        keeps ``seen``: NaN until the output had a value."""
+        out = self.system.outputs[o]
+        ok = ok & ~np.isnan(v)
+        v = np.where(ok, v, np.nan)
+        if out.lock_previous:
+            prev = np.nan if state is None else state.previous.get(out.name, np.nan)
+            idx = np.where(ok, np.arange(len(v)), -1)
+            idx = np.maximum.accumulate(idx) if len(idx) else idx
+            held = np.where(idx >= 0, v[np.maximum(idx, 0)], prev)
+            v = np.where(ok, v, held)
+        if out.default is not None:
+            v = np.where(np.isnan(v), float(out.default), v)
+        if out.lock_range:
+            v = np.clip(v, out.low, out.high)  # NaN stays NaN
+        if state is not None and len(v):
+            state.previous[out.name] = float(v[-1])
+        return np.where(np.isnan(v), fallback, v), ~ok, v

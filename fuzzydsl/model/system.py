@@ -169,7 +169,7 @@ class System(Frozen):
     def sequential(self) -> str | None:
         """Why this system needs fuzzylite's rule-by-rule evaluation (blocks with their own
         operators or activation, disabled parts, rules testing outputs, consequent hedges,
-        Tsukamoto, locked outputs), or None: the plain one-pass semantics apply."""
+        Tsukamoto, locked outputs, formulas reading outputs), or None: the plain one-pass semantics apply."""
         if any(not b.is_plain for b in self.blocks):
             return "rule blocks with their own operators, activation or enabled flag"
         if any(not v.enabled for v in self.inputs + self.outputs):
@@ -184,6 +184,8 @@ class System(Frozen):
             return "Tsukamoto outputs"
         if any(o.lock_previous or o.lock_range for o in self.outputs):
             return "outputs with lock_previous or lock_range"
+        if self.formula_outputs:
+            return "Takagi-Sugeno formulas that read outputs"
         return None
 
     @property
@@ -313,14 +315,43 @@ class System(Frozen):
                                       hint="give a number of samples, e.g. resolution = 101")
         for t in out.terms:
             if t.shape == "function" and t.is_sugeno:  # z of the inputs (fuzzydsl/formula.py)
-                formulas.check(t.formula_tree, [v.name for v in self.inputs],
-                              f"a Takagi-Sugeno function term of '{out.name}' reads the inputs "
-                              f"({', '.join(v.name for v in self.inputs)})")
+                self._check_z_formula(out, t)
             if t.shape == "linear" and len(t.params) != len(self.inputs) + 1:
                 raise FuzzyValueError(
                     f"linear term '{t.name}' needs {len(self.inputs) + 1} coefficients (one per "
                     f"input: {', '.join(v.name for v in self.inputs)}; then the constant), got "
                     f"{len(t.params)}", t.span)
+
+    def _check_z_formula(self, out: Variable, t: Any) -> None:
+        """A Takagi-Sugeno formula reads the inputs and the outputs declared before ``out``:
+        fuzzylite defuzzifies the outputs in declaration order, so those values are known."""
+        index = [o.name for o in self.outputs].index(out.name)
+        before = [o.name for o in self.outputs[:index]]
+        later = {o.name for o in self.outputs[index:]}
+        for ref in formulas.walk(t.formula_tree):
+            if isinstance(ref, formulas.Ref) and ref.name in later:
+                whose = ("its own output" if ref.name == out.name
+                         else f"output '{ref.name}', declared after '{out.name}'")
+                # fuzzylite would read the value left from the point before: a hidden state
+                raise FuzzyNameError(
+                    f"the formula of '{out.name}'.{t.name} reads {whose}: the outputs are "
+                    f"computed in declaration order, so a formula can read only the inputs and "
+                    f"the outputs declared before its own", ref.span,
+                    hint=(f"declare '{ref.name}' before '{out.name}'" if ref.name != out.name
+                          else None))
+        names = [v.name for v in self.inputs] + before
+        formulas.check(t.formula_tree, names,
+                       f"a Takagi-Sugeno function term of '{out.name}' reads the inputs "
+                       f"({', '.join(v.name for v in self.inputs)})"
+                       + (f" and the outputs declared before it ({', '.join(before)})"
+                          if before else ""))
+
+    @property
+    def formula_outputs(self) -> bool:
+        """Some Takagi-Sugeno formula reads an output (one declared before its own)."""
+        outs = {o.name for o in self.outputs}
+        return any(t.shape == "function" and t.is_sugeno and t.formula_names & outs
+                   for o in self.outputs for t in o.terms)
 
     def _variable(self, name: Name | str, span: Span, kind: str) -> Variable:
         value = name.value if isinstance(name, Name) else name

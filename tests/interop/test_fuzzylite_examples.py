@@ -35,17 +35,11 @@ def files() -> list[Path]:
 
 
 def unsupported(fll: Path) -> set[str]:
-    """What the importer does not read yet: the file's term classes it lacks, and "the
-    formula reads output" where a Function term's formula names an output variable (fuzzylite
-    reads the outputs defuzzified before it; fuzzydsl's formulas read x and the inputs)."""
+    """What the importer does not read yet: the file's term classes it lacks. (A Function term
+    reading an output declared before its own imports, approximation.fll's diffFx.)"""
     text = fll.read_text()
     classes = set(re.findall(r"^\s*term:\s*\S+\s+(\w+)", text, re.MULTILINE))
-    missing = classes & set(UNSUPPORTED_TERMS)
-    outputs = re.findall(r"^OutputVariable:\s*(\S+)", text, re.MULTILINE)
-    formulas = re.findall(r"^\s*term:\s*\S+\s+Function\s+(.*)$", text, re.MULTILINE)
-    if any(re.search(rf"\b{re.escape(o)}\b", f) for o in outputs for f in formulas):
-        missing.add("the formula reads output")
-    return missing
+    return classes & set(UNSUPPORTED_TERMS)
 
 
 @pytest.mark.parametrize("fll", files(), ids=lambda p: p.stem)
@@ -76,4 +70,4 @@ def test_counts() -> None:
     assert len(results) == 61
     coverable = [r for f, r in results if not unsupported(f)]
     assert all(r.imported for r in coverable), [r.why for r in coverable if not r.imported]
-    assert len(coverable) >= 53  # today's count: only shapes still missing keep one out
+    assert len(coverable) == 61  # every term class and formula the examples use is read

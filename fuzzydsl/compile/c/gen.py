@@ -89,7 +89,9 @@ class GenBase:
                   for i, (v, c) in enumerate(zip(s.inputs, self.in_cnames))]
         outputs = [Var(v.name, c, describe(v, "output", ir.outputs[k].fallback), n(v.low),
                         n(v.high), {"fallback": n(ir.outputs[k].fallback), "unit": v.unit or "",
-                         "lock_previous": v.lock_previous})
+                         "lock_previous": v.lock_previous,
+                         # a held value starts as fuzzylite's: the default, else none (NaN)
+                         "reset": n(v.default) if v.default is not None else "NAN"})
                    for k, (v, c) in enumerate(zip(s.outputs, self.out_cnames))]
         sys = {"name": s.name, "cname": self.sys_cname, "upper": self.sys_cname.upper(),
                "name_comment": comment_text(s.name),

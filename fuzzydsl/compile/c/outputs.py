@@ -49,6 +49,10 @@ class Outputs(Firing):
                     lines.append(f"if (w{r} > {var}[{t}]) {var}[{t}] = w{r};")
         return lines
 
+    def formula_names(self, o: int) -> dict[str, str]:
+        """The C expression of every name a formula of output ``o`` may read: the inputs."""
+        return {name: f"x{i}" for i, name in enumerate(self.ir.input_names)}
+
     def output_block(self, o: int) -> dict[str, Any]:
         plan = self.out_plan(o)
         assert plan is not None  # a Tsukamoto output has its own block (sequential.py)
@@ -74,7 +78,7 @@ class Outputs(Firing):
                 if int(t) in zf:  # a function term: its formula of the inputs, math.h
                     self.where = (f"term '{out.name}'.{out.term_names[int(t)]}",
                                   self.system.outputs[o].terms[int(t)].span)
-                    names = {name: f"x{i}" for i, name in enumerate(self.ir.input_names)}
+                    names = self.formula_names(o)
                     zs.append((int(t), formula.to_c(zf[int(t)], names, n, n.fn, self.needs)))
                     continue
                 c = out.coefficients[t]

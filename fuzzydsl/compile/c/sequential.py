@@ -71,6 +71,7 @@ class SequentialFiring(Outputs):
         lines = [f"{R} w{k} = {n(0)}; /* rule {r + 1}, consequent on "
                  f"'{comment_text(s.outputs[o].name)}' */"
                  for k, (r, o, _, _) in enumerate(seq.pseudo) if s.outputs[o].enabled]
+        lines += self.seen_decls()
         lines += [f"{R} acc{o}_{t} = {n(0)}; /* what '{comment_text(s.outputs[o].name)}' is "
                   f"{comment_text(s.outputs[o].terms[t].name)} so far */"
                   for o, t in sorted(self.seq_acc)]
@@ -182,6 +183,32 @@ class SequentialFiring(Outputs):
 
     # -- outputs ----------------------------------------------------------------------------------
 
+    def _read_outputs(self) -> set[int]:
+        """The outputs some Takagi-Sugeno formula reads (each one declared before the reader)."""
+        s = self.system
+        names = set().union(*(t.formula_names for out in s.outputs for t in out.terms
+                              if t.shape == "function" and t.is_sugeno))
+        return {j for j, out in enumerate(s.outputs) if out.name in names}
+
+    def _seen(self, o: int) -> str:
+        """Where output o's value as fuzzylite has it (NaN: none) lives once its block ran: the
+        state for a held output, else a local ``seen<o>``."""
+        var = self.system.outputs[o]
+        return f"st->{self.out_cnames[o]}" if var.lock_previous else f"seen{o}"
+
+    def formula_names(self, o: int) -> dict[str, str]:
+        names = super().formula_names(o)
+        if self.seq is not None:
+            names.update({self.system.outputs[j].name: self._seen(j)
+                          for j in self._read_outputs() if j < o})
+        return names
+
+    def seen_decls(self) -> list[str]:
+        """The locals of the read outputs that are not held (the held ones are in the state)."""
+        return [f"{self.real} seen{j}; /* '{comment_text(self.system.outputs[j].name)}' as a "
+                "formula reads it: NaN where it has no value */"
+                for j in sorted(self._read_outputs()) if not self.system.outputs[j].lock_previous]
+
     def output_block(self, o: int) -> dict[str, Any]:
         if self.seq is None:
             return super().output_block(o)
@@ -196,13 +223,22 @@ class SequentialFiring(Outputs):
         else:
             blk = super().output_block(o)
         n = self.num
-        blk["fallback"] = f"st->{c}" if var.lock_previous else n(self.ir.outputs[o].fallback)
+        # Sequential.finish_one: without a value (no rule, or NaN) the held value, else the
+        # default, else none (NaN: what a formula reads) and the reported fallback
+        read = o in self._read_outputs()
+        none = n(var.default) if var.default is not None else "NAN"
+        blk["fallback"] = (f"st->{c}" if var.lock_previous else none if read
+                           else n(self.ir.outputs[o].fallback))
         post = []
-        if var.lock_range:  # np.clip: after the held value or the default
+        if var.lock_range:  # np.clip: after the held value or the default (NaN stays)
             post += [f"if (out->{c} < {n(var.low)}) out->{c} = {n(var.low)};",
                      f"if (out->{c} > {n(var.high)}) out->{c} = {n(var.high)};"]
         if var.lock_previous:
             post.append(f"st->{c} = out->{c}; /* held where no rule fires next */")
+        elif read:
+            post.append(f"seen{o} = out->{c};")
+        if (var.lock_previous or read) and var.default is None:
+            post.append(f"if (isnan(out->{c})) out->{c} = {n(self.ir.outputs[o].fallback)};")
         blk["post"] = post
         return blk
 

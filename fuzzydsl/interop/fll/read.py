@@ -82,7 +82,7 @@ class _Reader:
         ins = [b for b in blocks if b.kind == "InputVariable"]
         outs = [b for b in blocks if b.kind == "OutputVariable"]
         n_inputs = len(ins)
-        self.output_raw = {b.head.value for b in outs}  # a Function may name them (refused)
+        self.output_raw = {b.head.value for b in outs}  # the output names a Function may read
         inputs = [self._variable(b, "input", taken, n_inputs) for b in ins]
         outputs = [self._variable(b, "output", taken, n_inputs) for b in outs]
         if not outputs:
@@ -330,11 +330,7 @@ class _Reader:
         for ref in formula.walk(root):
             if not isinstance(ref, formula.Ref) or ref.name in formula.CONSTANTS:
                 continue
-            if ref.name in self.output_raw:
-                raise UnsupportedError(f"the formula reads output '{ref.name}': fuzzydsl's "
-                                       "function terms read their own x or the inputs, and an "
-                                       "output's value is not known while the outputs are "
-                                       "computed", ref.span)
+            # an output's name is fine: the model checks it was declared before (System)
             if ref.name != "x" and self.var_names.get(ref.name, ref.name) != ref.name:
                 raise UnsupportedError(f"the formula reads '{ref.name}', which fuzzydsl renames "
                                        f"to '{self.var_names[ref.name]}'", ref.span)
