@@ -51,9 +51,12 @@ class OutputPlan:
             self.coef = out.coefficients[:, :-1]
             self.const = out.coefficients[:, -1:]
             self.sugeno_defuzz = defuzz.SUGENO[out.defuzzifier]
-            # function terms: z is a formula of the inputs by name (fuzzydsl/formula.py)
+            # function terms: z is a formula of the inputs by name (fuzzydsl/formula.py); only
+            # those some rule concludes, as the C and fuzzylite weigh them (0·NaN is NaN)
+            present = set(self.present.tolist())
             self.z_formulas = [(t, formula.lookup(out.term_params(t)[0]).root)
-                               for t in range(out.n_terms) if out.shape(t) == "function"]
+                               for t in range(out.n_terms)
+                               if out.shape(t) == "function" and t in present]
             self.input_names = ir.input_names
             return
         shapes = [(out.shape(t), out.term_params(t)) for t in range(out.n_terms)]

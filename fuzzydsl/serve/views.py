@@ -260,7 +260,7 @@ def _aggregate(sys_: System, out: Variable, strengths: np.ndarray, xs: np.ndarra
 
 
 def _sugeno(sys_: System, out: Variable, strengths: np.ndarray,
-            point: Mapping[str, float]) -> dict[str, Any]:
+            point: Mapping[str, float], outputs: Mapping[str, float]) -> dict[str, Any]:
     """A Sugeno output's aggregated "set": each term's value z_t at the (clamped) point and the
     summed strength W_t of the rules concluding it — the spikes whose weighted average (or sum)
     is the output."""
@@ -275,7 +275,9 @@ def _sugeno(sys_: System, out: Variable, strengths: np.ndarray,
         p = np.asarray(t.params, dtype=float)
         if t.shape == "function":  # z is its formula of the inputs
             root = formula.lookup(p[0]).root
-            z = float(formula.evaluate(root, {v.name: x[i] for i, v in enumerate(sys_.inputs)}))
+            values = {v.name: x[i] for i, v in enumerate(sys_.inputs)}
+            values.update(outputs)  # the outputs before it, as the formula read them
+            z = float(formula.evaluate(root, values))
         else:
             z = float(p[0]) if t.shape == "constant" else float(p[:-1] @ x + p[-1])
         spikes.append({"term": t.name, "z": z, "weight": weights[t.name]})
@@ -302,7 +304,11 @@ def probe(text: str, path: str | None, inputs: Mapping[str, Any]) -> dict[str, A
                                  "fallback": bool(ev.fallback[out.name]),
                                  "low": out.low, "high": out.high}
         if out.is_sugeno:
-            entry["sugeno"] = _sugeno(sys_, out, strengths, point)
+            # a formula reads an earlier output's value, NaN where it had none (no rule, no
+            # default; a probe holds no state): engine/sequential.py's finish_one
+            seen = {o.name: (float("nan") if ev.fallback[o.name] and o.default is None
+                             else float(ev[o.name])) for o in sys_.outputs}
+            entry["sugeno"] = _sugeno(sys_, out, strengths, point, seen)
         else:
             xs = np.linspace(out.low, out.high, CURVE_POINTS)
             entry["xs"] = xs.tolist()
