@@ -18,7 +18,7 @@ of ``engine/sequential.py`` (``sequential.py`` here), into one strength per (rul
 that the output blocks below reduce. With ``lock_previous`` outputs the header adds::
 
     typedef struct fz_<sys>_state { double <output>; ... } fz_<sys>_state;  (held values)
-    void fz_<sys>_reset(fz_<sys>_state *st);       each held value = the output's default
+    void fz_<sys>_reset(fz_<sys>_state *st);       each held value = the output's default (NAN: none)
     void fz_<sys>_eval_state(fz_<sys>_state *st, const fz_<sys>_in *in, fz_<sys>_out *out);
 
 ``fz_<sys>_eval`` then starts from a fresh state every call, ``fz_<sys>_eval_batch`` takes its
