@@ -168,10 +168,13 @@ def _random_system(seed: int) -> str:
 
 @pytest.mark.skipif(not COMPILERS, reason="neither gcc nor clang")
 def test_random_systems_with_formulas_of_outputs_match_in_c(tmp_path: Path) -> None:
-    fell = undefined = 0
+    fell = undefined = held_none = 0
     for seed in range(12):
         system = fuzzydsl.loads(_random_system(seed))
         assert system.formula_outputs, seed
+        read = set().union(*(t.formula_names for o in system.outputs for t in o.terms))
+        held_none += any(o.name in read and o.lock_previous and o.default is None
+                         for o in system.outputs)
         rng = np.random.default_rng(seed)
         X = rng.uniform(0, 10, (150, len(system.inputs)))
         X[::7] = np.round(X[::7])  # on the peaks: single terms fire, others not
@@ -192,4 +195,5 @@ def test_random_systems_with_formulas_of_outputs_match_in_c(tmp_path: Path) -> N
             err = np.abs(c - want) / 12.0
             assert err.max() <= 1e-9, (seed, cc, float(err.max()),
                                        np.unravel_index(err.argmax(), err.shape))
-    assert fell > 0 and undefined > 0, (fell, undefined)  # the no-value paths were taken
+    # the no-value paths were taken, and a formula read a held output that starts with none
+    assert fell > 0 and undefined > 0 and held_none > 0, (fell, undefined, held_none)

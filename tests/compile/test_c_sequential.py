@@ -190,8 +190,9 @@ def test_a_series_through_one_state_matches_the_engine(tmp_path: Path) -> None:
         # the held values, as the engine's state has them
         fresh = {o.name: st_v for o, st_v in zip([o for o in system.outputs if o.lock_previous],
                                                   [getattr(st, f"f{j}") for j in range(held)])}
-        for name, v in fresh.items():
-            assert abs(v - est.previous[name]) <= DOUBLE_TOL * 10, (seed, name)
+        for name, v in fresh.items():  # NaN in both: nothing held yet (no value, no default)
+            w = est.previous[name]
+            assert (np.isnan(v) and np.isnan(w)) or abs(v - w) <= DOUBLE_TOL * 10, (seed, name)
         # and a fresh eval never holds: each call starts from the defaults
         one = getattr(lib, f"fz_{cname}_eval")
         out = Out()
