@@ -197,3 +197,15 @@ def test_random_systems_with_formulas_of_outputs_match_in_c(tmp_path: Path) -> N
                                        np.unravel_index(err.argmax(), err.shape))
     # the no-value paths were taken, and a formula read a held output that starts with none
     assert fell > 0 and undefined > 0 and held_none > 0, (fell, undefined, held_none)
+
+
+def test_eval_says_the_formula_is_undefined(tmp_path: Path) -> None:
+    import subprocess
+
+    path = tmp_path / "n.fz"
+    path.write_text(NONE.replace("{A}", "").replace("{F}", "sqrt(a - 5)"), encoding="utf-8")
+    r = subprocess.run([sys.executable, "-m", "fuzzydsl.cli", "eval", str(path), "u=5"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert "b = 7   (their formula is undefined here: its default)" in r.stdout, r.stdout
+    assert "a = 4" in r.stdout, r.stdout

@@ -106,8 +106,11 @@ def run(args: argparse.Namespace) -> int:
                           if any(c.variable == out.name for c in rule.consequents)]
             # rules that fired for this output but whose aggregate is empty (zero area, e.g. a
             # term outside the range) are not "no rule fired": say which it is
-            note = (f"   (no rule fired: {why})" if not concluding else
-                    f"   (the rules that fired for it give an empty set: {why})")
+            # a Takagi-Sugeno output's value is undefined there: a formula (0/0, or an earlier
+            # output without a value)
+            empty = ("their formula is undefined here" if out.is_sugeno
+                     else "the rules that fired for it give an empty set")
+            note = (f"   (no rule fired: {why})" if not concluding else f"   ({empty}: {why})")
         unit = f" {out.unit}" if out.unit else ""
         print(f"{out.name:<{width}} = {res[out.name]:.10g}{unit}{note}")
     if args.firing:
