@@ -209,3 +209,17 @@ def test_eval_says_the_formula_is_undefined(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     assert "b = 7   (their formula is undefined here: its default)" in r.stdout, r.stdout
     assert "a = 4" in r.stdout, r.stdout
+
+
+def test_completion_in_a_formula_offers_the_outputs_before() -> None:
+    from fuzzydsl.lsp.complete import complete
+
+    s = fuzzydsl.loads(TWO)
+    at_b = TWO.index("a * 2")
+    assert [i.label for i in complete(TWO[:at_b], s) if i.kind == "variable"] == ["x", "u", "a"]
+    at_a = TWO.index("c1 = ")
+    names = [i.label for i in complete(TWO[:at_a] + "z = function(", s) if i.kind == "variable"]
+    assert names == ["x", "u"]  # a's own block: no output comes before it
+    text = TWO + "input w [0, 1] { t = function("
+    names = [i.label for i in complete(text, s) if i.kind == "variable"]
+    assert "a" not in names and "b" not in names  # an input's formula reads no output

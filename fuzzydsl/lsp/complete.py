@@ -65,6 +65,8 @@ def complete(text_before: str, system: System | None) -> list[Item]:
     if block == "variable":
         if _in_formula(words):  # inside function(...): its functions, x, constants, inputs
             inputs = [v.name for v in system.inputs] if system is not None else []
+            # and on an output, the outputs declared before it (a Takagi-Sugeno formula's)
+            inputs += _outputs_before(toks[:start], system)
             return ([Item(f, "function", f"{FUNCTIONS[f][0]} argument(s)") for f in FUNCTIONS]
                     + [Item(c, "constant", "constant") for c in CONSTANTS]
                     + [Item(n, "variable", "value") for n in ["x", *inputs]])
@@ -82,6 +84,18 @@ def complete(text_before: str, system: System | None) -> list[Item]:
         return ([Item(k, "keyword", "rule block setting") for k in BLOCK_KEYS]
                 + _keywords("if", "table"))
     return _rules(words, low, system)
+
+
+def _outputs_before(head: list[str], system: System | None) -> list[str]:
+    """The outputs declared before the output whose block the tokens ``head`` open."""
+    if system is None:
+        return []
+    at = max(_last(head, "output"), _last(head, "input"))  # the block's own keyword
+    if at + 1 >= len(head) or head[at].lower() != "output":
+        return []
+    names = [o.name for o in system.outputs]
+    name = head[at + 1]
+    return names[:names.index(name)] if name in names else []
 
 
 def _in_formula(words: list[str]) -> bool:
