@@ -223,3 +223,13 @@ def test_completion_in_a_formula_offers_the_outputs_before() -> None:
     text = TWO + "input w [0, 1] { t = function("
     names = [i.label for i in complete(text, s) if i.kind == "variable"]
     assert "a" not in names and "b" not in names  # an input's formula reads no output
+
+
+def test_a_type2_formula_reading_an_output_is_refused_located() -> None:
+    text = TWO.replace("lo hi = partition(triangle)",
+                       "lo = triangle(0, 0, 10, lower_scale=0.8)  "
+                       "hi = triangle(0, 10, 10, lower_scale=0.8)")
+    with pytest.raises(FuzzyError) as err:
+        fuzzydsl.loads(text, "t2.fz")
+    shown = err.value.render()
+    assert "t2.fz:4:45:" in shown and "type-2" in shown and "reads output 'a'" in shown, shown

@@ -21,9 +21,10 @@ from numpy.typing import NDArray
 from pydantic import model_validator
 
 from ..errors import FuzzyNameError, FuzzyValueError, did_you_mean
+from ..formula import Ref, walk
 from ..membership import MATLAB_ALIASES, SHAPES
 from ..membership import evaluate as membership
-from ..model.base import NO_SPAN, Frozen, Span
+from ..model.base import NO_SPAN, Frozen, Span, span_of
 
 if TYPE_CHECKING:  # only for the type checker: the model imports this module
     from ..model import System, Term
@@ -151,8 +152,17 @@ def system_obstacle(system: "System") -> tuple[str, Span] | None:
     outputs by the weighted average (type reduction of the rule outputs)."""
     if not is_type2(system):
         return None
+    outs = {o.name for o in system.outputs}
     for out in system.outputs:
         defuzz = system.defuzzifier_of(out)
+        for t in out.terms:  # the type-2 engine type-reduces every output on its own
+            read = sorted(t.formula_names & outs) if t.shape == "function" else []
+            if read:
+                at = span_of(next(m.span for m in walk(t.formula_tree)
+                                  if isinstance(m, Ref) and m.name == read[0]))
+                return (f"the formula of '{out.name}'.{t.name} reads output '{read[0]}': a "
+                        "type-2 system's outputs are type-reduced independently, so a formula "
+                        "can read only the inputs", at)
         if out.is_sugeno:
             if defuzz != "weighted_average":
                 return (f"type-2 Sugeno output '{out.name}' needs the weighted_average "
