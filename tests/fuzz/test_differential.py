@@ -25,16 +25,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tests.fuzz import check_c, check_peers  # noqa: E402
+from tests.fuzz.corpus_params import family_failures, params  # noqa: E402
 from tests.fuzz.run import Case, run_parallel  # noqa: E402
 
 SYSTEMS = int(os.environ.get("FUZZDSL_FUZZ_SYSTEMS", "200"))
 C_EVERY = 5
 LUT_EVERY = 8
-FAMILIES = ("spec", "engine", "c", "lut", "interop", "peer")
-OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
-             "c": ("c-double", "c-float"), "lut": ("lut",), "interop": ("fis", "fcl", "fll"),
-             "peer": ("peer",)}
 
 # (seed, family) -> why it fails today: the failure, its minimal reproducer and the area that owns
 # the fix; written by `python -m tests.fuzz.known` (never edit the checks to make a case pass)
@@ -51,33 +47,10 @@ def corpus() -> dict[int, Case]:
     return {c.seed: c for c in cases}
 
 
-def _params() -> list:
-    out = []
-    for seed in range(SYSTEMS):
-        for fam in FAMILIES:
-            if fam == "c" and seed % C_EVERY:
-                continue
-            if fam == "lut" and seed % LUT_EVERY:
-                continue
-            marks = []
-            if (seed, fam) in KNOWN:
-                marks.append(pytest.mark.xfail(strict=True, reason=KNOWN[(seed, fam)]))
-            out.append(pytest.param(seed, fam, id=f"{fam}-{seed}", marks=marks))
-    return out
-
-
-@pytest.mark.parametrize("seed, family", _params())
+@pytest.mark.parametrize("seed, family", params(SYSTEMS, C_EVERY, LUT_EVERY, KNOWN))
 def test_generated_system(corpus: dict[int, Case], seed: int, family: str) -> None:
-    if family == "peer":
-        why = check_peers.available()
-        if why:
-            pytest.skip(why)
-    if family == "c" and check_c.CC is None:
-        pytest.skip("no C compiler (gcc or cc) on this machine")
     case = corpus[seed]
-    mine = [f for f in case.failures if f.check in OF_FAMILY[family]]
-    if family != "spec" and any(f.check == "load" for f in case.failures):
-        pytest.fail("the generated system does not load: see the spec test")
+    mine = family_failures(case, family)
     assert not mine, (f"seed {seed}: {len(mine)} disagreement(s); reproduce and shrink with "
                       f"`python -m tests.fuzz --start {seed} --systems 1 --out fuzz-failures`\n"
                       + "\n".join(f.line() for f in mine[:8]) + "\n--- system:\n" + case.text)

@@ -21,17 +21,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tests.fuzz import check_c, check_peers  # noqa: E402
+from tests.fuzz.corpus_params import family_failures, params  # noqa: E402
 from tests.fuzz.generate import seeded_terms  # noqa: E402
 from tests.fuzz.run import Case, make_case, run_cases  # noqa: E402
 
 SYSTEMS = int(os.environ.get("FUZZDSL_TERMS_SYSTEMS", "16"))
 C_EVERY = 2
 LUT_EVERY = 4
-FAMILIES = ("spec", "engine", "c", "lut", "interop", "peer")
-OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
-             "c": ("c-double", "c-float"), "lut": ("lut",), "interop": ("fis", "fcl", "fll"),
-             "peer": ("peer",)}
 
 # (seed, family) -> why it fails for a reason that is not the new terms (see the report of the
 # h-terms branch for how each was traced)
@@ -53,33 +49,11 @@ def corpus() -> dict[int, Case]:
     return {c.seed: c for c in done}
 
 
-def _params() -> list:
-    out = []
-    for seed in range(SYSTEMS):
-        for fam in FAMILIES:
-            if fam == "c" and seed % C_EVERY:
-                continue
-            if fam == "lut" and seed % LUT_EVERY:
-                continue
-            marks = []
-            if (seed, fam) in KNOWN:
-                marks.append(pytest.mark.xfail(strict=True, reason=KNOWN[(seed, fam)]))
-            out.append(pytest.param(seed, fam, id=f"terms-{fam}-{seed}", marks=marks))
-    return out
-
-
-@pytest.mark.parametrize("seed, family", _params())
+@pytest.mark.parametrize("seed, family", params(SYSTEMS, C_EVERY, LUT_EVERY, KNOWN,
+                                                 prefix="terms-"))
 def test_terms_system(corpus: dict[int, Case], seed: int, family: str) -> None:
-    if family == "peer":
-        why = check_peers.available()
-        if why:
-            pytest.skip(why)
-    if family == "c" and check_c.CC is None:
-        pytest.skip("no C compiler (gcc or cc) on this machine")
     case = corpus[seed]
-    mine = [f for f in case.failures if f.check in OF_FAMILY[family]]
-    if family != "spec" and any(f.check == "load" for f in case.failures):
-        pytest.fail("the generated system does not load: see the spec test")
+    mine = family_failures(case, family)
     assert not mine, "\n".join(str(f)[:400] for f in mine[:5]) + "\n" + case.text
 
 
