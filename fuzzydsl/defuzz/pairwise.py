@@ -92,6 +92,30 @@ class ExactPairwise:
                         zip(self.func, self.lo[:, 0], self.height[:, 0], self.a1[:, 0],
                             self.a2[:, 0], self.m1[:, 0], self.m2[:, 0], self.m3[:, 0])]
         self.funcs_py = [(self.first[f], self.second[f]) for f in range(self.n_funcs)]
+        # one band per function, each from height 0 (a partition of triangles: every term and
+        # every overlap is one rise and one fall): c is built in place from the levels, with no
+        # gathers and no "− 0" (``_clipped``), the same doubles as the general gathers
+        self.one_band = bool(len(self.func) == self.n_funcs
+                             and np.array_equal(self.func, np.arange(self.n_funcs))
+                             and np.all(self.lo == 0.0))
+        self.singles = _as_slice(self.single_terms)
+        self.slice_a, self.slice_b = _as_slice(self.pair_a), _as_slice(self.pair_b)
+
+    def _clipped(self, h: Array, c: Array) -> None:
+        """c (n_funcs, N) = clamp(g − lo, 0, height) where lo = 0 throughout (``one_band``):
+        max(g, 0) is max(g − 0, 0) bit for bit (g − 0 = g, a −0 included), then min with the
+        height; the singles are h's rows, the pairs' g = min(h_a, h_b) (slices where the rows
+        are contiguous ranges, as in a partition)."""
+        k = self.n_single
+        singles = h[self.singles] if self.singles is not None else h.take(self.single_terms,
+                                                                           axis=0)
+        np.maximum(singles, 0.0, out=c[:k])
+        if len(self.pairs):
+            a = h[self.slice_a] if self.slice_a is not None else h.take(self.pair_a, axis=0)
+            b = h[self.slice_b] if self.slice_b is not None else h.take(self.pair_b, axis=0)
+            np.minimum(a, b, out=c[k:])
+            np.maximum(c[k:], 0.0, out=c[k:])
+        np.minimum(c, self.height, out=c)
 
     def area_moment(self, h: Array, ws: Workspace | None = None,
                     scale: Array | None = None) -> tuple[Array, Array]:
@@ -102,19 +126,22 @@ class ExactPairwise:
         ws = Workspace() if ws is None else ws
         if len(self.func) == 0:
             return np.zeros(n), np.zeros(n)
-        g = ws(self, "g", (self.n_funcs, n))
-        np.take(h, self.single_terms, axis=0, out=g[:self.n_single], mode="clip")
-        if len(self.pairs):
-            tmp = ws(self, "gb", (len(self.pairs), n))
-            np.take(h, self.pair_a, axis=0, out=g[self.n_single:], mode="clip")
-            np.take(h, self.pair_b, axis=0, out=tmp, mode="clip")
-            np.minimum(g[self.n_single:], tmp, out=g[self.n_single:])
         shape = (len(self.func), n)
         c = ws(self, "c", shape)
-        np.take(g, self.func, axis=0, out=c, mode="clip")
-        c -= self.lo
-        np.maximum(c, 0.0, out=c)
-        np.minimum(c, self.height, out=c)
+        if self.one_band:
+            self._clipped(h, c)
+        else:
+            g = ws(self, "g", (self.n_funcs, n))
+            np.take(h, self.single_terms, axis=0, out=g[:self.n_single], mode="clip")
+            if len(self.pairs):
+                tmp = ws(self, "gb", (len(self.pairs), n))
+                np.take(h, self.pair_a, axis=0, out=g[self.n_single:], mode="clip")
+                np.take(h, self.pair_b, axis=0, out=tmp, mode="clip")
+                np.minimum(g[self.n_single:], tmp, out=g[self.n_single:])
+            np.take(g, self.func, axis=0, out=c, mode="clip")
+            c -= self.lo
+            np.maximum(c, 0.0, out=c)
+            np.minimum(c, self.height, out=c)
         t = ws(self, "t", shape)
         np.multiply(c, self.a2, out=t)  # c (a1 + a2 c)
         t += self.a1
@@ -139,6 +166,13 @@ class ExactPairwise:
             area += (c * a2 + a1) * c
             moment += (((c * m3 + m2) * c + m1) * c)
         return area, moment
+
+
+def _as_slice(idx: Array) -> slice | None:
+    """The slice that selects the rows idx (a contiguous increasing range), else None."""
+    if len(idx) == 0 or not np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return None
+    return slice(int(idx[0]), int(idx[0]) + len(idx))
 
 
 def _bands(f0: Array, f1: Array, x0: Array, w: Array, mid: float

@@ -22,6 +22,7 @@ from .firing import RuleFiring
 from .outputs import CHUNK, OutputPlan
 from .point import PointPlan
 from .sequential import Sequential, State
+from .sparse import SPARSE_CHUNK, SparseFiring, SparseLevels
 
 Array = NDArray[Any]
 
@@ -117,6 +118,12 @@ class Engine:
         self._point = None if self._seq is not None else PointPlan.build(ir, self._firing,
                                                                           self.outputs)
         self._kernel = None if backend == "numpy" else BACKENDS[backend](system)
+        # a rule grid over partition-like inputs: only the few candidate rules fire (sparse.py)
+        self._sparse = (SparseFiring.build(ir, self.inputs) if self.sequential is None
+                        else None)
+        self._sparse_levels = [SparseLevels(ir, o, plan.n_terms)
+                               if plan.exact and plan.exact_form.needs == "max" else None
+                               for o, plan in enumerate(self.outputs)]
 
     def new_state(self) -> State:
         """A fresh state for ``evaluate(..., state=...)``: no previous values yet."""
@@ -191,9 +198,15 @@ class Engine:
         valid = {o.name: np.empty(n, dtype=bool) for o in self.outputs}
         fire_all = np.empty((n, self.ir.n_rules)) if firing else None
         ws = self._workspace()
-        for s in range(0, n, CHUNK):
-            e = min(n, s + CHUNK)
+        sparse = self._sparse if fire_all is None else None
+        # the sparse path's arrays have a few rows: larger blocks amortise numpy's per-call cost
+        chunk = SPARSE_CHUNK if sparse is not None else CHUNK
+        for s in range(0, n, chunk):
+            e = min(n, s + chunk)
             Xb = X[:, s:e]
+            if sparse is not None:
+                self._sparse_block(sparse, Xb, ws, values, valid, s, e)
+                continue
             w = self._firing(Xb, ws)
             self._check_finite(w, Xb)
             if fire_all is not None:
@@ -215,6 +228,23 @@ class Engine:
             fallback[plan.name] = (~ok).reshape(shape)
         fire = None if fire_all is None else fire_all.reshape(shape + (self.ir.n_rules,))
         return Evaluation(result, fire, fallback)
+
+    def _sparse_block(self, sparse: SparseFiring, Xb: Array, ws: defuzz.Workspace,
+                      values: dict[str, Array], valid: dict[str, Array], s: int, e: int) -> None:
+        """One block by the candidate rules (``sparse.py``): the max outputs' levels straight
+        from them, the dense strengths only for the outputs that read every rule."""
+        rules, w = sparse(Xb, ws)
+        self._check_finite(w, Xb)
+        dense: Array | None = None
+        for plan, levels in zip(self.outputs, self._sparse_levels):
+            if levels is not None:
+                v, ok = plan.exact_of(levels(rules, w, ws), ws)
+            else:
+                if dense is None:
+                    dense = sparse.dense(rules, w, ws)
+                v, ok = plan.evaluate(dense, Xb, ws)
+            values[plan.name][s:e] = v
+            valid[plan.name][s:e] = ok
 
     def _evaluate_sequential(self, X: Array, shape: tuple[int, ...], scalar: bool, firing: bool,
                              state: State | None) -> Evaluation:

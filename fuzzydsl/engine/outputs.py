@@ -167,28 +167,34 @@ class OutputPlan:
                  outputs: Mapping[str, Array] | None = None) -> tuple[Array, Array]:
         """(values, valid) for the N points of a block; valid False where no rule fired.
         ``outputs``: see ``z_of``."""
+        if self.exact and not self.sugeno:
+            form = self.exact_form
+            v = (self.levels(firing, form.needs, ws) if form.needs in ("max", "sum")
+                 else firing[self.rules])
+            return self.exact_of(v, ws)
         if self.sugeno:
             W = self.levels(firing, "sum", ws)
             z = self.coef @ X + self.const
             for t, root in self.z_formulas:
                 z[t] = self.z_of(root, X, outputs)
             return self.sugeno_defuzz(W, z)
-        if self.exact:
-            form = self.exact_form
-            v = (self.levels(firing, form.needs, ws) if form.needs in ("max", "sum")
-                 else firing[self.rules])
-            area, moment = form.area_moment(v, ws)
-            ok = (area > 0) & np.any(v > 0, axis=0)
-            tiny = ok & (area < TINY_AREA)
-            if tiny.any():
-                # levels so weak that the products reach subnormals: again with the heights
-                # scaled by a power of two (exact; the centroid does not depend on it)
-                cols = np.flatnonzero(tiny)
-                vt = np.ascontiguousarray(v[:, cols])
-                weak = self.tiny_form or form
-                area[cols], moment[cols] = weak.area_moment(vt, None, defuzz.level_scale(vt))
-            return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
         return self.sampled(firing, ws)
+
+    def exact_of(self, v: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
+        """(values, valid) of an exact output from what its form reads (``exact_form.needs``:
+        the per-term levels, or the rules' strengths)."""
+        form = self.exact_form
+        area, moment = form.area_moment(v, ws)
+        ok = (area > 0) & np.any(v > 0, axis=0)
+        tiny = ok & (area < TINY_AREA)
+        if tiny.any():
+            # levels so weak that the products reach subnormals: again with the heights
+            # scaled by a power of two (exact; the centroid does not depend on it)
+            cols = np.flatnonzero(tiny)
+            vt = np.ascontiguousarray(v[:, cols])
+            weak = self.tiny_form or form
+            area[cols], moment[cols] = weak.area_moment(vt, None, defuzz.level_scale(vt))
+        return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
 
     def sampled(self, firing: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
         """Aggregate on the samples and defuzzify, ``block`` points at a time, in scratch
