@@ -246,11 +246,14 @@ def read_point(values: Sequence[Any], specs: Sequence[InputSpec], error: ErrorFa
     return X
 
 
-def read_arrays(inputs: Mapping[str, Any], specs: Sequence[InputSpec], error: ErrorFactory
+def read_arrays(inputs: Mapping[str, Any], specs: Sequence[InputSpec], error: ErrorFactory,
+                buffer: Callable[[int], Array] | None = None
                 ) -> tuple[Array, tuple[int, ...], bool]:
     """(X, shape, scalar): the inputs broadcast together and flattened into X (n_inputs, N),
     clamped or checked against their ranges; ``shape`` to give the outputs back in; ``scalar``
-    when every input was a single number. Names must have been checked (``check_names``)."""
+    when every input was a single number. Names must have been checked (``check_names``).
+    ``buffer(N)``: where to write X (an (n_inputs, N) array, say the transpose of a reused
+    (N, n_inputs) one that a compiled kernel reads as is), instead of a new array."""
     arrays = [as_numbers(inputs[spec.name], spec.name, error, i) for i, spec in enumerate(specs)]
     scalar = all(a.ndim == 0 for a in arrays)
     try:
@@ -259,7 +262,8 @@ def read_arrays(inputs: Mapping[str, Any], specs: Sequence[InputSpec], error: Er
         shapes = ", ".join(f"{s.name} {a.shape}" for s, a in zip(specs, arrays))
         raise error(f"input arrays have incompatible shapes: {shapes}", None, None) from None
     shape = arrays[0].shape if arrays else ()
-    X = np.empty((len(specs), int(np.prod(shape, dtype=np.int64))))
+    n = int(np.prod(shape, dtype=np.int64))
+    X = np.empty((len(specs), n)) if buffer is None else buffer(n)
     clamped = []
     for i, (a, spec) in enumerate(zip(arrays, specs)):
         x = a.reshape(-1)

@@ -191,3 +191,26 @@ rules { if x is a then y is hi }
         batch = engine.evaluate({"x": np.array([x, 0.5])})
         assert one.fallback["y"] is False and one["y"] == batch["y"][0]
         assert 0.5 < one["y"] <= 1.0  # the centroid of the clipped 'hi' shoulder
+
+
+@needs_cc
+def test_c_backend_reused_input_buffer_leaks_into_nothing() -> None:
+    """The C backend reads its points from a per-thread buffer reused between calls: a result
+    (and the public ``read_inputs``) must not change when the next call of the same size
+    overwrites it, and repeated calls on different points agree with the reference."""
+    system = fuzzydsl.load(ROOT / "rules" / "fuzzy_pi.fz")
+    native = Engine(system, backend="c")
+    rng = np.random.default_rng(3)
+    batches = [{"e": rng.uniform(-1.5, 1.5, 500), "ed": rng.uniform(-1.5, 1.5, 500)}
+               for _ in range(3)]
+    X0, _, _ = native.read_inputs(batches[0])
+    X0_copy = X0.copy()
+    results = [native.evaluate(b) for b in batches]
+    kept = [{k: np.array(v, copy=True) for k, v in r.items()} for r in results]
+    native.evaluate(batches[0])
+    assert np.array_equal(X0, X0_copy)
+    for b, r, k in zip(batches, results, kept):
+        want = system.evaluate(b)
+        for name in want:
+            assert np.array_equal(r[name], k[name])
+            assert np.max(np.abs(r[name] - want[name])) <= 1e-9

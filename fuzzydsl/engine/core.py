@@ -160,13 +160,16 @@ class Engine:
         if matrix is not None:
             res = self.evaluate(matrix[0], firing=firing, state=state)
             return res if firing else matrix_outputs(res, self.output_names, matrix[1])
-        X, shape, scalar = self._read_inputs(cast(Inputs, inputs))  # a mapping (checked there)
         # a kernel evaluates a batch from a fresh state: a caller's state needs the reference
-        if self._seq is not None and (self._kernel is None or firing
-                                      or (state is not None and self.stateful)):
-            return self._evaluate_sequential(X, shape, scalar, firing, state)
-        if self._kernel is not None and not firing:
+        kernel = (self._kernel is not None and not firing
+                  and not (self._seq is not None and state is not None and self.stateful))
+        # a kernel's points go to a reused (N, n_inputs) buffer, which is what it reads
+        X, shape, scalar = self._read_inputs(cast(Inputs, inputs),  # a mapping (checked there)
+                                             self._kernel_buffer if kernel else None)
+        if kernel:
             return self._evaluate_kernel(X, shape, scalar)
+        if self._seq is not None:
+            return self._evaluate_sequential(X, shape, scalar, firing, state)
         if scalar:
             return self._evaluate_point(X, firing)
         return self._evaluate_batch(X, shape, firing)
@@ -361,12 +364,20 @@ class Engine:
         error a user sees (names, numbers, NaN, ranges); what every backend runs on."""
         return self._read_inputs(inputs)
 
-    def _read_inputs(self, inputs: Inputs) -> tuple[Array, tuple[int, ...], bool]:
+    def _read_inputs(self, inputs: Inputs, buffer: Callable[[int], Array] | None = None
+                     ) -> tuple[Array, tuple[int, ...], bool]:
         check_names(inputs, self.input_names, self.system.name, self._input_error)
         values = [inputs[name] for name in self.input_names]
         if all(isinstance(v, (float, int)) for v in values):  # one point of plain numbers
             return read_point(values, self._specs, self._input_error), (), True
-        return read_arrays(inputs, self._specs, self._input_error)
+        return read_arrays(inputs, self._specs, self._input_error, buffer)
+
+    def _kernel_buffer(self, n: int) -> Array:
+        """(n_inputs, n): the transpose of this thread's reused (n, n_inputs) array, the layout
+        of the C's ``fz_<sys>_in[n]``, so that the kernel reads it without a copy (and no new
+        pages are touched per call)."""
+        buf: Array = self._workspace()(self, "kernel_in", (n, len(self.input_names))).T
+        return buf
 
     def _input_error(self, message: str, i: int | None, hint: str | None) -> FuzzyValueError:
         # an error about one input points at its declaration, others at the system's name
