@@ -162,3 +162,22 @@ def test_table1_fast_path_runs_and_agrees() -> None:
     got, want = fast.evaluate(p), ref.evaluate(p)            # neighbours exactly 0
     for name in want:
         assert np.array_equal(got[name], want[name])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False), min_size=1,
+                max_size=9),
+       st.lists(st.floats(allow_nan=False), max_size=50), st.integers(0, 3))
+def test_foot_counter_equals_a_binary_search(feet: list[float], xs: list[float],
+                                             twins: int) -> None:
+    """The grid count of feet below x is searchsorted's, for any sorted feet (repeated ones,
+    ones an ulp apart) at any x (the feet themselves, their neighbours, ±inf, huge values)."""
+    from fuzzydsl.defuzz import Workspace
+    from fuzzydsl.engine.sparse import FootCounter
+
+    A = np.sort(np.array(feet + [np.nextafter(feet[0], np.inf)] * twins))
+    x = np.concatenate([np.array(xs, dtype=float), A, np.nextafter(A, -np.inf),
+                        np.nextafter(A, np.inf)])
+    out = np.empty(x.shape, dtype=np.intp)
+    FootCounter(A)(x, out, Workspace())
+    assert np.array_equal(out, np.searchsorted(A, x, side="left"))

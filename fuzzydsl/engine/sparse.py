@@ -59,6 +59,58 @@ def _input_order(plan: InputPlan) -> Array | None:
     return np.asarray(order, dtype=np.intp)
 
 
+class FootCounter:
+    """#{p : A_p < x} for sorted feet A, by a grid of cells instead of a binary search (numpy's
+    ``searchsorted`` costs ~10 compares' time a point).
+
+    cell(x) = clip(⌊(x − A_0)·K/span⌋, 0, K − 1) is monotone in x (every step of it is), so a
+    foot whose cell is below x's is < x and one whose cell is above is > x: the count is the
+    feet of the cells below (``before``) plus a comparison with each foot in x's own cell (the
+    ``slots``, +inf where a cell has fewer). Exact for any K; K ≈ 4 per foot keeps the slots
+    few (feet an ulp apart, a shoulder and its neighbour, share one)."""
+
+    MAX_SLOTS = 4
+
+    def __init__(self, feet: Array) -> None:
+        self.feet = feet
+        span = float(feet[-1] - feet[0])
+        k = 4 * len(feet)
+        # one cell where the feet are (nearly) one point: K/span would overflow
+        self.k = k if span > 0 and np.isfinite(span) and np.isfinite(k / span) else 1
+        self.origin = float(feet[0])
+        self.scale = self.k / span if self.k > 1 else 0.0
+        cells = self._cells(feet)
+        per = np.bincount(cells, minlength=self.k)
+        self.before = np.concatenate([[0], np.cumsum(per)[:-1]]).astype(np.intp)
+        n_slots = int(per.max())
+        self.slots = [np.full(self.k, np.inf) for _ in range(n_slots)]
+        for c in range(self.k):
+            for s, a in enumerate(feet[cells == c]):
+                self.slots[s][c] = a
+        self.search = n_slots > self.MAX_SLOTS  # many equal feet: the binary search
+
+    def _cells(self, x: Array) -> Array:
+        if self.k == 1:
+            return np.zeros(x.shape, dtype=np.intp)
+        u = np.subtract(x, self.origin)  # ±inf far away: clipped to the end cells, never NaN
+        u *= self.scale
+        np.floor(u, out=u)
+        np.clip(u, 0.0, self.k - 1, out=u)
+        return u.astype(np.intp)
+
+    def __call__(self, x: Array, out: Array, ws: Workspace) -> None:
+        """out (intp, like x) = #{p : A_p < x}."""
+        if self.search:
+            out[...] = np.searchsorted(self.feet, x, side="left")
+            return
+        cell = self._cells(x)
+        np.take(self.before, cell, out=out, mode="clip")
+        tmp = ws(self, "slot", x.shape)
+        for slot in self.slots:
+            np.take(slot, cell, out=tmp, mode="clip")
+            out += tmp < x
+
+
 class SparseFiring:
     """Candidate rules and their strengths (see the module docstring); build with ``build``."""
 
@@ -96,6 +148,7 @@ class SparseFiring:
             table[key] = r
         self.table = table
         self.n_candidates = 2 ** ir.n_inputs
+        self.counters = [FootCounter(feet) for feet in self.sorted_feet]
 
     @classmethod
     def build(cls, ir: IR, inputs: list[InputPlan]) -> "SparseFiring | None":
@@ -128,10 +181,10 @@ class SparseFiring:
         n = X.shape[1]
         m = len(self.sorted_feet)
         idx = ws(self, "idx", (m, 2, n), np.intp)
-        for i, feet in enumerate(self.sorted_feet):
+        for i, count in enumerate(self.counters):
             # #{A < x} = j: the candidates are the sorted positions j − 2, j − 1, whose
             # extended indices (NULL null terms first) are j and j + 1
-            idx[i, 0] = np.searchsorted(feet, X[i], side="left")
+            count(X[i], idx[i, 0], ws)
             np.add(idx[i, 0], 1, out=idx[i, 1])
         flat = ws(self, "flat", (m, 2, n), np.intp)
         np.add(idx, self.offset, out=flat)
@@ -141,10 +194,10 @@ class SparseFiring:
         down = ws(self, "down", (m, 2, n))
         tmp = ws(self, "tmp", (m, 2, n))
         with np.errstate(over="ignore", invalid="ignore"):
-            np.subtract(x, self.A.take(flat, out=tmp), out=deg)
-            np.divide(deg, self.WA.take(flat, out=tmp), out=deg)
-            np.subtract(self.D.take(flat, out=tmp), x, out=down)
-            np.divide(down, self.WD.take(flat, out=tmp), out=down)
+            np.subtract(x, self.A.take(flat, out=tmp, mode="clip"), out=deg)
+            np.divide(deg, self.WA.take(flat, out=tmp, mode="clip"), out=deg)
+            np.subtract(self.D.take(flat, out=tmp, mode="clip"), x, out=down)
+            np.divide(down, self.WD.take(flat, out=tmp, mode="clip"), out=down)
         np.minimum(deg, down, out=deg)
         np.maximum(deg, 0.0, out=deg)
         np.minimum(deg, 1.0, out=deg)
@@ -155,7 +208,7 @@ class SparseFiring:
         for i in range(1, m):
             w = norm(w[:, None, :], deg[i][None, :, :]).reshape(-1, n)
             key = (key[:, None, :] + idx[i][None, :, :] * self.strides[i]).reshape(-1, n)
-        rules = self.table.take(key)
+        rules = self.table.take(key, mode="clip")
         return rules, np.ascontiguousarray(w)
 
     def dense(self, rules: Array, w: Array, ws: Workspace) -> Array:
@@ -189,7 +242,7 @@ class SparseLevels:
         h = ws(self, "h", (self.n_terms + 1, n))
         h[...] = 0.0
         at = ws(self, "at", w.shape, np.intp)
-        np.take(self.term_of, rules, out=at)
+        np.take(self.term_of, rules, out=at, mode="clip")
         at *= n
         at += _arange(n)
         # unbuffered: two candidates concluding one term are maxed one after the other
