@@ -7,9 +7,12 @@
 
 Rows, in one run: the reference engine (exact centroid, then 101 samples), the same engine with
 ``backend="c"`` (the generated C through ctypes, the engine's input checks in front; skipped
-with the reason where no C compiler exists), the peers, and for Table 1 the *limit*: a small
-hand-written numpy kernel of that one system (dense firing, per-term max, the inclusion–exclusion
-closed form of the centroid; ``table1_limit``), checked against the engine before it is timed.
+with the reason where no C compiler exists), the peers, and for Table 1 two *limits*, each
+checked against the engine before it is timed: ``benchmarks/limits/table1_numpy.py``, numpy
+written for that one system (4 candidate rules from the segment of each input, the
+inclusion–exclusion closed form of the centroid), the bound for the "exact" row; and the
+hand-written C kernel ``benchmarks/limits/fuzzy_pi_limit.c`` called through ctypes on packed
+points, the bound for the "backend=c" row. The ratio lines say ours / limit.
 The machine's load average is printed with the table: on a shared machine only the ratios of
 one run mean anything.
 
@@ -30,6 +33,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from types import ModuleType
 from typing import Callable
 
 import numpy as np
@@ -92,82 +96,79 @@ IMPLEMENTATIONS: dict[str, Implementation] = {
 }
 
 
-def table1_limit(e: np.ndarray, ed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """rules/fuzzy_pi.fz by hand: (dKp, dKi) at the points (e, ed), exact centroid.
+def _limits() -> ModuleType:
+    """benchmarks/limits/table1_numpy.py (the numpy limit for Table 1), imported by path."""
+    import importlib.util
 
-    Seven evenly spaced triangles per variable (shoulders at the ends), min/max, the paper's
-    Table 1. At most two output terms overlap, so the aggregate's area and moment are
-    Σ_t (clipped term t) − Σ_adjacent (clipped overlap), each a polynomial of its level:
-    a symmetric triangle of half-width d clipped at h has area d·h(2 − h) and its centroid at its
-    centre; a shoulder has area d·h(1 − h/2) and moment d²(h(1−h)²/2 + 1/6 − a²/2 + a³/3) from
-    its vertex (a = 1 − h); an overlap of neighbours is a triangle of height ½ and base d,
-    clipped at g = min(h_a, h_b) ≤ ½ it has area d·g(1 − g), centred between them.
-    """
-    c = np.linspace(-1.0, 1.0, 7)[:, None]
-    mu_e = np.maximum(0.0, 1.0 - 3.0 * np.abs(e[None, :] - c))  # (7, N)
-    mu_ed = np.maximum(0.0, 1.0 - 3.0 * np.abs(ed[None, :] - c))
-    w = np.minimum(mu_e[:, None, :], mu_ed[None, :, :])  # (7, 7, N)
-    outs = []
-    for table, (lo, hi) in ((_TABLE_KP, (-0.3, 0.3)), (_TABLE_KI, (-0.06, 0.06))):
-        d = (hi - lo) / 6.0
-        h = np.zeros((7, w.shape[2]))
-        for t in range(7):
-            h[t] = w[table == t].max(axis=0) if np.any(table == t) else 0.0
-        centres = np.linspace(lo, hi, 7)[:, None]
-        inner = h[1:6]
-        area = np.sum(d * inner * (2.0 - inner), axis=0)
-        moment = np.sum(centres[1:6] * d * inner * (2.0 - inner), axis=0)
-        for t, sign in ((0, 1.0), (6, -1.0)):
-            ht = h[t]
-            a = 1.0 - ht
-            m = d * d * (ht * a * a / 2.0 + 1.0 / 6.0 - a * a / 2.0 + a ** 3 / 3.0)
-            at = d * ht * (1.0 - ht / 2.0)
-            area += at
-            moment += centres[t, 0] * at + sign * m
-        g = np.minimum(np.minimum(h[:-1], h[1:]), 0.5)
-        ov = d * g * (1.0 - g)
-        area -= np.sum(ov, axis=0)
-        moment -= np.sum((centres[:-1] + d / 2.0) * ov, axis=0)
-        outs.append(np.divide(moment, area, out=np.zeros_like(area), where=area > 0))
-    return outs[0], outs[1]
+    spec = importlib.util.spec_from_file_location("table1_numpy",
+                                                  ROOT / "benchmarks" / "limits" / "table1_numpy.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
-_NAMES = ["NB", "NM", "NS", "Z", "PS", "PM", "PB"]
-_CELLS = """PB/NB PB/NB PM/NM PM/NM PS/NS Z/Z Z/Z
-PB/NB PB/NB PM/NM PS/NS PS/NS Z/Z NS/Z
-PM/NB PM/NM PM/NS PS/NS PS/Z Z/PS NS/PS
-PM/NM PM/NM PS/NS Z/Z NS/PS NM/PM NM/PM
-PS/NM PS/NS Z/Z NS/PS NS/PS NM/PM NM/PB
-PS/Z Z/Z NS/PS NM/PS NM/PM NM/PB NB/PB
-Z/Z Z/Z NM/PS NM/PM NM/PM NB/PB NB/PB"""
-_TABLE_KP = np.array([[_NAMES.index(c.split("/")[0]) for c in row.split()]
-                      for row in _CELLS.splitlines()])
-_TABLE_KI = np.array([[_NAMES.index(c.split("/")[1]) for c in row.split()]
-                      for row in _CELLS.splitlines()])
+def c_limit(n: int) -> Callable[[Points], object] | None:
+    """benchmarks/limits/fuzzy_pi_limit.c built with the system C compiler and called through
+    ctypes on the points (packed as its (e, ed) structs, clamped by the kernel): what the C
+    backend's Python side could reach. None without a C compiler."""
+    import ctypes
+    import shutil
+    import subprocess
+    import tempfile
 
-
-def limit_row(rel: str, sizes: list[int], points: dict[int, Points], budget: float
-              ) -> dict[int, float] | None:
-    """points/s of ``table1_limit`` per batch size (Table 1 only), after checking it agrees
-    with the engine to 1e-9 of each range."""
-    if Path(rel).stem != "fuzzy_pi":
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
         return None
+    d = Path(tempfile.mkdtemp(prefix="fz-limit-"))
+    so = d / "liblimit.so"
+    subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o", str(so),
+                    str(ROOT / "benchmarks" / "limits" / "fuzzy_pi_limit.c")], check=True)
+    fn = ctypes.CDLL(str(so)).fz_limit_eval_batch
+    fn.restype = None
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long]
+
+    def run(p: Points) -> object:
+        xin = np.empty((n, 2))
+        xin[:, 0], xin[:, 1] = p["e"], p["ed"]
+        out = np.empty((n, 2))
+        fn(xin.ctypes.data, out.ctypes.data, n)
+        return {"dKp": out[:, 0], "dKi": out[:, 1]}
+
+    return run
+
+
+def limit_rows(rel: str, sizes: list[int], points: dict[int, Points], budget: float
+               ) -> dict[str, dict[int, float]]:
+    """points/s per batch size of the Table 1 limits (Table 1 only): the numpy kernel
+    (benchmarks/limits/table1_numpy.py) and the hand-written C through ctypes, each checked
+    against the engine to 1e-9 of each range before it is timed."""
+    if Path(rel).stem != "fuzzy_pi":
+        return {}
     import fuzzydsl
 
     system = fuzzydsl.load(ROOT / rel)
-    rates: dict[int, float] = {}
+    table1 = _limits().table1
+    rows: dict[str, dict[int, float]] = {"limit: numpy kernel": {}, "limit: hand C, ctypes": {}}
     for n in sizes:
         if n == 1:
             continue
         p = points[n]
         want = system.evaluate(p)
-        got = table1_limit(p["e"], p["ed"])
-        for name, value, width in (("dKp", got[0], 0.6), ("dKi", got[1], 0.12)):
-            err = float(np.max(np.abs(value - want[name])))
-            if err > 1e-9 * width:
-                raise AssertionError(f"the Table 1 limit kernel is wrong: {name} off by {err:g}")
-        rates[n] = measure(lambda: table1_limit(p["e"], p["ed"]), n, budget)
-    return rates
+        c_run = c_limit(n)
+        kernels: dict[str, Callable[[], object]] = {
+            "limit: numpy kernel": lambda: dict(zip(("dKp", "dKi"), table1(p["e"], p["ed"])))}
+        if c_run is not None:
+            kernels["limit: hand C, ctypes"] = lambda: c_run(p)
+        for name, run in kernels.items():
+            got = run()
+            assert isinstance(got, dict)
+            for out, width in (("dKp", 0.6), ("dKi", 0.12)):
+                err = float(np.max(np.abs(got[out] - want[out])))
+                if err > 1e-9 * width:
+                    raise AssertionError(f"the Table 1 {name} is wrong: {out} off by {err:g}")
+            rows[name][n] = measure(run, n, budget)
+    return {k: v for k, v in rows.items() if v}
 
 
 PEER_RESOLUTION = 100  # the resolution DESIGN.md measured the peers at
@@ -232,24 +233,31 @@ def main() -> None:
             continue
         points = {n: make_points(path, n) for n in sizes}
         baseline: dict[int, float] = {}
+        rates: dict[str, dict[int, float]] = {}
         for k, (name, bench) in enumerate(impls.items()):
             cells = []
             try:
                 for n in sizes:
                     rate = bench(path, points[n], n, args.time)
                     baseline.setdefault(n, rate)
+                    rates.setdefault(name, {})[n] = rate
                     cells.append(_rate(rate) + ("" if k == 0 else f" ({rate / baseline[n]:.2g}x)"))
             except Exception as exc:  # e.g. no C compiler for the c backend: say so, go on
                 print(f"{Path(rel).stem:<14} {name:<24} (not run: {exc})")
                 continue
             print(f"{Path(rel).stem:<14} {name:<24}" + "".join(f"{c:>20}" for c in cells))
-        limit = limit_row(rel, sizes, points, args.time)
-        if limit:
+        limits = limit_rows(rel, sizes, points, args.time)
+        for label, limit in limits.items():
             cells = [f"{_rate(limit[n])} ({limit[n] / baseline[n]:.2g}x)" if n in limit else "-"
                      for n in sizes]
-            print(f"{Path(rel).stem:<14} {'limit: hand kernel':<24}" + "".join(f"{c:>20}" for c in cells))
-            line = ", ".join(f"{_label(n)}: {baseline[n] / limit[n]:.2f}" for n in sizes if n in limit)
-            print(f"{'':<14} {'ours / limit':<24} {line}")
+            print(f"{Path(rel).stem:<14} {label:<24}" + "".join(f"{c:>20}" for c in cells))
+        for ours, label in (("fuzzydsl exact", "limit: numpy kernel"),
+                            ("fuzzydsl backend=c", "limit: hand C, ctypes")):
+            lim, got = limits.get(label, {}), rates.get(ours, {})
+            line = ", ".join(f"{_label(n)}: {got[n] / lim[n]:.2f}" for n in sizes
+                             if n in lim and n in got)
+            if line:
+                print(f"{'':<14} {ours.split()[-1] + ' / ' + label[7:]:<24} {line}")
         if args.no_peers:
             continue
         try:

@@ -91,6 +91,7 @@ def general(system: fuzzydsl.System) -> Engine:
     """The engine with its fast paths switched off: the dense firing and the pairwise gathers."""
     eng = Engine(system)
     eng._sparse = None
+    eng._sparse_point = False
     for plan in eng.outputs:
         if isinstance(getattr(plan, "exact_form", None), ExactPairwise):
             plan.exact_form.one_band = False
@@ -119,16 +120,27 @@ def test_fast_paths_equal_the_general_ones(case: tuple[str, list[list[float]], b
     fast, ref = Engine(system), general(system)
     if partition:  # a full or partial grid of and-rules over partitions: the fast path runs
         assert fast._sparse is not None, src
+        if "centroid" in src and "aggregation = max" in src and "implication = min" in src:
+            outs = [p for p in fast.outputs if type(p.exact_form).__name__ == "ExactPairwise"]
+            assert fast._sparse_point == (len(outs) == len(fast.outputs)), src
     p = points(breaks, seed)
     got, want = fast.evaluate(p, firing=False), ref.evaluate(p, firing=False)
     for name in want:
         assert np.array_equal(got[name], want[name]), (name, src)
         assert np.array_equal(got.fallback[name], want.fallback[name]), (name, src)
-    # the same points one block at a time, and one by one, agree with the batch
+    # a smaller batch agrees with the big one
     half = {k: v[:1000] for k, v in p.items()}
     small = fast.evaluate(half)
     for name in want:
         assert np.array_equal(small[name], want[name][:1000]), (name, src)
+    # one point at a time (the sparse one-point path in floats where it applies, against the
+    # general one-point path), the breakpoints first
+    for k in range(0, 120, 3):
+        one = {name: float(v[k]) for name, v in p.items()}
+        got1, want1 = fast.evaluate(one), ref.evaluate(one)
+        assert got1 == want1 and got1.fallback == want1.fallback, (one, src)
+        if fast._sparse_point:  # the same doubles as the batch (not promised by every path)
+            assert got1 == {name: float(want[name][k]) for name in want}, (one, src)
 
 
 def test_not_a_partition_or_not_a_grid_stands_down() -> None:

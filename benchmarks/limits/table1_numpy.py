@@ -48,14 +48,19 @@ def _centroid(h: Array, lo: float, hi: float) -> Array:
     """Centroid of max_t min(h_t, tri_t) for the 7-term partition of [lo, hi] (0 where empty)."""
     d = (hi - lo) / 6.0
     centres = np.linspace(lo, hi, 7)
-    P = h * (2.0 - h)  # d·P: the area of a clipped inner triangle; d·P/2 of a shoulder
-    area = P[1:6].sum(axis=0) + 0.5 * (P[0] + P[6])
-    moment = centres[1:6] @ P[1:6] + 0.5 * (centres[0] * P[0] + centres[6] * P[6])
+    P = 2.0 - h
+    P *= h  # d·P: the area of a clipped inner triangle; d·P/2 of a shoulder
+    half = np.array([0.5, 1, 1, 1, 1, 1, 0.5])
+    area = half @ P
+    moment = (half * centres) @ P
     for t, sign in ((0, 1.0), (6, -1.0)):  # a shoulder's centroid is not its vertex
         a = 1.0 - h[t]
-        moment += sign * d * (h[t] * a * a * 0.5 + 1.0 / 6.0 - a * a * 0.5 + a * a * a / 3.0)
-    g = np.minimum(np.minimum(h[:-1], h[1:]), 0.5)
-    G = g * (1.0 - g)
+        a2 = a * a
+        moment += (sign * d) * ((h[t] * a2 - a2) * 0.5 + a2 * a * (1.0 / 3.0) + 1.0 / 6.0)
+    g = np.minimum(h[:-1], h[1:])
+    np.minimum(g, 0.5, out=g)
+    G = 1.0 - g
+    G *= g
     area -= G.sum(axis=0)
     moment -= (centres[:-1] + 0.5 * d) @ G
     return np.divide(moment, area, out=np.zeros_like(area), where=area > 0)
@@ -73,11 +78,15 @@ def table1(e: Array, ed: Array) -> tuple[Array, Array]:
         de, dd = (1.0 - fe, fe), (1.0 - fd, fd)
         cell = 7 * ke + kd
         cols = np.arange(m)
+        w = [np.minimum(de[a], dd[b]) for a in (0, 1) for b in (0, 1)]
+        cells = [cell + (7 * a + b) for a in (0, 1) for b in (0, 1)]
         for j, (table, (lo, hi)) in enumerate(zip(TABLES, RANGES)):
             h = np.zeros((7, m))
-            for a in (0, 1):
-                for b in (0, 1):
-                    t = table.take(cell + (7 * a + b))
-                    np.maximum.at(h, (t, cols), np.minimum(de[a], dd[b]))
+            flat = h.reshape(-1)
+            for c in range(4):
+                at = table.take(cells[c], mode="clip")
+                at *= m
+                at += cols
+                np.maximum.at(flat, at, w[c])  # unbuffered: candidates may share a term
             outs[j][s:s + BLOCK] = _centroid(h, lo, hi)
     return outs[0], outs[1]

@@ -30,6 +30,7 @@ a non-finite firing strength or output value is a bug, never turned into the def
 ``NumericalError`` (the CLI reports it as an internal error).
 
     firing.py   inputs → membership rows → every rule's firing strength
+    sparse.py   the same for a rule grid over partitions: only the rules that can fire
     outputs.py  firing strengths → one output's value (levels, exact / sampled / Sugeno)
     core.py     ``Engine``: input checks, blocks of points, the ``Evaluation``; backends
 """

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import defuzz
+from ..defuzz.pairwise import ExactPairwise
 from ..errors import FuzzyValueError, Span
 from ..evaluation import Evaluation, Inputs, Value
 from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, read_arrays, read_point,
@@ -19,7 +20,7 @@ from ..ir import lower
 from ..model import Evaluator, System, exact_obstacle, provide_engine
 from ..model.system import Matrix
 from .firing import RuleFiring
-from .outputs import CHUNK, OutputPlan
+from .outputs import CHUNK, TINY_AREA, OutputPlan
 from .point import PointPlan
 from .sequential import Sequential, State
 from .sparse import SPARSE_CHUNK, SparseFiring, SparseLevels
@@ -124,6 +125,10 @@ class Engine:
         self._sparse_levels = [SparseLevels(ir, o, plan.n_terms)
                                if plan.exact and plan.exact_form.needs == "max" else None
                                for o, plan in enumerate(self.outputs)]
+        # one point in floats from the candidates where every output is a pairwise centroid
+        self._sparse_point = (self._sparse is not None and bool(self.outputs) and all(
+            isinstance(getattr(p, "exact_form", None), ExactPairwise)
+            and lv is not None for p, lv in zip(self.outputs, self._sparse_levels)))
 
     def new_state(self) -> State:
         """A fresh state for ``evaluate(..., state=...)``: no previous values yet."""
@@ -294,6 +299,10 @@ class Engine:
     def _evaluate_point(self, X: Array, firing: bool) -> Evaluation:
         """``evaluate`` for one point (all-scalar input), without the batch bookkeeping: in
         plain floats where ``PointPlan`` applies, else the batch plans on one column."""
+        if self._sparse_point and not firing:
+            got = self._sparse_point_eval(X[:, 0].tolist())
+            if got is not None:
+                return got
         ws = self._workspace()
         point = self._point
         if point is None:
@@ -325,6 +334,28 @@ class Engine:
             result[plan.name] = value if good else float(plan.out.fallback)
             fallback[plan.name] = not good
         return Evaluation(result, column()[:, 0].copy() if firing else None, fallback)
+
+    def _sparse_point_eval(self, x: list[float]) -> Evaluation | None:
+        """One point by the candidate rules in plain floats (every output a pairwise centroid),
+        or None where an output needs the general path (levels too weak for the products)."""
+        assert self._sparse is not None
+        cands = self._sparse.point(x)
+        result: dict[str, Value] = {}
+        fallback: dict[str, Any] = {}
+        for plan, levels in zip(self.outputs, self._sparse_levels):
+            assert levels is not None
+            h = levels.point(cands)
+            area, moment = plan.exact_form.point(h)
+            if area > 0 and any(v > 0 for v in h):
+                if area < TINY_AREA:
+                    return None
+                value = plan.mid + moment / area
+                if not math.isfinite(value):
+                    return None  # the general path reports it
+                result[plan.name], fallback[plan.name] = value, False
+            else:
+                result[plan.name], fallback[plan.name] = float(plan.out.fallback), True
+        return Evaluation(result, None, fallback)
 
     def _evaluate_kernel(self, X: Array, shape: tuple[int, ...], scalar: bool) -> Evaluation:
         assert self._kernel is not None

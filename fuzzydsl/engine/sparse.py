@@ -18,6 +18,7 @@ for the consumers that need them all.
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from functools import lru_cache
 from typing import Any
 
@@ -92,8 +93,9 @@ class FootCounter:
     def _cells(self, x: Array) -> Array:
         if self.k == 1:
             return np.zeros(x.shape, dtype=np.intp)
-        u = np.subtract(x, self.origin)  # ±inf far away: clipped to the end cells, never NaN
-        u *= self.scale
+        with np.errstate(over="ignore"):  # ±inf far away: clipped to the end cells, never NaN
+            u = np.subtract(x, self.origin)
+            u *= self.scale
         np.floor(u, out=u)
         np.clip(u, 0.0, self.k - 1, out=u)
         return u.astype(np.intp)
@@ -148,6 +150,13 @@ class SparseFiring:
             table[key] = r
         self.table = table
         self.n_candidates = 2 ** ir.n_inputs
+        # the same tables as Python floats and ints, for one point (``point``)
+        self.feet_py = [f.tolist() for f in self.sorted_feet]
+        offs = self.offset[:, 0, 0].tolist()
+        self.sides_py = [[(float(self.A[o + e]), float(self.WA[o + e]), float(self.D[o + e]),
+                           float(self.WD[o + e])) for e in range(len(f) + NULL)]
+                         for o, f in zip(offs, self.sorted_feet)]
+        self.table_py = table.tolist()
         self.counters = [FootCounter(feet) for feet in self.sorted_feet]
 
     @classmethod
@@ -211,6 +220,30 @@ class SparseFiring:
         rules = self.table.take(key, mode="clip")
         return rules, np.ascontiguousarray(w)
 
+    def point(self, x: list[float]) -> list[tuple[int, float]]:
+        """(rule, strength) of the candidate rules at one point, in plain floats: the same
+        operations as ``__call__`` (and ``point._rows``), so the same doubles."""
+        cands: list[tuple[int, float]] = [(0, 1.0)]
+        prod = self.prod
+        for i, xi in enumerate(x):
+            j = bisect_left(self.feet_py[i], xi)  # #{A < x}
+            sides = self.sides_py[i]
+            stride = self.strides[i]
+            both = []
+            for e in (j, j + 1):
+                A, WA, D, WD = sides[e]
+                up = (xi - A) / WA
+                down = (D - xi) / WD
+                mu = up if up <= down else down
+                both.append((e * stride, 0.0 if mu <= 0.0 else (1.0 if mu >= 1.0 else mu)))
+            if i == 0:
+                cands = both
+                continue
+            cands = [(k + ke, (w * d if prod else (w if w <= d else d)))
+                     for k, w in cands for ke, d in both]
+        table = self.table_py
+        return [(table[k], w) for k, w in cands]
+
     def dense(self, rules: Array, w: Array, ws: Workspace) -> Array:
         """(n_rules, N): every rule's strength, 0 where it is no candidate."""
         n = w.shape[1]
@@ -236,6 +269,18 @@ class SparseLevels:
         self.n_terms = n_terms
         # term of each rule (and of the dummy): n_terms, a row that is dropped, where none
         self.term_of = np.append(np.where(terms >= 0, terms, n_terms), n_terms).astype(np.intp)
+        self.term_of_py: list[int] = self.term_of.tolist()
+
+    def point(self, cands: list[tuple[int, float]]) -> list[float]:
+        """The levels at one point from ``SparseFiring.point``'s candidates."""
+        h = [0.0] * (self.n_terms + 1)
+        term_of = self.term_of_py
+        for r, w in cands:
+            t = term_of[r]
+            if w > h[t]:
+                h[t] = w
+        del h[-1]
+        return h
 
     def __call__(self, rules: Array, w: Array, ws: Workspace) -> Array:
         n = w.shape[1]
