@@ -193,3 +193,33 @@ def test_foot_counter_equals_a_binary_search(feet: list[float], xs: list[float],
     out = np.empty(x.shape, dtype=np.intp)
     FootCounter(A)(x, out, Workspace())
     assert np.array_equal(out, np.searchsorted(A, x, side="left"))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(systems(), st.integers(0, 1000))
+def test_fast_paths_against_the_exact_reference(case: tuple[str, list[list[float]], bool],
+                                                seed: int) -> None:
+    """The sparse batch and one-point paths against the independent exact reference
+    (tests/fuzz/reference), with check_engine's tolerance (1e-9 of the output's scale). The
+    differential corpus checks with ``firing=True``, which takes the dense path: this is where
+    the sparse one is compared with something that shares no code with it."""
+    from tests.fuzz.reference import Reference
+
+    src, breaks, _ = case
+    src = src.replace("bisector", "centroid").replace("mom", "centroid")
+    system = fuzzydsl.loads(src)
+    fast = Engine(system)
+    p = points(breaks, seed, n=60)
+    ref = Reference(system)
+    batch = fast.evaluate(p)
+    for k in range(40):
+        one = {name: float(v[k]) for name, v in p.items()}
+        want = ref.evaluate(one)
+        single = fast.evaluate(one)
+        for o in system.outputs:
+            w = want.outputs[o.name]
+            scale = float(max(w.scale, abs(w.value)))
+            for got, fell in ((float(batch[o.name][k]), bool(batch.fallback[o.name][k])),
+                              (single[o.name], single.fallback[o.name])):
+                assert abs(got - float(w.value)) <= 1e-9 * scale, (one, o.name, src)
+                assert fell == (not w.fired), (one, o.name, src)
