@@ -127,6 +127,10 @@ class Outputs(Firing):
                           hint=f"use resolution = {MAX_SAMPLES} or fewer for --target c")
         blk["kind"] = "sampled"
         blk["R"] = R
+        # the engine's weak-level rescale (engine/outputs.py, WEAK_LEVEL): double only, since a
+        # float level below 2^-900 is already 0
+        blk["weak"] = ({"before": plan.impl == "prod", "any": plan.agg in ("max", "sum")}
+                       if self.real == "double" and plan.impl in ("min", "prod") else None)
         blk["defuzz"] = out.defuzzifier
         tables.append((f"static const {self.real} {prefix}_x[{R}]", [n(v) for v in plan.x]))
         for t in sorted({int(t) for t in plan.rule_terms}):
