@@ -177,6 +177,38 @@ def _walk_down(s: Sums) -> Array:
     return y
 
 
+def _settle(s: Sums, lo: Array, hi: Array, y: Array, left: bool) -> Array:
+    """The end y of each column moved to the switch point where no neighbouring point lies on
+    the wrong side of the centroid, decided by the sign of Σ w_i (x_i − x_j) (= Σw · (y − x_j))
+    rather than by comparing x_j with the rounded ratio y: a tiny weight far away (2e-309 at
+    x = 1 beside 0.28 at x = −2e-274) is lost in y's rounding but not in that sum, where the
+    large term is exactly 0 (x_j − x_j). A method whose rounded centroid stalled one point
+    short is moved on; elsewhere y is returned unchanged."""
+    R, n = lo.shape
+    k = s.below(y, strict=left)
+    rows = np.arange(R)[:, None]
+    moved = np.zeros(n, dtype=bool)
+    for _ in range(R + 2):
+        near = rows < k  # the k leftmost points: hi for yl, lo for yr
+        w = np.where(near, hi, lo) if left else np.where(near, lo, hi)
+
+        def beyond(j: NDArray[np.intp]) -> Array:
+            xj = s.x[np.clip(j, 0, R - 1), s.cols]
+            return np.asarray(np.sum(w * (s.x - xj), axis=0))  # Σw · (y − x_j)
+
+        up = (k < R) & (beyond(k) > 0)  # the next point lies left of the centroid
+        down = (k > 0) & (beyond(k - 1) < 0) & ~up  # the last point lies right of it
+        step = up.astype(np.intp) - down.astype(np.intp)
+        if not step.any():
+            break
+        k = k + step
+        moved |= step != 0
+    if moved.any():
+        settled = s.left(k) if left else s.right(k)
+        y = np.where(moved & np.isfinite(settled), settled, y)
+    return y
+
+
 METHODS: dict[str, Callable[[Sums, Array, Array], tuple[Array, Array]]] = {
     "karnik_mendel": karnik_mendel, "ekm": ekm, "iasc": iasc, "eiasc": eiasc,
 }
@@ -193,6 +225,7 @@ def reduce(x: Array, lo: Array, hi: Array, method: str = "karnik_mendel"
     ok = np.any(hi > 0, axis=0)
     s = Sums(x, lo, hi)
     yl, yr = METHODS[method](s, lo, hi)
+    yl, yr = _settle(s, lo, hi, yl, True), _settle(s, lo, hi, yr, False)
     return np.where(ok, yl, np.nan), np.where(ok, yr, np.nan), ok
 
 

@@ -93,3 +93,49 @@ def test_columns_are_independent_and_unsorted_points_are_sorted() -> None:
             want = exhaustive(list(z[order, j]), list(lo[order, j]), list(hi[order, j]))
             assert yl[j] == pytest.approx(want[0], abs=1e-12)
             assert yr[j] == pytest.approx(want[1], abs=1e-12)
+
+
+@pytest.mark.parametrize("method", METHOD_NAMES)
+def test_a_tiny_far_weight_is_not_lost_in_rounding(method: str) -> None:
+    # found by hypothesis: yr takes lo (0) on the first two points and hi on the last, so only
+    # x = 1 has weight and yr = 1; the rounded centroid of 0.277 at −2e-274 and 2e-309 at 1 is
+    # −2e-274 exactly, which stalled Karnik-Mendel one point short
+    x = [-1.0, -2.1237119512082852e-274, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+    lo = [0.0] * 8
+    hi = [0.0, 0.27734375, 0.0, 0.0, 0.0, 0.0, 0.0, 2.225073858507203e-309]
+    want_l, want_r = exhaustive(x, lo, hi)
+    yl, yr, ok = reduce(np.array(x), np.array(lo)[:, None], np.array(hi)[:, None], method)
+    assert ok[0] and want_r == 1.0
+    assert yl[0] == pytest.approx(want_l, abs=1e-15) and yr[0] == want_r
+
+
+tiny = st.floats(0.0, 1e-300, allow_nan=False, allow_subnormal=True)
+
+
+@st.composite
+def extreme_interval_sets(draw: st.DrawFn) -> tuple[list[float], list[float], list[float]]:
+    """Degrees and points spanning every magnitude down to subnormals: where a rounded
+    centroid loses a weight that still decides the switch point."""
+    n = draw(st.integers(1, 12))
+    coord = st.one_of(st.floats(-50, 50, allow_nan=False), tiny, tiny.map(lambda v: -v))
+    x = sorted(draw(st.lists(coord, min_size=n, max_size=n)))
+    hi = draw(st.lists(st.one_of(st.just(0.0), degree, tiny), min_size=n, max_size=n))
+    frac = draw(st.lists(st.one_of(st.just(0.0), st.just(1.0), degree), min_size=n, max_size=n))
+    lo = [h * f for h, f in zip(hi, frac)]
+    return x, lo, hi
+
+
+@settings(max_examples=300, deadline=None)
+@given(extreme_interval_sets())
+def test_every_method_is_the_exhaustive_optimum_at_every_magnitude(
+        case: tuple[list[float], list[float], list[float]]) -> None:
+    x, lo, hi = case
+    if not any(h > 0 for h in hi):
+        return
+    want_l, want_r = exhaustive(x, lo, hi)
+    scale = max(1.0, max(abs(v) for v in x))
+    for method in METHOD_NAMES:
+        yl, yr, ok = reduce(np.array(x), np.array(lo)[:, None], np.array(hi)[:, None], method)
+        assert ok[0]
+        assert abs(yl[0] - want_l) <= 1e-12 * scale, (method, yl[0], want_l)
+        assert abs(yr[0] - want_r) <= 1e-12 * scale, (method, yr[0], want_r)
