@@ -62,7 +62,7 @@ def test_the_readme_starts_with_install_and_run_then_the_tests_and_ci_runs_the_s
     assert first is not None
     commands = [c for c in first.group(1).splitlines() if c.strip() and not c.startswith("#")]
     assert commands[0] == "pip install -e '.[dev]' && fuzzyc demo"
-    assert commands[1] == "python -m pytest"
+    assert commands[1] == "python -m pytest -n auto --dist loadfile"
     assert "pip install fuzzydsl" in readme.split("\n## ")[0]  # for users of the index too
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert "pip install -e '.[dev]'" in ci and commands[1] in ci
