@@ -31,6 +31,13 @@ FIXED_ONE = 1 << 1074
 FIXED_SUMS = ("sum", "bounded_sum")
 
 
+def _above_one(total: Array, terms: int) -> Array:
+    """Where a double sum of ``terms`` values in [0, 1] is provably ≥ 1 in exact arithmetic:
+    the double sum is within ``terms`` ulps of the exact one, so this far above 1 the bounded
+    sum is exactly 1."""
+    return np.asarray(total * (1.0 - (terms + 1) * 2.0 ** -52) >= 1.0)
+
+
 def _fixed(v: float) -> int:
     """v as an integer count of 2^-1074 (exact: a double's denominator is a power of two)."""
     n, d = v.as_integer_ratio()
@@ -167,10 +174,8 @@ class Exact:
         else:
             keys = np.sort(np.minimum(wl[:, None], m), axis=0)  # the multiset of min(w, μ)
             if self._bounded:
-                # a double sum of L terms is within L ulps of the exact one, so a sum this far
-                # above 1 is exactly 1 after bounding: one key for all such samples
-                over = keys.sum(axis=0) * (1.0 - (len(live) + 1) * 2.0 ** -52) >= 1.0
-                keys[:, over] = 1.0
+                # one key for all the samples whose bounded sum is exactly 1
+                keys[:, _above_one(keys.sum(axis=0), len(live))] = 1.0
         if skip_ties and (keys == keys[:, :1]).all():
             return None
         cols = [col.tobytes() for col in np.ascontiguousarray(keys.T)]
@@ -223,8 +228,7 @@ class Exact:
             if total is not None:
                 total += v
         if total is not None:
-            margin = 1.0 - (len(self.rules) + 1) * 2.0 ** -52
-            same |= np.all((total * margin >= 1.0) | ~inside, axis=0)
+            same |= np.all(_above_one(total, len(self.rules)) | ~inside, axis=0)
         return same
 
     def refine(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
