@@ -597,3 +597,57 @@ long fz_straight(long n, double dt, const double *P, const double *x, const doub
 void fz_sim_wrap(long n, const double *a, double *out) {
     for (long i = 0; i < n; i++) out[i] = wrap(a[i]);
 }
+
+/* ---------------------------------------------------------------------------------------------
+ * The IR memory of fuzzydsl/sim/ir_memory.py (BatchIRMemory.remember and .recalled) for the
+ * rows of a batch, in the numpy form's order: per row, sensors 0..8, each hit stored in the
+ * next slot of the ring. Rows (n, m) of px, py, valid; slot (n); ir (n, 9). atan2 and hypot are
+ * the C library's (numpy's arctan2 and hypot call them); np.round is rint (half to even);
+ * astype(int64) of NaN is INT64_MIN (the x86 conversion numpy's cast compiles to); % is floor
+ * modulo, as numpy's on integers. */
+static inline int64_t np_to_i64(double v) {
+    return (isnan(v) || v >= 9223372036854775808.0 || v < -9223372036854775808.0) ? INT64_MIN : (int64_t)v;
+}
+static inline int64_t np_imod(int64_t a, int64_t b) {
+    int64_t r = a % b;
+    return (r != 0 && ((r < 0) != (b < 0))) ? r + b : r;
+}
+
+void fz_ir_remember(long n, long m, double r, double sector, double seen, const double *x, const double *y,
+                    const double *phi, const double *ir, double *px, double *py, uint8_t *valid, int64_t *slot,
+                    const double *axp, const double *afp, long nap) {
+    for (long i = 0; i < n; i++) {
+        const double *v = ir + i * N_IR;
+        for (int c = 0; c < N_IR; c++) {
+            if (!(v[c] > seen)) continue;
+            double a = phi[i] + (double)c * sector;
+            double reach = r + np_interp(v[c], axp, afp, nap);
+            int64_t s = slot[i];
+            px[i * m + s] = x[i] + reach * cos(a);
+            py[i * m + s] = y[i] + reach * sin(a);
+            valid[i * m + s] = 1;
+            slot[i] = np_imod(s + 1, m);
+        }
+    }
+}
+
+/* out (n, 9) = max(ir, voltage of the nearest remembered point in each sensor's sector) */
+void fz_ir_recall(long n, long m, double r, double sector, double maxr, const double *x, const double *y,
+                  const double *phi, const double *px, const double *py, const uint8_t *valid, const double *ir,
+                  const double *wxp, const double *wfp, long nwp, double *out) {
+    for (long i = 0; i < n; i++) {
+        double near[N_IR];
+        for (int c = 0; c < N_IR; c++) near[c] = INFINITY;
+        for (long j = 0; j < m; j++) {
+            double dx = px[i * m + j] - x[i], dy = py[i * m + j] - y[i];
+            double gap = valid[i * m + j] ? hypot(dx, dy) - r : INFINITY;
+            int64_t sec = np_imod(np_to_i64(rint((atan2(dy, dx) - phi[i]) / sector)), N_IR);
+            near[sec] = np_min(near[sec], gap);  /* the other sectors' minima meet inf: unchanged */
+        }
+        for (int c = 0; c < N_IR; c++) {
+            double d = np_max(near[c], 0.0);
+            double v = np_interp(isfinite(d) ? d : maxr, wxp, wfp, nwp);
+            out[i * N_IR + c] = np_max(ir[i * N_IR + c], v);
+        }
+    }
+}

@@ -78,5 +78,9 @@ def load(required: bool = False) -> ctypes.CDLL | None:
             lib.fz_straight.restype = L
             D: Any = ctypes.c_double
             lib.fz_straight.argtypes = [L, D] + [P] * 29
+            lib.fz_ir_remember.restype = None
+            lib.fz_ir_remember.argtypes = [L, L, D, D, D] + [P] * 10 + [L]
+            lib.fz_ir_recall.restype = None
+            lib.fz_ir_recall.argtypes = [L, L, D, D, D] + [P] * 9 + [L, P]
         _loaded[mode] = lib
     return _loaded[mode]

@@ -184,3 +184,63 @@ def test_runs_with_the_c_controller_equal_runs_with_the_numpy_one(name):
     a = simulate_runs(make_batch_controller(name, {}), runs)
     b = simulate_runs(_numpy_form(make_batch_controller(name, {})), runs, kernel="numpy")
     assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
+
+
+class _Seen:
+    """An inner controller that keeps the IR voltages it was given."""
+
+    def reset(self, n):
+        self.ir = None
+
+    def keep(self, mask):
+        pass
+
+    def __call__(self, obs):
+        self.ir = obs.ir
+        z = np.zeros(obs.n)
+        return z, z, z, np.zeros(obs.n, dtype=np.int64)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), points=st.integers(1, 12), n=st.integers(1, 9))
+def test_c_ir_memory_equals_numpy_form_step_by_step(seed, points, n):
+    from fuzzydsl.sim.batch_api import BatchObservation
+    from fuzzydsl.sim.ir_memory import SEEN_VOLTAGE, BatchIRMemory
+
+    rng = np.random.default_rng(seed)
+    c, ref = BatchIRMemory(_Seen(), 0.18, points), BatchIRMemory(_Seen(), 0.18, points)
+    assert c.native is not None
+    ref.native = None
+    c.reset(n)
+    ref.reset(n)
+    x, y, phi = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-4, 4, n)
+    for k in range(40):
+        # readings: the floor (with noise under it too), hits, the memory threshold itself, the
+        # API table's ends and beyond
+        ir = rng.choice([0.31, 0.29, SEEN_VOLTAGE, 0.30, 2.55, 3.1], (n, 9))
+        ir = np.where(rng.random((n, 9)) < 0.5, rng.uniform(0.25, 3.1, (n, 9)), ir)
+        obs = BatchObservation(k, k * 0.05, 0.05, x.copy(), y.copy(), phi.copy(), x, y, phi, ir,
+                               np.zeros(n, bool), np.zeros((n, 3)))
+        c(obs)
+        ref(obs)
+        assert identical(c.inner.ir, ref.inner.ir), k
+        for f in ("px", "py", "valid", "slot"):
+            assert identical(getattr(c, f), getattr(ref, f)), (k, f)
+        x, y = x + rng.normal(0, 0.05, n), y + rng.normal(0, 0.05, n)
+        phi = phi + rng.normal(0, 0.5, n)
+        if k == 20 and n > 1:  # runs drop out
+            keep = rng.random(n) < 0.6
+            keep[0] = True
+            c.keep(keep)
+            ref.keep(keep)
+            x, y, phi, n = x[keep], y[keep], phi[keep], int(keep.sum())
+
+
+def test_runs_with_the_c_ir_memory_equal_runs_with_the_numpy_one():
+    rng = np.random.default_rng(12)
+    runs = random_runs(rng, 10, 400)
+    a = make_batch_controller("best", {})
+    b = make_batch_controller("best", {})
+    b.native = None
+    ra, rb = simulate_runs(a, runs), simulate_runs(b, runs, kernel="numpy")
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(ra, rb))
