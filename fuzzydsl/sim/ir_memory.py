@@ -88,6 +88,7 @@ class BatchIRMemory:
 
     def _recall_c(self, obs: BatchObservation, ir: FloatArray) -> FloatArray:
         """max(ir, :meth:`recalled`) in one pass, by the C."""
+        assert self.native is not None
         x, y, phi, _ = _c_args(obs)
         ir = np.ascontiguousarray(ir, dtype=np.float64)
         out = np.empty((obs.n, N_IR))
