@@ -219,6 +219,24 @@ static double segment_clearance(const scene_t *s, long i, long C, long E, double
     return best;
 }
 
+/* True only if no ray from (ox, oy) can give a finite distance in raycast: the robot has no
+ * valid polygon edge (a near-parallel edge's t is too ill-conditioned to bound) and each valid
+ * circle lies farther than max_range from the origin, with a margin far above the rounding of
+ * t0 = -b - sqrt(b^2 - c) (about 1e-8 m at worst). NaN or a negative radius: false. */
+static int out_of_range(const scene_t *s, long i, long C, long E, double ox, double oy, double max_range) {
+    const uint8_t *eok = s->eok + i * E;
+    for (long j = 0; j < E; j++) if (eok[j]) return 0;
+    const double *c = s->circles + i * C * 3;
+    const uint8_t *ok = s->cok + i * C;
+    for (long j = 0; j < C; j++) {
+        if (!ok[j]) continue;
+        double rad = c[3 * j + 2], dx = ox - c[3 * j], dy = oy - c[3 * j + 1];
+        double lim = max_range + rad + 1e-6;
+        if (!(rad >= 0.0) || !(dx * dx + dy * dy > lim * lim)) return 0;
+    }
+    return 1;
+}
+
 static int near(const scene_t *s, long i, long B, double x, double y, double reach) {
     const double *b = s->bounds + i * B * 3;
     const uint8_t *ok = s->bok + i * B;
@@ -276,6 +294,9 @@ void fz_sim_sense(long n, long k, const double *G, const int64_t *GI, const doub
                 double a_ax = head[c] + phi;
                 double ox = x + body * cos(a_ax), oy = y + body * sin(a_ax);
                 double dmin = INFINITY;
+                /* every ray of this sensor would give inf: its direction (a cos and a sin per
+                 * ray, most of the sensing time) is not needed */
+                if (!out_of_range(&s, i, C, E, ox, oy, maxr))
                 for (long r = 0; r < R; r++) {
                     double a_r = rd[c * R + r] + phi;
                     double d = raycast(&s, i, C, E, ox, oy, cos(a_r), sin(a_r), maxr);
@@ -635,12 +656,19 @@ void fz_ir_remember(long n, long m, double r, double sector, double seen, const 
 void fz_ir_recall(long n, long m, double r, double sector, double maxr, const double *x, const double *y,
                   const double *phi, const double *px, const double *py, const uint8_t *valid, const double *ir,
                   const double *wxp, const double *wfp, long nwp, double *out) {
+    const double far2 = (maxr + r) * (maxr + r) * (1.0 + 1e-9);
     for (long i = 0; i < n; i++) {
         double near[N_IR];
         for (int c = 0; c < N_IR; c++) near[c] = INFINITY;
         for (long j = 0; j < m; j++) {
+            /* A point that is not valid, or no nearer than the sensors' range (maxr) to the body,
+             * gives the floor voltage, as no point does: skipped. Its distance is bounded first
+             * without hypot (the margin covers the rounding of the squares). NaN is never skipped. */
+            if (!valid[i * m + j]) continue;
             double dx = px[i * m + j] - x[i], dy = py[i * m + j] - y[i];
-            double gap = valid[i * m + j] ? hypot(dx, dy) - r : INFINITY;
+            if (dx * dx + dy * dy > far2) continue;
+            double gap = hypot(dx, dy) - r;
+            if (gap >= maxr) continue;
             int64_t sec = np_imod(np_to_i64(rint((atan2(dy, dx) - phi[i]) / sector)), N_IR);
             near[sec] = np_min(near[sec], gap);  /* the other sectors' minima meet inf: unchanged */
         }
