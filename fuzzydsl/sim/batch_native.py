@@ -6,6 +6,13 @@ kernel actuates and integrates. The robots' state lives in a few row-major array
 live run) that the kernel updates in place; finished runs are skipped by the kernel and dropped
 from the arrays once an eighth of the batch has finished (the controller still evaluates them
 until then). The per-robot arithmetic is the numpy step's, so the results are the same floats.
+
+A controller that has a C step of its own (``straight`` on lookup tables:
+``BatchStraight.lockstep_kernel``) runs whole steps in C instead, ``BLOCK`` steps per call
+(``fz_sim_run_straight``: per robot the same sensing, controller and actuation functions), when
+no trajectory is recorded; finished runs are reported between calls in the order the step by
+step loop reports them. A non-finite observation hands the rest of the run back to the three
+calls, which treat it as before; a non-finite command raises the same error.
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ NC, NIC, NS, NIS = 11, 5, 25, 5
 S_X, S_OX, S_M, S_VO, S_VT, S_BEST_POS, S_BEST_ANG, S_PATH, S_MIN_CLEAR = 0, 3, 6, 9, 12, 17, 18, 19, 20
 S_PEAK_RPM, S_PEAK_ACC, S_PEAK_WACC = 21, 22, 23
 T_COLL, T_CONTACT, T_FINISHED = 1, 2, 4
+#: Steps per call of the whole-step C loop (between two calls: finished runs reported and dropped)
+BLOCK = 64
 
 
 def _ptr(a: npt.NDArray[Any]) -> int:
@@ -115,8 +124,55 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
     controller.reset(n0)
     left = n0
     dropped = 0  # finished runs still in the arrays
-    for k in range(steps_cap):
+
+    def finish(j: int, why: int, k: int) -> None:
+        i = int(idx[j])
+        s, t = st[j], ist[j]
+        mi = measured(runs[i], REASONS[why], k, dt, (float(s[0]), float(s[1]), float(s[2])),
+                      float(s[S_PATH]), float(s[S_MIN_CLEAR]), int(t[T_COLL]), int(t[T_CONTACT]),
+                      float(s[S_PEAK_RPM]), float(s[S_PEAK_ACC]), float(s[S_PEAK_WACC]))
+        ends[i] = k
+        out[i] = (mi, None)
+        if on_finish is not None:
+            on_finish(i, mi)
+
+    # whole steps in C for a controller that has a C step of its own (straight on lookup tables)
+    fused = None
+    get = getattr(controller, "lockstep_kernel", None)
+    if rec is None and get is not None:
+        fused = get()
+    k = 0
+    while k < steps_cap:
         n = int(idx.shape[0])
+        if fused is not None:
+            reason = np.full(n, -1, dtype=np.int64)
+            kend = np.zeros(n, dtype=np.int64)
+            status, bad_row, bad_cmd = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(3)
+            k_next = int(lib.fz_sim_run_straight(
+                n, k, min(steps_cap, k + BLOCK), g, gi, _ptr(cst), _ptr(icst), _ptr(st), _ptr(ist), _ptr(ray_dir),
+                *(_ptr(a) for a in sc), _ptr(queue), *fused.arrays(controller, n), *fused.tables(),
+                _ptr(reason), _ptr(kend), _ptr(status), _ptr(bad_row), _ptr(bad_cmd)))
+            newly = np.flatnonzero(reason >= 0)
+            for j in newly[np.argsort(kend[newly], kind="stable")]:  # in step order, as step by step
+                finish(int(j), int(reason[j]), int(kend[j]))
+            left -= len(newly)
+            dropped += len(newly)
+            if status[0] == 2:
+                jb = int(bad_row[0])
+                raise ValueError(f"controller returned a non-finite command {tuple(bad_cmd)!r} at step {k_next} "
+                                 f"(t = {k_next * dt:.3f} s) of run {int(idx[jb])}")
+            if not left:
+                break
+            if status[0] == 1:
+                fused = None  # a non-finite observation: the rest step by step, which handles it
+            if dropped * 8 > n:
+                live = ist[:, T_FINISHED] == 0
+                idx, cst, icst, st, ist, queue = idx[live], cst[live], icst[live], st[live], ist[live], queue[live]
+                ray_dir, tgt, sc = ray_dir[live], [a[live] for a in tgt], [a[live] for a in sc]
+                controller.keep(live)
+                dropped = 0
+            k = k_next
+            continue
         ir = np.empty((n, N_IR))
         bump = np.empty(n, dtype=bool)
         reason = np.empty(n, dtype=np.int64)
@@ -128,15 +184,7 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
             rec.bump[k, idx] = bump
         newly = np.flatnonzero(reason >= 0)
         for j in newly:
-            i = int(idx[j])
-            s, t = st[j], ist[j]
-            mi = measured(runs[i], REASONS[int(reason[j])], k, dt, (float(s[0]), float(s[1]), float(s[2])),
-                          float(s[S_PATH]), float(s[S_MIN_CLEAR]), int(t[T_COLL]), int(t[T_CONTACT]),
-                          float(s[S_PEAK_RPM]), float(s[S_PEAK_ACC]), float(s[S_PEAK_WACC]))
-            ends[i] = k
-            out[i] = (mi, None)
-            if on_finish is not None:
-                on_finish(i, mi)
+            finish(int(j), int(reason[j]), k)
         left -= len(newly)
         dropped += len(newly)
         if not left:
@@ -170,6 +218,7 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
             rec.mode[k, idx] = mode
             rec.sat[k, idx] = sat
             rec.acc[k, idx] = acc
+        k += 1
 
     results: list[tuple[Metrics, Trajectory | None]] = []
     for i, item in enumerate(out):

@@ -38,6 +38,12 @@ typedef struct {
     const double *bounds; const uint8_t *bok;  /* (n, B, 3), (n, B) */
 } scene_t;
 
+/* one batch's arrays (see fuzzydsl/sim/batch_native.py) */
+typedef struct {
+    const double *G; const int64_t *GI; const double *cst; const int64_t *icst;
+    double *st; int64_t *ist; const double *ray_dir; scene_t s; double *queue;
+} sim_t;
+
 /* numpy's minimum / maximum: NaN propagates, else the comparison; equal values (0.0 and -0.0)
  * give the second operand, as numpy does. */
 static inline double np_min(double a, double b) { return isnan(a) ? a : isnan(b) ? b : (a < b ? a : b); }
@@ -102,6 +108,23 @@ static void normals(uint64_t seed, long step, double *z) {
         u[j] = ((double)(mix(base + (uint64_t)j) >> 11) + 1.0) * (1.0 / 9007199254740992.0);
     for (int c = 0; c < N_IR; c++)
         z[c] = sqrt(-2.0 * log(u[c])) * cos(TWO_PI * u[N_IR + c]);
+}
+
+/* hypot(a, b) compared with t without calling hypot where the sum of squares decides: 1 if
+ * hypot(a, b) <= t for certain, 0 if hypot(a, b) > t for certain, -1 if the caller must call
+ * hypot. hypot is within an ulp of sqrt(a^2 + b^2) and a*a + b*b within a few ulps of a^2 + b^2,
+ * so a relative margin of 1e-12 on the squares is certain; tiny or huge t, NaN and overflow to
+ * inf of t*t are left to hypot (a^2 + b^2 = inf with t*t finite is > t for certain). */
+static inline int hypot_cmp(double a, double b, double t) {
+    double s = a * a + b * b, tt = t * t;
+    if (!(tt >= 1e-200 && tt <= 1e300)) return -1;
+    if (s <= tt * (1.0 - 1e-12)) return 1;
+    if (s >= tt * (1.0 + 1e-12)) return 0;
+    return -1;
+}
+static inline int hypot_le(double a, double b, double t) {
+    int c = hypot_cmp(a, b, t);
+    return c >= 0 ? c : hypot(a, b) <= t;
 }
 
 /* scene._point_segment: distance from p to segment a-b */
@@ -265,6 +288,77 @@ void fz_sim_start(long n, const double *G, const int64_t *GI, double *st, const 
     }
 }
 
+/* One robot's sensing and stop checks (fz_sim_sense, below): ir (9), bump, reason. */
+static inline void sense_one(const sim_t *ctx, long i, long k, double *ir, uint8_t *bump_out, int64_t *reason,
+                             double *pos_err_out) {
+    const double *G = ctx->G;
+    const int64_t *GI = ctx->GI;
+    const scene_t s = ctx->s;
+    const long C = GI[GI_C], E = GI[GI_E], B = GI[GI_B], R = GI[GI_RAYS], nxp = GI[GI_NXP];
+    const double body = G[G_BODY], reach = G[G_REACH], maxr = G[G_MAXR];
+    const double *xp = G + G_XP, *fp = G + G_XP + nxp, *head = G + G_HEAD;
+    const double *cst = ctx->cst, *ray_dir = ctx->ray_dir;
+    const int64_t *icst = ctx->icst;
+    double *st = ctx->st;
+    int64_t *ist = ctx->ist;
+    const double *K = cst + i * NC;
+    const int64_t *KI = icst + i * NIC;
+    double *S = st + i * NS;
+    int64_t *T = ist + i * NIS;
+    *reason = -1;
+    for (int c = 0; c < N_IR; c++) ir[c] = G[G_FLOOR];
+    *bump_out = 0;
+    if (T[T_FINISHED]) return;  /* frozen: the controller sees a quiet robot */
+    const double x = S[S_X], y = S[S_Y], phi = S[S_PHI];
+    if (B && near(&s, i, B, x, y, reach)) {
+        const double *rd = ray_dir + i * N_IR * R;
+        for (int c = 0; c < N_IR; c++) {
+            double a_ax = head[c] + phi;
+            double ox = x + body * cos(a_ax), oy = y + body * sin(a_ax);
+            double dmin = INFINITY;
+            /* every ray of this sensor would give inf: its direction (a cos and a sin per
+             * ray, most of the sensing time) is not needed */
+            if (!out_of_range(&s, i, C, E, ox, oy, maxr))
+            for (long r = 0; r < R; r++) {
+                double a_r = rd[c * R + r] + phi;
+                double d = raycast(&s, i, C, E, ox, oy, cos(a_r), sin(a_r), maxr);
+                dmin = r ? np_min(dmin, d) : d;
+            }
+            ir[c] = np_interp(isfinite(dmin) ? dmin : maxr, xp, fp, nxp);
+        }
+    }
+    double noise = K[C_NOISE];
+    if (noise > 0.0) {
+        double z[N_IR];
+        normals((uint64_t)KI[I_SEED], k, z);
+        for (int c = 0; c < N_IR; c++) ir[c] = np_max(ir[c] * (1.0 + noise * z[c]), 0.0);
+    }
+    int bump = S[S_SEG] - body <= 1e-9;
+    T[T_COLL] += bump && !T[T_PREV_BUMP];
+    T[T_CONTACT] += bump;
+    T[T_PREV_BUMP] = bump;
+    *bump_out = (uint8_t)bump;
+    S[S_MIN_CLEAR] = np_min(S[S_MIN_CLEAR], S[S_SEG] - body);
+
+    double pos_err = hypot(x - K[C_TX], y - K[C_TY]);
+    *pos_err_out = pos_err;
+    double ang_err = fabs(wrap(phi - K[C_TPHI]));
+    const double *vt = S + S_VT;
+    int at_rest = hypot_le(vt[0], vt[1], K[C_V_TOL]) && (fabs(vt[2]) <= K[C_W_TOL]);
+    int in_tol = (pos_err <= K[C_POS_TOL]) && (ang_err <= K[C_ANG_TOL]);
+    int better = (pos_err < S[S_BEST_POS] - 1e-3) || (ang_err < S[S_BEST_ANG] - G[G_STALL]);
+    if (better) { S[S_BEST_POS] = pos_err; S[S_BEST_ANG] = ang_err; }
+    T[T_REST] = (at_rest && !in_tol && !better) ? T[T_REST] + 1 : 0;
+    int settled = in_tol && at_rest;
+    int contact = bump && KI[I_STOP_BUMP] && !settled;
+    int stalled = T[T_REST] >= KI[I_STALL_STEPS] && !settled && !contact;
+    int timeout = k >= KI[I_MAX_STEPS] && !settled && !contact && !stalled;
+    if (settled || contact || stalled || timeout) {
+        *reason = settled ? 0 : contact ? 1 : stalled ? 2 : 3;
+        T[T_FINISHED] = 1;
+    }
+}
+
 /* Sense at the true pose and check the stop conditions (batch.py steps 1 and 2). Writes ir
  * (n, 9), bump (n), and reason (n): -1 still running (or finished before), else 0 settled,
  * 1 contact, 2 stalled, 3 time limit (the robot is then marked finished). */
@@ -273,68 +367,112 @@ void fz_sim_sense(long n, long k, const double *G, const int64_t *GI, const doub
                   const double *circles, const uint8_t *cok, const double *edges, const uint8_t *eok,
                   const int64_t *epoly, const double *bounds, const uint8_t *bok,
                   double *ir_out, uint8_t *bump_out, int64_t *reason) {
-    scene_t s = {circles, cok, edges, eok, epoly, bounds, bok};
-    const long C = GI[GI_C], E = GI[GI_E], B = GI[GI_B], R = GI[GI_RAYS], nxp = GI[GI_NXP];
-    const double body = G[G_BODY], reach = G[G_REACH], maxr = G[G_MAXR];
-    const double *xp = G + G_XP, *fp = G + G_XP + nxp, *head = G + G_HEAD;
+    sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, 0};
     for (long i = 0; i < n; i++) {
-        const double *K = cst + i * NC;
-        const int64_t *KI = icst + i * NIC;
-        double *S = st + i * NS;
-        int64_t *T = ist + i * NIS;
-        double *ir = ir_out + i * N_IR;
-        reason[i] = -1;
-        for (int c = 0; c < N_IR; c++) ir[c] = G[G_FLOOR];
-        bump_out[i] = 0;
-        if (T[T_FINISHED]) continue;  /* frozen: the controller sees a quiet robot */
-        const double x = S[S_X], y = S[S_Y], phi = S[S_PHI];
-        if (B && near(&s, i, B, x, y, reach)) {
-            const double *rd = ray_dir + i * N_IR * R;
-            for (int c = 0; c < N_IR; c++) {
-                double a_ax = head[c] + phi;
-                double ox = x + body * cos(a_ax), oy = y + body * sin(a_ax);
-                double dmin = INFINITY;
-                /* every ray of this sensor would give inf: its direction (a cos and a sin per
-                 * ray, most of the sensing time) is not needed */
-                if (!out_of_range(&s, i, C, E, ox, oy, maxr))
-                for (long r = 0; r < R; r++) {
-                    double a_r = rd[c * R + r] + phi;
-                    double d = raycast(&s, i, C, E, ox, oy, cos(a_r), sin(a_r), maxr);
-                    dmin = r ? np_min(dmin, d) : d;
-                }
-                ir[c] = np_interp(isfinite(dmin) ? dmin : maxr, xp, fp, nxp);
+        double pos_err;
+        sense_one(&m, i, k, ir_out + i * N_IR, bump_out + i, reason + i, &pos_err);
+    }
+}
+
+/* One robot's actuation and integration (fz_sim_actuate, below) for its command cmd (3). */
+static inline void actuate_one(const sim_t *ctx, long i, long k, const double *cmd, uint8_t *sat_out, uint8_t *acc_out) {
+    const double *G = ctx->G;
+    const int64_t *GI = ctx->GI;
+    const scene_t s = ctx->s;
+    const long C = GI[GI_C], E = GI[GI_E], q_len = GI[GI_QLEN];
+    const double dt = G[G_DT], rpm_max = G[G_RPM], *J = G + G_J, *F = G + G_F;
+    const int has_rpm = GI[GI_HAS_RPM], has_alin = GI[GI_HAS_ALIN], has_aang = GI[GI_HAS_AANG];
+    const int world = GI[GI_WORLD];
+    const double *cst = ctx->cst;
+    const int64_t *icst = ctx->icst, *ist = ctx->ist;
+    double *st = ctx->st, *queue = ctx->queue;
+    const double *K = cst + i * NC;
+    const int64_t *KI = icst + i * NIC;
+    double *S = st + i * NS;
+    *sat_out = *acc_out = 0;
+    if (ist[i * NIS + T_FINISHED]) return;
+    const double *c = cmd;
+    double exe[3] = {c[0], c[1], c[2]};
+    if (GI[GI_LAT]) {
+        double *q = queue + i * q_len * 3;
+        long slot = k % q_len;
+        q[3 * slot] = c[0]; q[3 * slot + 1] = c[1]; q[3 * slot + 2] = c[2];
+        long lat = (long)KI[I_LATENCY];
+        long src = ((k - lat) % q_len + q_len) % q_len;
+        for (int j = 0; j < 3; j++) exe[j] = k >= lat ? q[3 * src + j] : 0.0;
+    }
+    double m[3];
+    mat3(J, exe[0], exe[1], exe[2], m);
+    int saturated = 0;
+    if (has_rpm) {
+        double pk = absmax3(m);
+        saturated = pk > rpm_max;
+        double f = saturated ? rpm_max / pk : 1.0;
+        for (int j = 0; j < 3; j++) m[j] = m[j] * f;
+    }
+    int limited = 0;
+    if (has_alin || has_aang) {
+        double base[3] = {S[S_M], S[S_M + 1], S[S_M + 2]};
+        if (world) {
+            double vp[3];
+            mat3(F, S[S_M], S[S_M + 1], S[S_M + 2], vp);
+            double cr = cos(-vp[2] * dt), sr = sin(-vp[2] * dt);
+            mat3(J, cr * vp[0] - sr * vp[1], sr * vp[0] + cr * vp[1], vp[2], base);
+        }
+        double dm[3] = {m[0] - base[0], m[1] - base[1], m[2] - base[2]}, dv[3];
+        mat3(F, dm[0], dm[1], dm[2], dv);
+        double sc = 1.0;
+        if (has_alin) {
+            double lim = G[G_ALIN] * dt;
+            if (hypot_cmp(dv[0], dv[1], lim) != 1) {  /* not within the limit for certain */
+                double nl = hypot(dv[0], dv[1]);
+                sc = nl > lim ? lim / (nl > 0 ? nl : 1.0) : sc;
             }
         }
-        double noise = K[C_NOISE];
-        if (noise > 0.0) {
-            double z[N_IR];
-            normals((uint64_t)KI[I_SEED], k, z);
-            for (int c = 0; c < N_IR; c++) ir[c] = np_max(ir[c] * (1.0 + noise * z[c]), 0.0);
+        if (has_aang) {
+            double lim = G[G_AANG] * dt, na = fabs(dv[2]);
+            sc = np_min(sc, na > lim ? lim / (na > 0 ? na : 1.0) : 1.0);
         }
-        int bump = S[S_SEG] - body <= 1e-9;
-        T[T_COLL] += bump && !T[T_PREV_BUMP];
-        T[T_CONTACT] += bump;
-        T[T_PREV_BUMP] = bump;
-        bump_out[i] = (uint8_t)bump;
-        S[S_MIN_CLEAR] = np_min(S[S_MIN_CLEAR], S[S_SEG] - body);
-
-        double pos_err = hypot(x - K[C_TX], y - K[C_TY]);
-        double ang_err = fabs(wrap(phi - K[C_TPHI]));
-        const double *vt = S + S_VT;
-        int at_rest = (hypot(vt[0], vt[1]) <= K[C_V_TOL]) && (fabs(vt[2]) <= K[C_W_TOL]);
-        int in_tol = (pos_err <= K[C_POS_TOL]) && (ang_err <= K[C_ANG_TOL]);
-        int better = (pos_err < S[S_BEST_POS] - 1e-3) || (ang_err < S[S_BEST_ANG] - G[G_STALL]);
-        if (better) { S[S_BEST_POS] = pos_err; S[S_BEST_ANG] = ang_err; }
-        T[T_REST] = (at_rest && !in_tol && !better) ? T[T_REST] + 1 : 0;
-        int settled = in_tol && at_rest;
-        int contact = bump && KI[I_STOP_BUMP] && !settled;
-        int stalled = T[T_REST] >= KI[I_STALL_STEPS] && !settled && !contact;
-        int timeout = k >= KI[I_MAX_STEPS] && !settled && !contact && !stalled;
-        if (settled || contact || stalled || timeout) {
-            reason[i] = settled ? 0 : contact ? 1 : stalled ? 2 : 3;
-            T[T_FINISHED] = 1;
+        limited = sc < 1.0;
+        if (limited) for (int j = 0; j < 3; j++) m[j] = base[j] + sc * dm[j];
+        if (world && has_rpm) {
+            double pk = absmax3(m);
+            double f = pk > rpm_max ? rpm_max / pk : 1.0;
+            for (int j = 0; j < 3; j++) m[j] = m[j] * f;
         }
     }
+    double om_prev = S[S_VT + 2];
+    double *vo = S + S_VO, *vt = S + S_VT;
+    mat3(F, m[0], m[1], m[2], vo);
+    mat3(F, m[0] * K[C_WF], m[1] * K[C_WF + 1], m[2] * K[C_WF + 2], vt);
+    S[S_PEAK_WACC] = np_max(S[S_PEAK_WACC], fabs(vt[2] - om_prev) / dt);
+    S[S_PEAK_RPM] = np_max(S[S_PEAK_RPM], absmax3(m));
+    double x = S[S_X], y = S[S_Y];
+    double phi_t = wrap(S[S_PHI] + vt[2] * dt);
+    double ct = cos(phi_t), st_ = sin(phi_t);
+    double wvx = ct * vt[0] - st_ * vt[1], wvy = st_ * vt[0] + ct * vt[1];
+    {
+        /* the step's acceleration changes the peak only if it can exceed it: below the peak for
+         * certain (hypot(...)/dt <= hypot(...)(1 + 2^-53)/dt), the peak stays as np_max leaves it */
+        double ax = wvx - S[S_WP], ay = wvy - S[S_WP + 1], pk = S[S_PEAK_ACC];
+        if (!(pk > 0.0 && hypot_cmp(ax, ay, pk * dt * (1.0 - 1e-9)) == 1))
+            S[S_PEAK_ACC] = np_max(pk, hypot(ax, ay) / dt);
+    }
+    S[S_WP] = wvx; S[S_WP + 1] = wvy;
+    double nx = x + wvx * dt, ny = y + wvy * dt;
+    S[S_PATH] = S[S_PATH] + hypot(nx - x, ny - y);
+    S[S_SEG] = (C || E) ? segment_clearance(&s, i, C, E, x, y, nx, ny) : INFINITY;
+    S[S_X] = nx; S[S_Y] = ny; S[S_PHI] = phi_t;
+    double phi_o = wrap(S[S_OPHI] + vo[2] * dt);
+    double co, so;
+    if (phi_o == phi_t && phi_o != 0.0) { co = ct; so = st_; }  /* odometry = truth: same angle */
+    else { co = cos(phi_o); so = sin(phi_o); }
+    S[S_OX] = S[S_OX] + (co * vo[0] - so * vo[1]) * dt;
+    S[S_OY] = S[S_OY] + (so * vo[0] + co * vo[1]) * dt;
+    S[S_OPHI] = phi_o;
+    S[S_M] = m[0]; S[S_M + 1] = m[1]; S[S_M + 2] = m[2];
+    *sat_out = (uint8_t)saturated;
+    *acc_out = (uint8_t)limited;
 }
 
 /* Actuation, kinematics, limits, metrics of the step and integration (batch.py steps 4 and 5)
@@ -344,91 +482,8 @@ void fz_sim_actuate(long n, long k, const double *G, const int64_t *GI, const do
                     const int64_t *icst, double *st, const int64_t *ist, double *queue,
                     const double *cmd, const double *circles, const uint8_t *cok, const double *edges,
                     const uint8_t *eok, const int64_t *epoly, uint8_t *sat_out, uint8_t *acc_out) {
-    scene_t s = {circles, cok, edges, eok, epoly, 0, 0};
-    const long C = GI[GI_C], E = GI[GI_E], q_len = GI[GI_QLEN];
-    const double dt = G[G_DT], rpm_max = G[G_RPM], *J = G + G_J, *F = G + G_F;
-    const int has_rpm = GI[GI_HAS_RPM], has_alin = GI[GI_HAS_ALIN], has_aang = GI[GI_HAS_AANG];
-    const int world = GI[GI_WORLD];
-    for (long i = 0; i < n; i++) {
-        const double *K = cst + i * NC;
-        const int64_t *KI = icst + i * NIC;
-        double *S = st + i * NS;
-        sat_out[i] = acc_out[i] = 0;
-        if (ist[i * NIS + T_FINISHED]) continue;
-        const double *c = cmd + 3 * i;
-        double exe[3] = {c[0], c[1], c[2]};
-        if (GI[GI_LAT]) {
-            double *q = queue + i * q_len * 3;
-            long slot = k % q_len;
-            q[3 * slot] = c[0]; q[3 * slot + 1] = c[1]; q[3 * slot + 2] = c[2];
-            long lat = (long)KI[I_LATENCY];
-            long src = ((k - lat) % q_len + q_len) % q_len;
-            for (int j = 0; j < 3; j++) exe[j] = k >= lat ? q[3 * src + j] : 0.0;
-        }
-        double m[3];
-        mat3(J, exe[0], exe[1], exe[2], m);
-        int saturated = 0;
-        if (has_rpm) {
-            double pk = absmax3(m);
-            saturated = pk > rpm_max;
-            double f = saturated ? rpm_max / pk : 1.0;
-            for (int j = 0; j < 3; j++) m[j] = m[j] * f;
-        }
-        int limited = 0;
-        if (has_alin || has_aang) {
-            double base[3] = {S[S_M], S[S_M + 1], S[S_M + 2]};
-            if (world) {
-                double vp[3];
-                mat3(F, S[S_M], S[S_M + 1], S[S_M + 2], vp);
-                double cr = cos(-vp[2] * dt), sr = sin(-vp[2] * dt);
-                mat3(J, cr * vp[0] - sr * vp[1], sr * vp[0] + cr * vp[1], vp[2], base);
-            }
-            double dm[3] = {m[0] - base[0], m[1] - base[1], m[2] - base[2]}, dv[3];
-            mat3(F, dm[0], dm[1], dm[2], dv);
-            double sc = 1.0;
-            if (has_alin) {
-                double lim = G[G_ALIN] * dt, nl = hypot(dv[0], dv[1]);
-                sc = nl > lim ? lim / (nl > 0 ? nl : 1.0) : sc;
-            }
-            if (has_aang) {
-                double lim = G[G_AANG] * dt, na = fabs(dv[2]);
-                sc = np_min(sc, na > lim ? lim / (na > 0 ? na : 1.0) : 1.0);
-            }
-            limited = sc < 1.0;
-            if (limited) for (int j = 0; j < 3; j++) m[j] = base[j] + sc * dm[j];
-            if (world && has_rpm) {
-                double pk = absmax3(m);
-                double f = pk > rpm_max ? rpm_max / pk : 1.0;
-                for (int j = 0; j < 3; j++) m[j] = m[j] * f;
-            }
-        }
-        double om_prev = S[S_VT + 2];
-        double *vo = S + S_VO, *vt = S + S_VT;
-        mat3(F, m[0], m[1], m[2], vo);
-        mat3(F, m[0] * K[C_WF], m[1] * K[C_WF + 1], m[2] * K[C_WF + 2], vt);
-        S[S_PEAK_WACC] = np_max(S[S_PEAK_WACC], fabs(vt[2] - om_prev) / dt);
-        S[S_PEAK_RPM] = np_max(S[S_PEAK_RPM], absmax3(m));
-        double x = S[S_X], y = S[S_Y];
-        double phi_t = wrap(S[S_PHI] + vt[2] * dt);
-        double ct = cos(phi_t), st_ = sin(phi_t);
-        double wvx = ct * vt[0] - st_ * vt[1], wvy = st_ * vt[0] + ct * vt[1];
-        S[S_PEAK_ACC] = np_max(S[S_PEAK_ACC], hypot(wvx - S[S_WP], wvy - S[S_WP + 1]) / dt);
-        S[S_WP] = wvx; S[S_WP + 1] = wvy;
-        double nx = x + wvx * dt, ny = y + wvy * dt;
-        S[S_PATH] = S[S_PATH] + hypot(nx - x, ny - y);
-        S[S_SEG] = (C || E) ? segment_clearance(&s, i, C, E, x, y, nx, ny) : INFINITY;
-        S[S_X] = nx; S[S_Y] = ny; S[S_PHI] = phi_t;
-        double phi_o = wrap(S[S_OPHI] + vo[2] * dt);
-        double co, so;
-        if (phi_o == phi_t && phi_o != 0.0) { co = ct; so = st_; }  /* odometry = truth: same angle */
-        else { co = cos(phi_o); so = sin(phi_o); }
-        S[S_OX] = S[S_OX] + (co * vo[0] - so * vo[1]) * dt;
-        S[S_OY] = S[S_OY] + (so * vo[0] + co * vo[1]) * dt;
-        S[S_OPHI] = phi_o;
-        S[S_M] = m[0]; S[S_M + 1] = m[1]; S[S_M + 2] = m[2];
-        sat_out[i] = (uint8_t)saturated;
-        acc_out[i] = (uint8_t)limited;
-    }
+    sim_t m = {G, GI, cst, icst, st, (int64_t *)ist, 0, {circles, cok, edges, eok, epoly, 0, 0}, queue};
+    for (long i = 0; i < n; i++) actuate_one(&m, i, k, cmd + 3 * i, sat_out + i, acc_out + i);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -537,6 +592,76 @@ void fz_lut_eval(long n, const lut_t *T, const double *X, double *out) {
     }
 }
 
+/* the straight controller's arrays (fz_straight's arguments) */
+typedef struct {
+    const double *P; const uint8_t *hold;
+    double *lin_int, *lin_prev; uint8_t *lin_has; double *lin_tent;
+    double *ang_int, *ang_prev; uint8_t *ang_has; double *ang_tent;
+    double *h0, *d0; uint8_t *started; double *progress;
+    const lut_t *tuner; const int64_t *tin, *tout; const lut_t *ang; const int64_t *ain, *aout;
+} straight_t;
+
+/* One row of fz_straight (below), its observation finite. */
+static inline void straight_one(const straight_t *S, long i, double dt, double x_, double y_, double phi_, double tx_,
+                                double ty_, double tphi_, const double *d_known, double *vx_out, double *vy_out,
+                                double *w_out) {
+    const double *P = S->P;
+    const double kp0 = P[0], ki0 = P[1], e_scale = P[2], v_max = P[3], kp0w = P[4], ki0w = P[5];
+    const double omega_max = P[6], p1 = P[7], f = P[8];
+    double xin[8], o[64];
+    /* ---- linear axis: tuned PI of the distance */
+    double d = d_known ? *d_known : hypot(tx_ - x_, ty_ - y_);
+    double e = -d;
+    double rate = S->lin_has[i] ? (e - S->lin_prev[i]) / dt : 0.0;
+    xin[S->tin[0]] = np_clip(np_clip(e / e_scale, -1.0, 1.0), S->tuner->lo[S->tin[0]], S->tuner->hi[S->tin[0]]);
+    xin[S->tin[1]] = np_clip(np_clip(rate / v_max, -1.0, 1.0), S->tuner->lo[S->tin[1]], S->tuner->hi[S->tin[1]]);
+    lut_point(S->tuner, xin, o);
+    double kp = np_max(kp0 + o[S->tout[0]], 0.0), ki = np_max(ki0 + o[S->tout[1]], 0.0);
+    S->lin_tent[i] = S->lin_int[i] + ki * dt * e;
+    S->lin_prev[i] = e;
+    S->lin_has[i] = 1;
+    double s = -(kp * e + S->lin_tent[i]);
+    int sat = (s > v_max) || (s < 0.0);
+    s = np_min(np_max(s, 0.0), v_max);
+    if (!sat && !S->hold[i]) S->lin_int[i] = S->lin_tent[i];
+    /* ---- heading reference */
+    if (!S->started[i]) { S->h0[i] = phi_; S->d0[i] = d; S->started[i] = 1; }
+    int tiny = S->d0[i] < 1e-3;
+    double safe_d0 = tiny ? 1.0 : S->d0[i];
+    if (!tiny) S->progress[i] = np_max(S->progress[i], np_min(1.0, 1.0 - d / safe_d0));
+    double dphi = wrap(tphi_ - S->h0[i]);
+    double p = S->progress[i];
+    int done = p >= f, before = p <= p1;
+    double ref = done ? tphi_ : before ? S->h0[i] : S->h0[i] + dphi * (p - p1) / (f - p1);
+    double slope = (done || before) ? 0.0 : dphi / ((f - p1) * safe_d0);
+    if (tiny) { ref = tphi_; slope = 0.0; }
+    /* ---- angular tuner */
+    double d_norm = S->d0[i] > 0 ? d / (S->d0[i] > 0 ? S->d0[i] : 1.0) : 0.0;
+    double ea = wrap(phi_ - ref);
+    double arate = S->ang_has[i] ? (ea - S->ang_prev[i]) / dt : 0.0;
+    xin[S->ain[0]] = np_clip(np_clip(ea / PI_, -1.0, 1.0), S->ang->lo[S->ain[0]], S->ang->hi[S->ain[0]]);
+    xin[S->ain[1]] = np_clip(np_clip(arate / omega_max, -1.0, 1.0), S->ang->lo[S->ain[1]], S->ang->hi[S->ain[1]]);
+    xin[S->ain[2]] = np_clip(np_min(np_max(d_norm, 0.0), 1.0), S->ang->lo[S->ain[2]], S->ang->hi[S->ain[2]]);
+    lut_point(S->ang, xin, o);
+    double kpw = np_max(kp0w + o[S->aout[0]], 0.0), kiw = np_max(ki0w + o[S->aout[1]], 0.0);
+    S->ang_tent[i] = S->ang_int[i] + kiw * dt * ea;
+    S->ang_prev[i] = ea;
+    S->ang_has[i] = 1;
+    double w = slope * s - (kpw * ea + S->ang_tent[i]);
+    int wsat = fabs(w) > omega_max;
+    if (!wsat && !S->hold[i]) S->ang_int[i] = S->ang_tent[i];
+    w = np_max(-omega_max, np_min(omega_max, w));
+    /* ---- world velocity along the line, into the robot frame of the heading to come */
+    int far = d > 1e-9;
+    double safe = far ? d : 1.0;
+    double ux = far ? (tx_ - x_) / safe : 0.0, uy = far ? (ty_ - y_) / safe : 0.0;
+    double vxw = s * ux, vyw = s * uy, a = phi_ + w * dt;
+    double c = cos(a), sn = sin(a);
+    *vx_out = c * vxw + sn * vyw;
+    *vy_out = -sn * vxw + c * vyw;
+    *w_out = w;
+}
+
 /* ---------------------------------------------------------------------------------------------
  * The straight-line controller (fuzzydsl/sim/straight.py, BatchStraight with its BatchTunedPI and
  * BatchAngularTuner) on lookup tables, for the rows of a batch: the same equations in the same
@@ -552,65 +677,13 @@ long fz_straight(long n, double dt, const double *P, const double *x, const doub
                  const lut_t *tuner, const int64_t *tin, const int64_t *tout,
                  const lut_t *ang, const int64_t *ain, const int64_t *aout,
                  double *vx_out, double *vy_out, double *w_out) {
-    const double kp0 = P[0], ki0 = P[1], e_scale = P[2], v_max = P[3], kp0w = P[4], ki0w = P[5];
-    const double omega_max = P[6], p1 = P[7], f = P[8];
     for (long i = 0; i < n; i++)
         if (!(isfinite(x[i]) && isfinite(y[i]) && isfinite(phi[i]) && isfinite(tx[i]) && isfinite(ty[i]) &&
               isfinite(tphi[i]))) return -1;
-    for (long i = 0; i < n; i++) {
-        double xin[8], o[64];
-        /* ---- linear axis: tuned PI of the distance */
-        double d = hypot(tx[i] - x[i], ty[i] - y[i]);
-        double e = -d;
-        double rate = lin_has[i] ? (e - lin_prev[i]) / dt : 0.0;
-        xin[tin[0]] = np_clip(np_clip(e / e_scale, -1.0, 1.0), tuner->lo[tin[0]], tuner->hi[tin[0]]);
-        xin[tin[1]] = np_clip(np_clip(rate / v_max, -1.0, 1.0), tuner->lo[tin[1]], tuner->hi[tin[1]]);
-        lut_point(tuner, xin, o);
-        double kp = np_max(kp0 + o[tout[0]], 0.0), ki = np_max(ki0 + o[tout[1]], 0.0);
-        lin_tent[i] = lin_int[i] + ki * dt * e;
-        lin_prev[i] = e;
-        lin_has[i] = 1;
-        double s = -(kp * e + lin_tent[i]);
-        int sat = (s > v_max) || (s < 0.0);
-        s = np_min(np_max(s, 0.0), v_max);
-        if (!sat && !hold[i]) lin_int[i] = lin_tent[i];
-        /* ---- heading reference */
-        if (!started[i]) { h0[i] = phi[i]; d0[i] = d; started[i] = 1; }
-        int tiny = d0[i] < 1e-3;
-        double safe_d0 = tiny ? 1.0 : d0[i];
-        if (!tiny) progress[i] = np_max(progress[i], np_min(1.0, 1.0 - d / safe_d0));
-        double dphi = wrap(tphi[i] - h0[i]);
-        double p = progress[i];
-        int done = p >= f, before = p <= p1;
-        double ref = done ? tphi[i] : before ? h0[i] : h0[i] + dphi * (p - p1) / (f - p1);
-        double slope = (done || before) ? 0.0 : dphi / ((f - p1) * safe_d0);
-        if (tiny) { ref = tphi[i]; slope = 0.0; }
-        /* ---- angular tuner */
-        double d_norm = d0[i] > 0 ? d / (d0[i] > 0 ? d0[i] : 1.0) : 0.0;
-        double ea = wrap(phi[i] - ref);
-        double arate = ang_has[i] ? (ea - ang_prev[i]) / dt : 0.0;
-        xin[ain[0]] = np_clip(np_clip(ea / PI_, -1.0, 1.0), ang->lo[ain[0]], ang->hi[ain[0]]);
-        xin[ain[1]] = np_clip(np_clip(arate / omega_max, -1.0, 1.0), ang->lo[ain[1]], ang->hi[ain[1]]);
-        xin[ain[2]] = np_clip(np_min(np_max(d_norm, 0.0), 1.0), ang->lo[ain[2]], ang->hi[ain[2]]);
-        lut_point(ang, xin, o);
-        double kpw = np_max(kp0w + o[aout[0]], 0.0), kiw = np_max(ki0w + o[aout[1]], 0.0);
-        ang_tent[i] = ang_int[i] + kiw * dt * ea;
-        ang_prev[i] = ea;
-        ang_has[i] = 1;
-        double w = slope * s - (kpw * ea + ang_tent[i]);
-        int wsat = fabs(w) > omega_max;
-        if (!wsat && !hold[i]) ang_int[i] = ang_tent[i];
-        w = np_max(-omega_max, np_min(omega_max, w));
-        /* ---- world velocity along the line, into the robot frame of the heading to come */
-        int far = d > 1e-9;
-        double safe = far ? d : 1.0;
-        double ux = far ? (tx[i] - x[i]) / safe : 0.0, uy = far ? (ty[i] - y[i]) / safe : 0.0;
-        double vxw = s * ux, vyw = s * uy, a = phi[i] + w * dt;
-        double c = cos(a), sn = sin(a);
-        vx_out[i] = c * vxw + sn * vyw;
-        vy_out[i] = -sn * vxw + c * vyw;
-        w_out[i] = w;
-    }
+    straight_t S = {P, hold, lin_int, lin_prev, lin_has, lin_tent, ang_int, ang_prev, ang_has, ang_tent,
+                    h0, d0, started, progress, tuner, tin, tout, ang, ain, aout};
+    for (long i = 0; i < n; i++)
+        straight_one(&S, i, dt, x[i], y[i], phi[i], tx[i], ty[i], tphi[i], 0, vx_out + i, vy_out + i, w_out + i);
     return 0;
 }
 
@@ -678,4 +751,75 @@ void fz_ir_recall(long n, long m, double r, double sector, double maxr, const do
             out[i * N_IR + c] = np_max(ir[i * N_IR + c], v);
         }
     }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Steps k0 .. k1-1 of the lockstep loop (fuzzydsl/sim/batch_native.py) with the straight
+ * controller on lookup tables, all in C: per step and robot, sense_one, straight_one,
+ * actuate_one, the same functions the three-call step uses, in the same order, so the same
+ * floats. Finished robots are skipped; a robot that finishes writes reason[i] and kend[i] (its
+ * step). Returns the next step to run and sets *status:
+ *   0: ran to k1, or every robot has finished (returns the step after the last);
+ *   1: at the returned step a live robot's observation (odometry pose, target) is not finite:
+ *      nothing of that step was done, the caller runs it its own way (as fz_straight's -1);
+ *   2: at the returned step the command of live robot *bad_row (the first in row order) is not
+ *      finite, bad_cmd[3]: the step's sensing was done for every robot, nothing actuated after
+ *      that row (the caller raises). */
+long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_t *GI, const double *cst,
+                         const int64_t *icst, double *st, int64_t *ist, const double *ray_dir,
+                         const double *circles, const uint8_t *cok, const double *edges, const uint8_t *eok,
+                         const int64_t *epoly, const double *bounds, const uint8_t *bok, double *queue,
+                         const double *P, const uint8_t *hold,
+                         double *lin_int, double *lin_prev, uint8_t *lin_has, double *lin_tent,
+                         double *ang_int, double *ang_prev, uint8_t *ang_has, double *ang_tent,
+                         double *h0, double *d0, uint8_t *started, double *progress,
+                         const lut_t *tuner, const int64_t *tin, const int64_t *tout,
+                         const lut_t *ang, const int64_t *ain, const int64_t *aout,
+                         int64_t *reason, int64_t *kend, int64_t *status, int64_t *bad_row, double *bad_cmd) {
+    sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, queue};
+    straight_t S = {P, hold, lin_int, lin_prev, lin_has, lin_tent, ang_int, ang_prev, ang_has, ang_tent,
+                    h0, d0, started, progress, tuner, tin, tout, ang, ain, aout};
+    const double dt = G[G_DT];
+    *status = 0;
+    for (long k = k0; k < k1; k++) {
+        for (long i = 0; i < n; i++) {
+            if (ist[i * NIS + T_FINISHED]) continue;
+            const double *Sv = st + i * NS, *K = cst + i * NC;
+            if (!(isfinite(Sv[S_OX]) && isfinite(Sv[S_OY]) && isfinite(Sv[S_OPHI]) && isfinite(K[C_TX]) &&
+                  isfinite(K[C_TY]) && isfinite(K[C_TPHI]))) { *status = 1; return k; }
+        }
+        long live = 0, bad = -1;
+        for (long i = 0; i < n; i++) {
+            if (ist[i * NIS + T_FINISHED]) continue;
+            double ir[N_IR], cmd[3];
+            uint8_t bump, sat, acc;
+            int64_t rs;
+            double pos_err;
+            sense_one(&m, i, k, ir, &bump, &rs, &pos_err);
+            if (rs >= 0) { reason[i] = rs; kend[i] = k; continue; }
+            if (bad >= 0) continue;  /* the rest of the step: sensing only */
+            const double *Sv = st + i * NS, *K = cst + i * NC;
+            /* the controller's distance is hypot(tx - x, ty - y) at the odometry pose; where that
+             * is the true pose (no wheel error), it is the sensing's pos_err: x - tx = -(tx - x)
+             * exactly and hypot ignores signs */
+            int same_pose = Sv[S_OX] == Sv[S_X] && Sv[S_OY] == Sv[S_Y];
+            straight_one(&S, i, dt, Sv[S_OX], Sv[S_OY], Sv[S_OPHI], K[C_TX], K[C_TY], K[C_TPHI],
+                         same_pose ? &pos_err : 0, cmd, cmd + 1, cmd + 2);
+            if (!(isfinite(cmd[0]) && isfinite(cmd[1]) && isfinite(cmd[2]))) {
+                bad = i;
+                bad_cmd[0] = cmd[0]; bad_cmd[1] = cmd[1]; bad_cmd[2] = cmd[2];
+                continue;
+            }
+            actuate_one(&m, i, k, cmd, &sat, &acc);
+            live++;
+        }
+        if (bad >= 0) { *status = 2; *bad_row = bad; return k; }
+        if (!live) return k + 1;
+    }
+    return k1;
+}
+
+/* hypot_le on arrays (tests/sim/test_step_kernel.py checks it against numpy's hypot(a, b) <= t) */
+void fz_sim_hypot_le(long n, const double *a, const double *b, const double *t, uint8_t *out) {
+    for (long i = 0; i < n; i++) out[i] = (uint8_t)hypot_le(a[i], b[i], t[i]);
 }

@@ -16,7 +16,7 @@ from .params import Params
 from .registry import register_batch_controller
 from .robot import RobotParams, world_to_robot, wrap_angle
 from .rulebases import ANGULAR_POINTS, Backend, RuleBase, evaluate_rows, load_rule_base
-from .straight_native import straight_kernel
+from .straight_native import StraightKernel, straight_kernel
 from .tuned_pi import AngularTuner, BatchAngularTuner, BatchTunedPI, TunedPI, tune, tune_rows
 
 
@@ -176,6 +176,12 @@ class BatchStraight(State):
         ref = np.where(done, obs.target_phi, np.where(before, h0, h0 + dphi * (p - p1) / (f - p1)))
         slope = np.where(done | before, 0.0, dphi / ((f - p1) * safe_d0))
         return np.where(tiny, obs.target_phi, ref), np.where(tiny, 0.0, slope)
+
+    def lockstep_kernel(self) -> StraightKernel | None:
+        """The C form of this controller for the lockstep loop to run whole steps in C
+        (:func:`~fuzzydsl.sim.batch_native.simulate`), or None: no C form, or a subclass that
+        changes the step."""
+        return self.native if type(self).__call__ is BatchStraight.__call__ else None
 
     def __call__(self, obs: BatchObservation) -> Out:
         if self.native is not None:

@@ -44,13 +44,14 @@ class StraightKernel:
         (ti, to), (ai, ao) = t_names, a_names
         self.maps = [i64(ti), i64(to), i64(ai), i64(ao)]
 
-    def __call__(self, c: BatchStraight, obs: BatchObservation) -> Out | None:
-        n = obs.n
+    def arrays(self, c: BatchStraight, n: int) -> list[int]:
+        """Pointers to P, hold and the controller's state arrays, in fz_straight's order; the
+        state arrays made contiguous and of the dtype the C writes in place (on the controller,
+        so that its numpy form sees what the C wrote)."""
         p = c.p
-        P = f64([p.kp0, p.ki0, p.e_scale, p.v_max, p.kp0_omega, p.ki0_omega, p.omega_max, p.turn_from,
-                 max(p.finish, p.turn_from + 1e-3)])
+        self._P = f64([p.kp0, p.ki0, p.e_scale, p.v_max, p.kp0_omega, p.ki0_omega, p.omega_max, p.turn_from,
+                       max(p.finish, p.turn_from + 1e-3)])
         lin, pi = c.lin, c.ang.pi
-        # the state arrays, contiguous and of the dtype the C writes in place
         for obj, name, dt in ((lin, "integral", np.float64), (lin, "prev", np.float64), (lin, "has_prev", np.bool_),
                               (lin, "tent", np.float64), (pi, "integral", np.float64), (pi, "prev", np.float64),
                               (pi, "has_prev", np.bool_), (pi, "tent", np.float64), (c, "h0", np.float64),
@@ -58,16 +59,24 @@ class StraightKernel:
             a = getattr(obj, name)
             if a.dtype != dt or not a.flags.c_contiguous or not a.flags.writeable or a.shape != (n,):
                 setattr(obj, name, np.array(np.broadcast_to(a, (n,)), dtype=dt))
+        self._hold = np.ascontiguousarray(np.broadcast_to(c.hold, (n,)), dtype=np.bool_)
+        return [ptr(self._P), ptr(self._hold), ptr(lin.integral), ptr(lin.prev), ptr(lin.has_prev), ptr(lin.tent),
+                ptr(pi.integral), ptr(pi.prev), ptr(pi.has_prev), ptr(pi.tent),
+                ptr(c.h0), ptr(c.d0), ptr(c.started), ptr(c.progress)]
+
+    def tables(self) -> list[Any]:
+        """The two tables and their input / output maps, in fz_straight's order."""
+        return [self.tuner.ref, ptr(self.maps[0]), ptr(self.maps[1]), self.ang.ref, ptr(self.maps[2]),
+                ptr(self.maps[3])]
+
+    def __call__(self, c: BatchStraight, obs: BatchObservation) -> Out | None:
+        n = obs.n
+        state = self.arrays(c, n)
         obs_arrays = [np.ascontiguousarray(a, dtype=np.float64)
                       for a in (obs.x, obs.y, obs.phi, obs.target_x, obs.target_y, obs.target_phi)]
-        hold = np.ascontiguousarray(np.broadcast_to(c.hold, (n,)), dtype=np.bool_)
         vx, vy, w = np.empty(n), np.empty(n), np.empty(n)
-        rc = self.fn(n, obs.dt, ptr(P), *(ptr(a) for a in obs_arrays), ptr(hold),
-                     ptr(lin.integral), ptr(lin.prev), ptr(lin.has_prev), ptr(lin.tent),
-                     ptr(pi.integral), ptr(pi.prev), ptr(pi.has_prev), ptr(pi.tent),
-                     ptr(c.h0), ptr(c.d0), ptr(c.started), ptr(c.progress),
-                     self.tuner.ref, ptr(self.maps[0]), ptr(self.maps[1]),
-                     self.ang.ref, ptr(self.maps[2]), ptr(self.maps[3]), ptr(vx), ptr(vy), ptr(w))
+        rc = self.fn(n, obs.dt, state[0], *(ptr(a) for a in obs_arrays), *state[1:], *self.tables(),
+                     ptr(vx), ptr(vy), ptr(w))
         if rc != 0:
             return None
         return vx, vy, w, np.zeros(n, dtype=np.int64)

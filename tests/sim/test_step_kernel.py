@@ -271,3 +271,103 @@ def test_c_sensing_equals_numpy_with_obstacles_at_the_edge_of_range(seed):
     for (ma, ta), (mb, tb) in zip(a, b):
         assert same(ma, mb)
         assert identical(ta.ir, tb.ir)
+
+
+def test_hypot_comparison_fast_path_equals_numpy():
+    # hypot(a, b) <= t decided from a*a + b*b where that is certain: at t within ulps of hypot
+    # (both sides), at t = hypot exactly, tiny and huge magnitudes, zeros, inf and NaN
+    rng = np.random.default_rng(4)
+    n = 40000
+    a = rng.normal(0, 1, n) * 10.0 ** rng.uniform(-160, 160, n)
+    b = np.where(rng.random(n) < 0.1, 0.0, rng.normal(0, 1, n) * 10.0 ** rng.uniform(-160, 160, n))
+    b = np.where(rng.random(n) < 0.3, a * rng.uniform(-2, 2, n), b)
+    h = np.hypot(a, b)
+    steps = rng.integers(-4, 5, n)
+    t = h.copy()
+    for i in range(n):
+        for _ in range(abs(int(steps[i]))):
+            t[i] = np.nextafter(t[i], np.inf if steps[i] > 0 else -np.inf)
+    t = np.where(rng.random(n) < 0.2, h * rng.uniform(0.5, 2, n), t)
+    special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 1e-320, 1e308])
+    a = np.concatenate([a, np.repeat(special, 49)])
+    b = np.concatenate([b, np.tile(np.repeat(special, 7), 7)])
+    t = np.concatenate([t, np.tile(special, 49)])
+    out = np.empty(a.shape[0], dtype=np.uint8)
+    lib.fz_sim_hypot_le(a.shape[0], a.ctypes.data, b.ctypes.data, t.ctypes.data, out.ctypes.data)
+    assert np.array_equal(out.astype(bool), np.hypot(a, b) <= t)
+
+
+def _three_call(monkeypatch):
+    """Switch off the whole-step C loop: the controller then runs by the step's three calls."""
+    from fuzzydsl.sim.straight import BatchStraight
+
+    monkeypatch.setattr(BatchStraight, "lockstep_kernel", lambda self: None)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), frame=st.sampled_from(["body", "world"]),
+       rpm=st.sampled_from([None, 3000.0, 900.0]),
+       accel=st.sampled_from([(0.4, math.pi), (None, math.pi), (0.4, None), (None, None)]),
+       params=st.sampled_from([{}, {"turn_from": 0.5}, {"finish": 0.3, "kp0": 2.0}]))
+def test_whole_step_c_loop_equals_numpy_step(seed, frame, rpm, accel, params):
+    # random scenes with obstacles, noise, wheel-radius error (odometry off the true pose),
+    # latency, mixed stop rules; and free-space runs that settle
+    from fuzzydsl.sim import Pose, Run
+
+    rng = np.random.default_rng(seed)
+    runs = random_runs(rng, int(rng.integers(1, 12)), 500)
+    runs += [Run(Pose(0, 0, rng.uniform(-3, 3)), Pose(*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)))
+             for _ in range(int(rng.integers(0, 5)))]
+    robot = RobotParams(accel_frame=frame, max_motor_rpm=rpm, max_accel=accel[0], max_angular_accel=accel[1])
+    order_a: list = []
+    order_b: list = []
+    a = simulate_runs(make_batch_controller("straight", params, robot), runs, robot, kernel="numpy",
+                      on_finish=lambda i, m: order_a.append((i, m.steps)))
+    b = simulate_runs(make_batch_controller("straight", params, robot), runs, robot,
+                      on_finish=lambda i, m: order_b.append((i, m.steps)))
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
+    assert order_a == order_b
+
+
+def test_whole_step_c_loop_is_taken_and_equals_the_three_call_step(monkeypatch):
+    calls = []
+    real = lib.fz_sim_run_straight
+    monkeypatch.setattr(lib, "fz_sim_run_straight", lambda *a: calls.append(1) or real(*a))
+    rng = np.random.default_rng(8)
+    runs = random_runs(rng, 10, 300)
+    fused = simulate_runs(make_batch_controller("straight", {}), runs)
+    assert calls
+    n_calls = len(calls)
+    _three_call(monkeypatch)
+    three = simulate_runs(make_batch_controller("straight", {}), runs)
+    assert len(calls) == n_calls  # switched off
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(fused, three))
+    # recording takes the three calls too (the trajectory needs every step's arrays)
+    simulate_runs(make_batch_controller("straight", {}), runs[:2], record=True)
+    assert len(calls) == n_calls
+
+
+def _error(runs, **kw):
+    try:
+        simulate_runs(make_batch_controller("straight", {}), runs, **kw)
+    except Exception as e:  # noqa: BLE001  (the numpy step's own error, whatever its type)
+        return f"{type(e).__name__}: {e}"
+    return None
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the overflow, in numpy's step
+@pytest.mark.parametrize("bad", ["nan_target", "overflow"])
+def test_whole_step_c_loop_fails_as_the_numpy_step_does(bad):
+    # a non-finite observation (the C hands the step back) and a finite one whose command is
+    # not finite (the C stops at it): the same error, naming the same run and step
+    from fuzzydsl.sim import Pose, Run
+
+    rng = np.random.default_rng(9)
+    runs = random_runs(rng, 5, 200)
+    if bad == "nan_target":
+        runs.insert(2, Run(Pose(0, 0, 0), Pose(1.0, float("nan"), 0.0)))
+    else:
+        runs.insert(3, Run(Pose(1e308, 0, 0), Pose(-1e308, 0.0, 0.0)))
+    want = _error(runs, kernel="numpy")
+    assert want is not None and ("non-finite command" in want or "NaN" in want)
+    assert _error(runs) == want
