@@ -11,7 +11,9 @@
  * Layouts (row-major, one row per live robot): see the index constants below and
  * fuzzydsl/sim/step_native.py, which owns the arrays. A finished robot (ist[FINISHED]) is skipped.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 
 /* global doubles G[] */
@@ -765,31 +767,25 @@ void fz_ir_recall(long n, long m, double r, double sector, double maxr, const do
  *   2: at the returned step the command of live robot *bad_row (the first in row order) is not
  *      finite, bad_cmd[3]: the step's sensing was done for every robot, nothing actuated after
  *      that row (the caller raises). */
-long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_t *GI, const double *cst,
-                         const int64_t *icst, double *st, int64_t *ist, const double *ray_dir,
-                         const double *circles, const uint8_t *cok, const double *edges, const uint8_t *eok,
-                         const int64_t *epoly, const double *bounds, const uint8_t *bok, double *queue,
-                         const double *P, const uint8_t *hold,
-                         double *lin_int, double *lin_prev, uint8_t *lin_has, double *lin_tent,
-                         double *ang_int, double *ang_prev, uint8_t *ang_has, double *ang_tent,
-                         double *h0, double *d0, uint8_t *started, double *progress,
-                         const lut_t *tuner, const int64_t *tin, const int64_t *tout,
-                         const lut_t *ang, const int64_t *ain, const int64_t *aout,
-                         int64_t *reason, int64_t *kend, int64_t *status, int64_t *bad_row, double *bad_cmd) {
-    sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, queue};
-    straight_t S = {P, hold, lin_int, lin_prev, lin_has, lin_tent, ang_int, ang_prev, ang_has, ang_tent,
-                    h0, d0, started, progress, tuner, tin, tout, ang, ain, aout};
+/* fz_sim_run_straight (below) on the robots lo .. hi-1 */
+static long run_straight(const sim_t *ctx, const straight_t *Sp, long lo, long hi, long k0, long k1, int64_t *reason,
+                         int64_t *kend, int64_t *status, int64_t *bad_row, double *bad_cmd) {
+    sim_t m = *ctx;
+    straight_t S = *Sp;
+    const double *G = m.G, *cst = m.cst;
+    double *st = m.st;
+    int64_t *ist = m.ist;
     const double dt = G[G_DT];
     *status = 0;
     for (long k = k0; k < k1; k++) {
-        for (long i = 0; i < n; i++) {
+        for (long i = lo; i < hi; i++) {
             if (ist[i * NIS + T_FINISHED]) continue;
             const double *Sv = st + i * NS, *K = cst + i * NC;
             if (!(isfinite(Sv[S_OX]) && isfinite(Sv[S_OY]) && isfinite(Sv[S_OPHI]) && isfinite(K[C_TX]) &&
                   isfinite(K[C_TY]) && isfinite(K[C_TPHI]))) { *status = 1; return k; }
         }
         long live = 0, bad = -1;
-        for (long i = 0; i < n; i++) {
+        for (long i = lo; i < hi; i++) {
             if (ist[i * NIS + T_FINISHED]) continue;
             double ir[N_IR], cmd[3];
             uint8_t bump, sat, acc;
@@ -817,6 +813,62 @@ long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_
         if (!live) return k + 1;
     }
     return k1;
+}
+
+typedef struct {
+    const sim_t *ctx; const straight_t *S; long lo, hi, k0, k1; int64_t *reason, *kend;
+    int64_t status, bad_row; double bad_cmd[3]; long next;
+} job_t;
+
+static void *job_run(void *arg) {
+    job_t *j = (job_t *)arg;
+    j->next = run_straight(j->ctx, j->S, j->lo, j->hi, j->k0, j->k1, j->reason, j->kend, &j->status, &j->bad_row,
+                           j->bad_cmd);
+    return 0;
+}
+
+static long threads_wanted = 1;
+/* threads for fz_sim_run_straight's later calls */
+void fz_sim_set_threads(long t) { threads_wanted = t < 1 ? 1 : t; }
+
+long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_t *GI, const double *cst,
+                         const int64_t *icst, double *st, int64_t *ist, const double *ray_dir,
+                         const double *circles, const uint8_t *cok, const double *edges, const uint8_t *eok,
+                         const int64_t *epoly, const double *bounds, const uint8_t *bok, double *queue,
+                         const double *P, const uint8_t *hold,
+                         double *lin_int, double *lin_prev, uint8_t *lin_has, double *lin_tent,
+                         double *ang_int, double *ang_prev, uint8_t *ang_has, double *ang_tent,
+                         double *h0, double *d0, uint8_t *started, double *progress,
+                         const lut_t *tuner, const int64_t *tin, const int64_t *tout,
+                         const lut_t *ang, const int64_t *ain, const int64_t *aout,
+                         int64_t *reason, int64_t *kend, int64_t *status, int64_t *bad_row, double *bad_cmd) {
+    sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, queue};
+    straight_t S = {P, hold, lin_int, lin_prev, lin_has, lin_tent, ang_int, ang_prev, ang_has, ang_tent,
+                    h0, d0, started, progress, tuner, tin, tout, ang, ain, aout};
+    if (threads_wanted <= 1 || n < 2 * threads_wanted)
+        return run_straight(&m, &S, 0, n, k0, k1, reason, kend, status, bad_row, bad_cmd);
+    /* robots are independent: contiguous shares, one thread each, every share the whole block.
+     * Only a block in which nothing unusual happened counts: any other status is reported as 3
+     * (the caller restores the block's start and runs it on one thread, which reports it). */
+    long T = threads_wanted > 16 ? 16 : threads_wanted;
+    job_t jobs[16];
+    pthread_t tid[16];
+    for (long t = 0; t < T; t++) {
+        jobs[t] = (job_t){&m, &S, n * t / T, n * (t + 1) / T, k0, k1, reason, kend, 0, -1, {0, 0, 0}, 0};
+    }
+    long started_n = 1;
+    for (long t = 1; t < T; t++, started_n++)
+        if (pthread_create(&tid[t], 0, job_run, &jobs[t]) != 0) break;
+    job_run(&jobs[0]);
+    for (long t = started_n; t < T; t++) job_run(&jobs[t]);  /* a thread that could not start: here */
+    for (long t = 1; t < started_n; t++) pthread_join(tid[t], 0);
+    long next = k0;
+    *status = 0;
+    for (long t = 0; t < T; t++) {
+        if (jobs[t].status != 0) *status = 3;
+        if (jobs[t].next > next) next = jobs[t].next;
+    }
+    return next;
 }
 
 /* hypot_le on arrays (tests/sim/test_step_kernel.py checks it against numpy's hypot(a, b) <= t) */

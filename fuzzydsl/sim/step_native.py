@@ -24,7 +24,7 @@ from ..compile.native import NativeUnavailable, _compiler, cache_dir
 SOURCE = Path(__file__).with_name("step_kernel.c")
 # -ffp-contract=off: no fused multiply-add (numpy rounds every product); no sin/cos builtins, so
 # the compiler cannot merge a sin and a cos of one angle into sincos
-FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin-sin", "-fno-builtin-cos"]
+FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-ffp-contract=off", "-fno-builtin-sin", "-fno-builtin-cos"]
 
 _loaded: dict[str, ctypes.CDLL | None] = {}
 
@@ -78,6 +78,8 @@ def load(required: bool = False) -> ctypes.CDLL | None:
             lib.fz_straight.restype = L
             D: Any = ctypes.c_double
             lib.fz_straight.argtypes = [L, D] + [P] * 29
+            lib.fz_sim_set_threads.restype = None
+            lib.fz_sim_set_threads.argtypes = [L]
             lib.fz_sim_hypot_le.restype = None
             lib.fz_sim_hypot_le.argtypes = [L, P, P, P, P]
             lib.fz_sim_run_straight.restype = L

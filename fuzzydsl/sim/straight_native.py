@@ -43,6 +43,7 @@ class StraightKernel:
         self.tuner, self.ang = tuner, ang
         (ti, to), (ai, ao) = t_names, a_names
         self.maps = [i64(ti), i64(to), i64(ai), i64(ao)]
+        self.state: list[npt.NDArray[Any]] = []
 
     def arrays(self, c: BatchStraight, n: int) -> list[int]:
         """Pointers to P, hold and the controller's state arrays, in fz_straight's order; the
@@ -60,6 +61,9 @@ class StraightKernel:
             if a.dtype != dt or not a.flags.c_contiguous or not a.flags.writeable or a.shape != (n,):
                 setattr(obj, name, np.array(np.broadcast_to(a, (n,)), dtype=dt))
         self._hold = np.ascontiguousarray(np.broadcast_to(c.hold, (n,)), dtype=np.bool_)
+        #: the arrays the C writes (a caller that may have to undo a block keeps copies)
+        self.state = [lin.integral, lin.prev, lin.has_prev, lin.tent, pi.integral, pi.prev, pi.has_prev, pi.tent,
+                      c.h0, c.d0, c.started, c.progress]
         return [ptr(self._P), ptr(self._hold), ptr(lin.integral), ptr(lin.prev), ptr(lin.has_prev), ptr(lin.tent),
                 ptr(pi.integral), ptr(pi.prev), ptr(pi.has_prev), ptr(pi.tent),
                 ptr(c.h0), ptr(c.d0), ptr(c.started), ptr(c.progress)]

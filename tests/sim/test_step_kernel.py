@@ -1,7 +1,9 @@
 """The lockstep step in C (sim/step_kernel.c) = the numpy step, bit for bit, and the C table
 interpolation = the table's own: on random runs and tables, not on cases chosen to pass."""
 
+import contextlib
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -297,6 +299,19 @@ def test_hypot_comparison_fast_path_equals_numpy():
     assert np.array_equal(out.astype(bool), np.hypot(a, b) <= t)
 
 
+@contextlib.contextmanager
+def _threads(value: str):
+    old = os.environ.get("FUZZYDSL_SIM_THREADS")
+    os.environ["FUZZYDSL_SIM_THREADS"] = value
+    try:
+        yield
+    finally:
+        if old is None:
+            del os.environ["FUZZYDSL_SIM_THREADS"]
+        else:
+            os.environ["FUZZYDSL_SIM_THREADS"] = old
+
+
 def _three_call(monkeypatch):
     """Switch off the whole-step C loop: the controller then runs by the step's three calls."""
     from fuzzydsl.sim.straight import BatchStraight
@@ -308,8 +323,9 @@ def _three_call(monkeypatch):
 @given(seed=st.integers(0, 2**32 - 1), frame=st.sampled_from(["body", "world"]),
        rpm=st.sampled_from([None, 3000.0, 900.0]),
        accel=st.sampled_from([(0.4, math.pi), (None, math.pi), (0.4, None), (None, None)]),
-       params=st.sampled_from([{}, {"turn_from": 0.5}, {"finish": 0.3, "kp0": 2.0}]))
-def test_whole_step_c_loop_equals_numpy_step(seed, frame, rpm, accel, params):
+       params=st.sampled_from([{}, {"turn_from": 0.5}, {"finish": 0.3, "kp0": 2.0}]),
+       threads=st.sampled_from(["", "1", "2", "3"]))
+def test_whole_step_c_loop_equals_numpy_step(seed, frame, rpm, accel, params, threads):
     # random scenes with obstacles, noise, wheel-radius error (odometry off the true pose),
     # latency, mixed stop rules; and free-space runs that settle
     from fuzzydsl.sim import Pose, Run
@@ -323,8 +339,9 @@ def test_whole_step_c_loop_equals_numpy_step(seed, frame, rpm, accel, params):
     order_b: list = []
     a = simulate_runs(make_batch_controller("straight", params, robot), runs, robot, kernel="numpy",
                       on_finish=lambda i, m: order_a.append((i, m.steps)))
-    b = simulate_runs(make_batch_controller("straight", params, robot), runs, robot,
-                      on_finish=lambda i, m: order_b.append((i, m.steps)))
+    with _threads(threads):  # the C loop's robots split between threads (none: its default)
+        b = simulate_runs(make_batch_controller("straight", params, robot), runs, robot,
+                          on_finish=lambda i, m: order_b.append((i, m.steps)))
     assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
     assert order_a == order_b
 
@@ -356,8 +373,9 @@ def _error(runs, **kw):
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the overflow, in numpy's step
+@pytest.mark.parametrize("threads", ["1", "2"])
 @pytest.mark.parametrize("bad", ["nan_target", "overflow"])
-def test_whole_step_c_loop_fails_as_the_numpy_step_does(bad):
+def test_whole_step_c_loop_fails_as_the_numpy_step_does(bad, threads):
     # a non-finite observation (the C hands the step back) and a finite one whose command is
     # not finite (the C stops at it): the same error, naming the same run and step
     from fuzzydsl.sim import Pose, Run
@@ -370,4 +388,23 @@ def test_whole_step_c_loop_fails_as_the_numpy_step_does(bad):
         runs.insert(3, Run(Pose(1e308, 0, 0), Pose(-1e308, 0.0, 0.0)))
     want = _error(runs, kernel="numpy")
     assert want is not None and ("non-finite command" in want or "NaN" in want)
-    assert _error(runs) == want
+    with _threads(threads):  # two: the threaded block is undone and run again on one thread
+        assert _error(runs) == want
+
+
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_whole_step_c_loop_hands_a_non_finite_observation_to_the_step_by_step_loop(threads):
+    # a run with a NaN target that ends at once (time limit 0): the C refuses its observation,
+    # the step-by-step loop drops it before the controller sees it, and the others carry on;
+    # on two threads the other share's block is undone first
+    from fuzzydsl.sim import Pose, Run, RunConfig
+
+    rng = np.random.default_rng(10)
+    # four runs that end at step 0 among eight: enough for both loops to drop them at once
+    runs = random_runs(rng, 4, 300) + [Run(Pose(1, 1, 0.5), Pose(1, 1, 0.5)) for _ in range(3)]
+    runs.insert(5, Run(Pose(0, 0, 0), Pose(1.0, float("nan"), 0.0), config=RunConfig(max_steps=0)))
+    a = simulate_runs(make_batch_controller("straight", {}), runs, kernel="numpy")
+    with _threads(threads):
+        b = simulate_runs(make_batch_controller("straight", {}), runs)
+    assert a[5][0].reason == "time_limit"
+    assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
