@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import os
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -33,6 +32,7 @@ from .runs import Run, wrap
 from .scene import Scene
 from .sensors import FLOOR_VOLTAGE, IR_HEADINGS, MAX_RANGE_M, N_IR, WEBOTS_DISTANCE_M, WEBOTS_VOLTAGE_V
 from .trajectory import REASONS, Trajectory
+from . import step_native
 
 FloatArray = npt.NDArray[np.float64]
 _STALL_ANGLE = math.radians(0.05)
@@ -43,23 +43,6 @@ S_PEAK_RPM, S_PEAK_ACC, S_PEAK_WACC = 21, 22, 23
 T_COLL, T_CONTACT, T_FINISHED = 1, 2, 4
 #: Steps per call of the whole-step C loop (between two calls: finished runs reported and dropped)
 BLOCK = 64
-#: Robots per thread below which the whole-step C loop stays on one thread
-MIN_PER_THREAD = 512
-
-
-def threads_for(n: int) -> int:
-    """Threads for a whole-step block of n robots: ``FUZZYDSL_SIM_THREADS`` if set (a positive
-    integer; at most n // 2), else the CPUs this process may use (at most 8), one per
-    ``MIN_PER_THREAD`` robots. The results do not depend on it: robots are independent and each
-    thread steps its own rows."""
-    env = os.environ.get("FUZZYDSL_SIM_THREADS", "").strip()
-    if env.isdigit() and int(env) > 0:
-        return max(1, min(int(env), n // 2))
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        cpus = os.cpu_count() or 1
-    return max(1, min(cpus, 8, n // MIN_PER_THREAD))
 
 
 def _ptr(a: npt.NDArray[Any]) -> int:
@@ -168,9 +151,9 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
             status, bad_row, bad_cmd = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(3)
             ctrl_arrays = fused.arrays(controller, n)
             tables = fused.tables()
-            threads = threads_for(n)
             written = [st, ist, queue, *fused.state]
-            start_state = [a.copy() for a in written] if threads > 1 else []
+            threaded = step_native.set_threads(lib) > 1
+            start_state = [a.copy() for a in written] if threaded else []  # to undo a threaded block
 
             def block() -> int:
                 return int(lib.fz_sim_run_straight(
@@ -178,15 +161,15 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
                     _ptr(ray_dir), *(_ptr(a) for a in sc), _ptr(queue), *ctrl_arrays, *tables,
                     _ptr(reason), _ptr(kend), _ptr(status), _ptr(bad_row), _ptr(bad_cmd)))
 
-            lib.fz_sim_set_threads(threads)
             k_next = block()
             if status[0] == 3:
                 # something unusual in a share of the threaded block: undo it, run it on one thread
                 for a, b in zip(written, start_state):
                     np.copyto(a, b)
                 reason.fill(-1)
-                lib.fz_sim_set_threads(1)
+                lib.fz_sim_set_threads(1, 0)
                 k_next = block()
+                step_native.set_threads(lib)
             newly = np.flatnonzero(reason >= 0)
             for j in newly[np.argsort(kend[newly], kind="stable")]:  # in step order, as step by step
                 finish(int(j), int(reason[j]), int(kend[j]))
@@ -211,6 +194,7 @@ def simulate(lib: ctypes.CDLL, controller: BatchController, runs: Sequence[Run],
         ir = np.empty((n, N_IR))
         bump = np.empty(n, dtype=bool)
         reason = np.empty(n, dtype=np.int64)
+        step_native.set_threads(lib)  # per step: another simulation in this process may have changed it
         lib.fz_sim_sense(n, k, g, gi, _ptr(cst), _ptr(icst), _ptr(st), _ptr(ist), _ptr(ray_dir),
                          *(_ptr(a) for a in sc), _ptr(ir), _ptr(bump), _ptr(reason))
         if rec is not None:

@@ -16,6 +16,38 @@
 #include <pthread.h>
 #include <stdint.h>
 
+/* Threads for the per-robot loops below (set by the caller, fz_sim_set_threads): robots are
+ * independent and each thread steps its own contiguous share of rows, so the results do not
+ * depend on the count. */
+static long threads_wanted = 1, share_override = 0;
+/* t threads at most; share > 0: at least that many rows per thread in every loop (tests),
+ * else each loop's own minimum (a share must outweigh starting a thread) */
+void fz_sim_set_threads(long t, long share) { threads_wanted = t < 1 ? 1 : t; share_override = share; }
+static long threads_for(long n, long min_share) {
+    long ms = share_override > 0 ? share_override : min_share;
+    long T = threads_wanted < n / ms ? threads_wanted : n / ms;
+    return T > 16 ? 16 : T < 1 ? 1 : T;
+}
+
+typedef void (*range_fn)(void *arg, long lo, long hi);
+typedef struct { range_fn fn; void *arg; long lo, hi; } share_t;
+static void *share_run(void *p) { share_t *s = (share_t *)p; s->fn(s->arg, s->lo, s->hi); return 0; }
+
+/* fn(arg, lo, hi) over [0, n) in shares of at least min_share rows, one thread each */
+static void parallel_for(long n, long min_share, range_fn fn, void *arg) {
+    long T = threads_for(n, min_share);
+    if (T <= 1) { fn(arg, 0, n); return; }
+    share_t sh[16];
+    pthread_t tid[16];
+    long started = 1;
+    for (long t = 0; t < T; t++) sh[t] = (share_t){fn, arg, n * t / T, n * (t + 1) / T};
+    for (long t = 1; t < T; t++, started++)
+        if (pthread_create(&tid[t], 0, share_run, &sh[t]) != 0) break;
+    fn(arg, sh[0].lo, sh[0].hi);
+    for (long t = started; t < T; t++) fn(arg, sh[t].lo, sh[t].hi);  /* a thread that could not start */
+    for (long t = 1; t < started; t++) pthread_join(tid[t], 0);
+}
+
 /* global doubles G[] */
 enum { G_BODY, G_DT, G_REACH, G_MAXR, G_RPM, G_ALIN, G_AANG, G_STALL, G_FLOOR, G_J = 9, G_F = 18,
        G_HEAD = 27, G_XP = 36 };
@@ -361,6 +393,15 @@ static inline void sense_one(const sim_t *ctx, long i, long k, double *ir, uint8
     }
 }
 
+typedef struct { const sim_t *m; long k; double *ir; uint8_t *bump; int64_t *reason; } sense_args_t;
+static void sense_range(void *p, long lo, long hi) {
+    sense_args_t *a = (sense_args_t *)p;
+    for (long i = lo; i < hi; i++) {
+        double pos_err;
+        sense_one(a->m, i, a->k, a->ir + i * N_IR, a->bump + i, a->reason + i, &pos_err);
+    }
+}
+
 /* Sense at the true pose and check the stop conditions (batch.py steps 1 and 2). Writes ir
  * (n, 9), bump (n), and reason (n): -1 still running (or finished before), else 0 settled,
  * 1 contact, 2 stalled, 3 time limit (the robot is then marked finished). */
@@ -370,10 +411,8 @@ void fz_sim_sense(long n, long k, const double *G, const int64_t *GI, const doub
                   const int64_t *epoly, const double *bounds, const uint8_t *bok,
                   double *ir_out, uint8_t *bump_out, int64_t *reason) {
     sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, 0};
-    for (long i = 0; i < n; i++) {
-        double pos_err;
-        sense_one(&m, i, k, ir_out + i * N_IR, bump_out + i, reason + i, &pos_err);
-    }
+    sense_args_t a = {&m, k, ir_out, bump_out, reason};
+    parallel_for(n, 256, sense_range, &a);
 }
 
 /* One robot's actuation and integration (fz_sim_actuate, below) for its command cmd (3). */
@@ -477,6 +516,12 @@ static inline void actuate_one(const sim_t *ctx, long i, long k, const double *c
     *acc_out = (uint8_t)limited;
 }
 
+typedef struct { const sim_t *m; long k; const double *cmd; uint8_t *sat, *acc; } actuate_args_t;
+static void actuate_range(void *p, long lo, long hi) {
+    actuate_args_t *a = (actuate_args_t *)p;
+    for (long i = lo; i < hi; i++) actuate_one(a->m, i, a->k, a->cmd + 3 * i, a->sat + i, a->acc + i);
+}
+
 /* Actuation, kinematics, limits, metrics of the step and integration (batch.py steps 4 and 5)
  * for the commands cmd (n, 3). Writes sat (n) and acc (n): the wheel limit / the acceleration
  * ramp acted. The executed motor speeds are left in st[S_M..], the true velocity in st[S_VT..]. */
@@ -485,7 +530,8 @@ void fz_sim_actuate(long n, long k, const double *G, const int64_t *GI, const do
                     const double *cmd, const double *circles, const uint8_t *cok, const double *edges,
                     const uint8_t *eok, const int64_t *epoly, uint8_t *sat_out, uint8_t *acc_out) {
     sim_t m = {G, GI, cst, icst, st, (int64_t *)ist, 0, {circles, cok, edges, eok, epoly, 0, 0}, queue};
-    for (long i = 0; i < n; i++) actuate_one(&m, i, k, cmd + 3 * i, sat_out + i, acc_out + i);
+    actuate_args_t a = {&m, k, cmd, sat_out, acc_out};
+    parallel_for(n, 512, actuate_range, &a);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -728,11 +774,20 @@ void fz_ir_remember(long n, long m, double r, double sector, double seen, const 
 }
 
 /* out (n, 9) = max(ir, voltage of the nearest remembered point in each sensor's sector) */
-void fz_ir_recall(long n, long m, double r, double sector, double maxr, const double *x, const double *y,
-                  const double *phi, const double *px, const double *py, const uint8_t *valid, const double *ir,
-                  const double *wxp, const double *wfp, long nwp, double *out) {
+typedef struct {
+    long m; double r, sector, maxr; const double *x, *y, *phi, *px, *py; const uint8_t *valid; const double *ir;
+    const double *wxp, *wfp; long nwp; double *out;
+} recall_args_t;
+static void recall_range(void *p, long lo, long hi) {
+    const recall_args_t *A = (const recall_args_t *)p;
+    const long m = A->m, nwp = A->nwp;
+    const double r = A->r, sector = A->sector, maxr = A->maxr;
+    const double *x = A->x, *y = A->y, *phi = A->phi, *px = A->px, *py = A->py, *ir = A->ir, *wxp = A->wxp;
+    const double *wfp = A->wfp;
+    const uint8_t *valid = A->valid;
+    double *out = A->out;
     const double far2 = (maxr + r) * (maxr + r) * (1.0 + 1e-9);
-    for (long i = 0; i < n; i++) {
+    for (long i = lo; i < hi; i++) {
         double near[N_IR];
         for (int c = 0; c < N_IR; c++) near[c] = INFINITY;
         for (long j = 0; j < m; j++) {
@@ -753,6 +808,13 @@ void fz_ir_recall(long n, long m, double r, double sector, double maxr, const do
             out[i * N_IR + c] = np_max(ir[i * N_IR + c], v);
         }
     }
+}
+
+void fz_ir_recall(long n, long m, double r, double sector, double maxr, const double *x, const double *y,
+                  const double *phi, const double *px, const double *py, const uint8_t *valid, const double *ir,
+                  const double *wxp, const double *wfp, long nwp, double *out) {
+    recall_args_t a = {m, r, sector, maxr, x, y, phi, px, py, valid, ir, wxp, wfp, nwp, out};
+    parallel_for(n, 128, recall_range, &a);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -827,9 +889,6 @@ static void *job_run(void *arg) {
     return 0;
 }
 
-static long threads_wanted = 1;
-/* threads for fz_sim_run_straight's later calls */
-void fz_sim_set_threads(long t) { threads_wanted = t < 1 ? 1 : t; }
 
 long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_t *GI, const double *cst,
                          const int64_t *icst, double *st, int64_t *ist, const double *ray_dir,
@@ -845,12 +904,11 @@ long fz_sim_run_straight(long n, long k0, long k1, const double *G, const int64_
     sim_t m = {G, GI, cst, icst, st, ist, ray_dir, {circles, cok, edges, eok, epoly, bounds, bok}, queue};
     straight_t S = {P, hold, lin_int, lin_prev, lin_has, lin_tent, ang_int, ang_prev, ang_has, ang_tent,
                     h0, d0, started, progress, tuner, tin, tout, ang, ain, aout};
-    if (threads_wanted <= 1 || n < 2 * threads_wanted)
-        return run_straight(&m, &S, 0, n, k0, k1, reason, kend, status, bad_row, bad_cmd);
+    long T = threads_for(n, 512);
+    if (T <= 1) return run_straight(&m, &S, 0, n, k0, k1, reason, kend, status, bad_row, bad_cmd);
     /* robots are independent: contiguous shares, one thread each, every share the whole block.
      * Only a block in which nothing unusual happened counts: any other status is reported as 3
      * (the caller restores the block's start and runs it on one thread, which reports it). */
-    long T = threads_wanted > 16 ? 16 : threads_wanted;
     job_t jobs[16];
     pthread_t tid[16];
     for (long t = 0; t < T; t++) {

@@ -50,6 +50,20 @@ def build() -> Path:
     return lib
 
 
+def set_threads(lib: ctypes.CDLL) -> int:
+    """Threads for the kernel's per-robot loops: ``FUZZYDSL_SIM_THREADS=N`` (a positive integer)
+    gives up to N, each loop starting a thread only for a share of rows that outweighs it
+    (``N,1``: one robot per thread allowed, for tests); unset: one. One is the default because on
+    a shared machine a second thread waits for a core at every step (measured on the 2-core
+    machine at load 4: 2.3 s wall on one thread, 4.5 s on two, for 1,000 obstacle runs). The
+    results do not depend on it: robots are independent and each thread steps its own rows."""
+    env = os.environ.get("FUZZYDSL_SIM_THREADS", "").strip()
+    want, _, share = env.partition(",")
+    t = int(want) if want.isdigit() and int(want) > 0 else 1
+    lib.fz_sim_set_threads(t, int(share) if share.isdigit() and t > 1 else 0)
+    return t
+
+
 def load(required: bool = False) -> ctypes.CDLL | None:
     """The loaded kernel, or None where the numpy step should run (no compiler, or
     ``FUZZYDSL_SIM_KERNEL=numpy``). ``required`` (or ``FUZZYDSL_SIM_KERNEL=c``): raise
@@ -79,7 +93,7 @@ def load(required: bool = False) -> ctypes.CDLL | None:
             D: Any = ctypes.c_double
             lib.fz_straight.argtypes = [L, D] + [P] * 29
             lib.fz_sim_set_threads.restype = None
-            lib.fz_sim_set_threads.argtypes = [L]
+            lib.fz_sim_set_threads.argtypes = [L, L]
             lib.fz_sim_hypot_le.restype = None
             lib.fz_sim_hypot_le.argtypes = [L, P, P, P, P]
             lib.fz_sim_run_straight.restype = L

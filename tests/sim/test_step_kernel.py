@@ -24,6 +24,19 @@ from test_batch import random_runs, same  # noqa: E402
 lib = step_native.load()
 pytestmark = pytest.mark.skipif(lib is None, reason="no C compiler: the numpy step runs")
 
+@contextlib.contextmanager
+def _threads(value: str):
+    old = os.environ.get("FUZZYDSL_SIM_THREADS")
+    os.environ["FUZZYDSL_SIM_THREADS"] = f"{value},1" if value else ""  # one robot per thread allowed
+    try:
+        yield
+    finally:
+        if old is None:
+            del os.environ["FUZZYDSL_SIM_THREADS"]
+        else:
+            os.environ["FUZZYDSL_SIM_THREADS"] = old
+
+
 FIELDS = ("t", "x", "y", "phi", "vx", "vy", "omega", "cmd_vx", "cmd_vy", "cmd_omega", "wheel_rpm", "ir",
           "bumper", "mode", "saturated", "accel_limited")
 
@@ -50,14 +63,15 @@ def test_the_c_step_is_what_simulate_runs_takes_by_default(monkeypatch):
 @given(seed=st.integers(0, 2**32 - 1), name=st.sampled_from(["best", "pi", "straight", "two_fuzzy_pi"]),
        frame=st.sampled_from(["body", "world"]), rpm=st.sampled_from([None, 3000.0, 900.0]),
        accel=st.sampled_from([(0.4, math.pi), (None, math.pi), (0.4, None), (None, None)]),
-       body=st.sampled_from([0.18, 0.2, 0.225]))
-def test_c_step_equals_numpy_step_bit_for_bit(seed, name, frame, rpm, accel, body):
+       body=st.sampled_from([0.18, 0.2, 0.225]), threads=st.sampled_from(["", "2", "3"]))
+def test_c_step_equals_numpy_step_bit_for_bit(seed, name, frame, rpm, accel, body, threads):
     rng = np.random.default_rng(seed)
     runs = random_runs(rng, int(rng.integers(1, 9)), 300)
     params = RobotParams(accel_frame=frame, max_motor_rpm=rpm, max_accel=accel[0], max_angular_accel=accel[1],
                          body_radius=body)
     a = simulate_runs(make_batch_controller(name, {}, params), runs, params, record=True, kernel="numpy")
-    b = simulate_runs(make_batch_controller(name, {}, params), runs, params, record=True, kernel="c")
+    with _threads(threads):  # the C's per-robot loops split between threads
+        b = simulate_runs(make_batch_controller(name, {}, params), runs, params, record=True, kernel="c")
     for (ma, ta), (mb, tb) in zip(a, b):
         assert same(ma, mb), (ma, mb)
         for f in FIELDS:
@@ -204,8 +218,9 @@ class _Seen:
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), points=st.integers(1, 12), n=st.integers(1, 9))
-def test_c_ir_memory_equals_numpy_form_step_by_step(seed, points, n):
+@given(seed=st.integers(0, 2**32 - 1), points=st.integers(1, 12), n=st.integers(1, 9),
+       threads=st.sampled_from(["", "2", "4"]))
+def test_c_ir_memory_equals_numpy_form_step_by_step(seed, points, n, threads):
     from fuzzydsl.sim.batch_api import BatchObservation
     from fuzzydsl.sim.ir_memory import SEEN_VOLTAGE, BatchIRMemory
 
@@ -223,7 +238,10 @@ def test_c_ir_memory_equals_numpy_form_step_by_step(seed, points, n):
         ir = np.where(rng.random((n, 9)) < 0.5, rng.uniform(0.25, 3.1, (n, 9)), ir)
         obs = BatchObservation(k, k * 0.05, 0.05, x.copy(), y.copy(), phi.copy(), x, y, phi, ir,
                                np.zeros(n, bool), np.zeros((n, 3)))
-        c(obs)
+        with _threads(threads):
+            step_native.set_threads(lib)
+            c(obs)
+        step_native.set_threads(lib)
         ref(obs)
         assert identical(c.inner.ir, ref.inner.ir), k
         for f in ("px", "py", "valid", "slot"):
@@ -297,19 +315,6 @@ def test_hypot_comparison_fast_path_equals_numpy():
     out = np.empty(a.shape[0], dtype=np.uint8)
     lib.fz_sim_hypot_le(a.shape[0], a.ctypes.data, b.ctypes.data, t.ctypes.data, out.ctypes.data)
     assert np.array_equal(out.astype(bool), np.hypot(a, b) <= t)
-
-
-@contextlib.contextmanager
-def _threads(value: str):
-    old = os.environ.get("FUZZYDSL_SIM_THREADS")
-    os.environ["FUZZYDSL_SIM_THREADS"] = value
-    try:
-        yield
-    finally:
-        if old is None:
-            del os.environ["FUZZYDSL_SIM_THREADS"]
-        else:
-            os.environ["FUZZYDSL_SIM_THREADS"] = old
 
 
 def _three_call(monkeypatch):
