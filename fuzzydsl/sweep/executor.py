@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-import os
 import signal
 from typing import Any, Callable, Iterator
 
@@ -50,8 +49,6 @@ def _run_chunk_args(a: tuple[SweepSpec, int, list[int]]) -> list[Row]:
 
 def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # the processes already share the CPUs: one thread each for the simulator's C loop
-    os.environ.setdefault("FUZZYDSL_SIM_THREADS", "1")
 
 
 def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
