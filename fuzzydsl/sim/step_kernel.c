@@ -787,19 +787,42 @@ static void recall_range(void *p, long lo, long hi) {
     const uint8_t *valid = A->valid;
     double *out = A->out;
     const double far2 = (maxr + r) * (maxr + r) * (1.0 + 1e-9);
+    /* the sectors' borders (c + 1/2)·sector as unit vectors in the robot frame */
+    double bx[N_IR], by[N_IR];
+    for (int c = 0; c < N_IR; c++) { bx[c] = cos((c + 0.5) * sector); by[c] = sin((c + 0.5) * sector); }
     for (long i = lo; i < hi; i++) {
         double near[N_IR];
         for (int c = 0; c < N_IR; c++) near[c] = INFINITY;
+        const double cp = cos(phi[i]), sp = sin(phi[i]);
         for (long j = 0; j < m; j++) {
             /* A point that is not valid, or no nearer than the sensors' range (maxr) to the body,
              * gives the floor voltage, as no point does: skipped. Its distance is bounded first
              * without hypot (the margin covers the rounding of the squares). NaN is never skipped. */
             if (!valid[i * m + j]) continue;
             double dx = px[i * m + j] - x[i], dy = py[i * m + j] - y[i];
-            if (dx * dx + dy * dy > far2) continue;
+            double s2 = dx * dx + dy * dy;
+            if (s2 > far2) continue;
+            /* The sector, rint((atan2(dy, dx) - phi) / sector) mod 9, without atan2 where that is
+             * certain: the point turned into the robot frame lies strictly between two borders
+             * (cross products, each more than 1e-12 rad from the border; the numpy form's
+             * rounding moves the angle by ~1e-15 rad). Else, or NaN, inf, the robot's own
+             * centre: atan2 as the numpy form. */
+            double rx = cp * dx + sp * dy, ry = cp * dy - sp * dx;
+            double tol = 1e-12 * (fabs(rx) + fabs(ry));
+            int64_t sec = -1;
+            double lo_side = bx[N_IR - 1] * ry - by[N_IR - 1] * rx;  /* border below sector 0 */
+            for (int c = 0; c < N_IR; c++) {
+                double hi_side = bx[c] * ry - by[c] * rx;
+                if (lo_side > tol && hi_side < -tol) { sec = c; break; }
+                lo_side = hi_side;
+            }
+            if (sec < 0) sec = np_imod(np_to_i64(rint((atan2(dy, dx) - phi[i]) / sector)), N_IR);
+            /* a point that cannot be nearer than its sector's nearest so far changes nothing
+             * (np_min keeps the first on a tie: the same value) */
+            double nb = near[sec] + r;
+            if (nb >= 1e-100 && nb < 1e150 && s2 >= nb * nb * (1.0 + 1e-9)) continue;
             double gap = hypot(dx, dy) - r;
             if (gap >= maxr) continue;
-            int64_t sec = np_imod(np_to_i64(rint((atan2(dy, dx) - phi[i]) / sector)), N_IR);
             near[sec] = np_min(near[sec], gap);  /* the other sectors' minima meet inf: unchanged */
         }
         for (int c = 0; c < N_IR; c++) {

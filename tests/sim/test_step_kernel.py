@@ -413,3 +413,35 @@ def test_whole_step_c_loop_hands_a_non_finite_observation_to_the_step_by_step_lo
         b = simulate_runs(make_batch_controller("straight", {}), runs)
     assert a[5][0].reason == "time_limit"
     assert all(same(ma, mb) for (ma, _), (mb, _) in zip(a, b))
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), points=st.integers(1, 48))
+def test_c_ir_recall_on_sector_borders_equals_numpy(seed, points):
+    # remembered points exactly on, and within a few ulps to micro-radians of, the sector borders
+    # (where the C's sector test hands over to atan2), at the robot's centre, inside the body,
+    # at the range limit; repeated distances (ties of the nearest)
+    from fuzzydsl.sim.batch_api import BatchObservation
+    from fuzzydsl.sim.ir_memory import _SECTOR, BatchIRMemory
+    from fuzzydsl.sim.sensors import MAX_RANGE_M
+
+    rng = np.random.default_rng(seed)
+    n = 6
+    c, ref = BatchIRMemory(_Seen(), 0.18, points), BatchIRMemory(_Seen(), 0.18, points)
+    ref.native = None
+    c.reset(n)
+    ref.reset(n)
+    x, y, phi = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-math.pi, math.pi, n)
+    phi[0] = 0.0
+    border = (rng.integers(-9, 10, (n, points)) + 0.5) * _SECTOR + phi[:, None]
+    off = rng.choice([0.0, 1e-16, -1e-16, 1e-13, -1e-13, 1e-11, -1e-11, 1e-6, 0.3], (n, points))
+    ang = border + off
+    dist = rng.choice([0.0, 0.05, 0.18, 0.3, 0.18 + MAX_RANGE_M, 0.58, 0.6], (n, points))
+    dist = np.where(rng.random((n, points)) < 0.5, rng.uniform(0, 0.7, (n, points)), dist)
+    for m in (c, ref):
+        m.px[:] = x[:, None] + dist * np.cos(ang)
+        m.py[:] = y[:, None] + dist * np.sin(ang)
+        m.valid[:] = rng.random((n, points)) < 0.9 if m is c else c.valid
+    ir = np.full((n, 9), 0.3)
+    obs = BatchObservation(0, 0.0, 0.05, x, y, phi, x, y, phi, ir, np.zeros(n, bool), np.zeros((n, 3)))
+    assert identical(c._recall_c(obs, ir), np.maximum(ir, ref.recalled(obs)))
