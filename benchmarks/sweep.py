@@ -10,7 +10,9 @@ its step in C (the default where a C compiler exists) and in numpy; the one-run 
 lockstep loop with a batch of one on the same K runs (what ``fuzzyc simulate --batched`` does,
 bit for bit the batch's numbers). Prints robot-steps/s and the ratios, by the wall clock and by
 this process's CPU time: the machine is shared, and the load average (printed before and after)
-inflates the wall clock, not the CPU time. Building the controller (compiling its rule bases
+inflates the wall clock, not the CPU time. For ``straight`` the "C step" is whole steps in C
+(sensing, controller, actuation: ``fz_sim_run_straight``); ``best``'s controller stays in Python
+around its rule bases, with its IR memory in C. Building the controller (compiling its rule bases
 into lookup tables, once per process) is timed apart and counted in the "whole sweep" time.
 """
 
@@ -103,7 +105,8 @@ def main() -> None:
     a = ap.parse_args()
     rng = np.random.default_rng(2026)
     print(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} cores; "
-          f"step kernel: {'C' if step_native.load() is not None else 'numpy (no C compiler)'}")
+          f"step kernel: {'C' if step_native.load() is not None else 'numpy (no C compiler)'}; "
+          f"C threads: {os.environ.get('FUZZYDSL_SIM_THREADS') or '1 (FUZZYDSL_SIM_THREADS unset)'}")
     measure(a.controller, free_runs(a.runs, rng), a.single)
     scenes = obstacle_runs(a.obstacle_runs, rng)
     measure("best", scenes, a.single)  # avoidance rules on the engine
