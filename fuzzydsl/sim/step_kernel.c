@@ -278,9 +278,15 @@ static double segment_clearance(const scene_t *s, long i, long C, long E, double
 
 /* True only if no ray from (ox, oy) can give a finite distance in raycast: the robot has no
  * valid polygon edge (a near-parallel edge's t is too ill-conditioned to bound) and each valid
- * circle lies farther than max_range from the origin, with a margin far above the rounding of
- * t0 = -b - sqrt(b^2 - c) (about 1e-8 m at worst). NaN or a negative radius: false. */
-static int out_of_range(const scene_t *s, long i, long C, long E, double ox, double oy, double max_range) {
+ * circle either lies farther than max_range from the origin, with a margin far above the
+ * rounding of t0 = -b - sqrt(b^2 - c) (about 1e-8 m at worst), or lies outside the cone of the
+ * rays: the origin outside the circle and the angle between the axis (ux, uy) and the centre
+ * more than the cone's half-width plus the circle's half-angle plus 1e-6 rad (ch, sh: cos and
+ * sin of the half-width plus that margin, which is far above the rounding of the rays'
+ * directions and of b^2 - c, so such a ray's disc is negative). NaN or a negative radius:
+ * false. */
+static int out_of_range(const scene_t *s, long i, long C, long E, double ox, double oy, double max_range,
+                        double ux, double uy, double ch, double sh) {
     const uint8_t *eok = s->eok + i * E;
     for (long j = 0; j < E; j++) if (eok[j]) return 0;
     const double *c = s->circles + i * C * 3;
@@ -288,8 +294,15 @@ static int out_of_range(const scene_t *s, long i, long C, long E, double ox, dou
     for (long j = 0; j < C; j++) {
         if (!ok[j]) continue;
         double rad = c[3 * j + 2], dx = ox - c[3 * j], dy = oy - c[3 * j + 1];
-        double lim = max_range + rad + 1e-6;
-        if (!(rad >= 0.0) || !(dx * dx + dy * dy > lim * lim)) return 0;
+        double lim = max_range + rad + 1e-6, q2 = dx * dx + dy * dy;
+        if (!(rad >= 0.0)) return 0;
+        if (q2 > lim * lim) continue;
+        /* outside the cone: cos(angle to the centre) < cos(half-width + half-angle + margin),
+         * i.e. dot < ch * sqrt(q2 - rad^2) - sh * rad (times |q|); q = centre - origin */
+        if (!(ch > 0.0) || !(q2 > rad * rad * (1.0 + 1e-9))) return 0;
+        double dot = -(dx * ux + dy * uy);
+        double bound = ch * sqrt(q2 - rad * rad) - sh * rad;
+        if (!(dot < bound - 1e-12 * sqrt(q2))) return 0;
     }
     return 1;
 }
@@ -346,13 +359,19 @@ static inline void sense_one(const sim_t *ctx, long i, long k, double *ir, uint8
     const double x = S[S_X], y = S[S_Y], phi = S[S_PHI];
     if (B && near(&s, i, B, x, y, reach)) {
         const double *rd = ray_dir + i * N_IR * R;
+        /* the cone's half-width: the largest ray offset from its sensor's axis */
+        double hw = 0.0;
+        for (int c = 0; c < N_IR; c++)
+            for (long r = 0; r < R; r++) hw = np_max(hw, fabs(rd[c * R + r] - head[c]));
+        const double ch = cos(hw + 1e-6), sh = sin(hw + 1e-6);
         for (int c = 0; c < N_IR; c++) {
             double a_ax = head[c] + phi;
-            double ox = x + body * cos(a_ax), oy = y + body * sin(a_ax);
+            double ux = cos(a_ax), uy = sin(a_ax);
+            double ox = x + body * ux, oy = y + body * uy;
             double dmin = INFINITY;
             /* every ray of this sensor would give inf: its direction (a cos and a sin per
              * ray, most of the sensing time) is not needed */
-            if (!out_of_range(&s, i, C, E, ox, oy, maxr))
+            if (!out_of_range(&s, i, C, E, ox, oy, maxr, ux, uy, ch, sh))
             for (long r = 0; r < R; r++) {
                 double a_r = rd[c * R + r] + phi;
                 double d = raycast(&s, i, C, E, ox, oy, cos(a_r), sin(a_r), maxr);

@@ -269,9 +269,10 @@ def test_runs_with_the_c_ir_memory_equal_runs_with_the_numpy_one():
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_c_sensing_equals_numpy_with_obstacles_at_the_edge_of_range(seed):
-    # The C skips the rays of a sensor whose obstacles all lie beyond its range: circles placed
-    # around the range limit (within microns to millimetres of it, either side) by a robot
-    # that turns on the spot, so every sensor sweeps past them.
+    # The C skips the rays of a sensor whose obstacles all lie beyond its range or outside its
+    # cone of rays: circles placed around the range limit (within microns to millimetres of
+    # it, either side) and within range, by a robot that turns on the spot, so every sensor's
+    # cone sweeps past them.
     from fuzzydsl.sim import Pose, Run, RunConfig, SensorModel
     from fuzzydsl.sim.sensors import MAX_RANGE_M
     from fuzzydsl.sim.world import Circle, World
@@ -283,6 +284,8 @@ def test_c_sensing_equals_numpy_with_obstacles_at_the_edge_of_range(seed):
         for _ in range(int(rng.integers(1, 4))):
             rad, b = rng.uniform(0.02, 0.2), rng.uniform(-math.pi, math.pi)
             dist = 0.18 + MAX_RANGE_M + rad + rng.choice([-1, 1]) * 10.0 ** rng.uniform(-7, -2.5)
+            if rng.random() < 0.5:  # well within range: the cones sweep past it (their edges)
+                dist = rng.uniform(0.18 + rad + 0.01, 0.18 + MAX_RANGE_M)
             obst.append(Circle(dist * math.cos(b), dist * math.sin(b), rad))
         runs.append(Run(Pose(0, 0, 0), Pose(0, 0, rng.uniform(-3, 3)), World(tuple(obst)), RunConfig(max_steps=120),
                         SensorModel(rays=int(rng.integers(1, 6)), aperture=math.radians(rng.uniform(0, 20)))))
