@@ -24,7 +24,7 @@ from ..compile.native import NativeUnavailable, _compiler, cache_dir
 SOURCE = Path(__file__).with_name("step_kernel.c")
 # -ffp-contract=off: no fused multiply-add (numpy rounds every product); no sin/cos builtins, so
 # the compiler cannot merge a sin and a cos of one angle into sincos
-FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin-sin", "-fno-builtin-cos"]
+FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-ffp-contract=off", "-fno-builtin-sin", "-fno-builtin-cos"]
 
 _loaded: dict[str, ctypes.CDLL | None] = {}
 
@@ -48,6 +48,20 @@ def build() -> Path:
             raise NativeUnavailable(f"the C compiler failed on {SOURCE.name}: {(r.stderr or r.stdout).strip()[:2000]}")
         os.replace(out, lib)  # atomic: a concurrent builder sees the whole library or none
     return lib
+
+
+def set_threads(lib: ctypes.CDLL) -> int:
+    """Threads for the kernel's per-robot loops: ``FUZZYDSL_SIM_THREADS=N`` (a positive integer)
+    gives up to N, each loop starting a thread only for a share of rows that outweighs it
+    (``N,1``: one robot per thread allowed, for tests); unset: one. One is the default because on
+    a shared machine a second thread waits for a core at every step (measured on the 2-core
+    machine at load 4: 2.3 s wall on one thread, 4.5 s on two, for 1,000 obstacle runs). The
+    results do not depend on it: robots are independent and each thread steps its own rows."""
+    env = os.environ.get("FUZZYDSL_SIM_THREADS", "").strip()
+    want, _, share = env.partition(",")
+    t = int(want) if want.isdigit() and int(want) > 0 else 1
+    lib.fz_sim_set_threads(t, int(share) if share.isdigit() and t > 1 else 0)
+    return t
 
 
 def load(required: bool = False) -> ctypes.CDLL | None:
@@ -78,5 +92,15 @@ def load(required: bool = False) -> ctypes.CDLL | None:
             lib.fz_straight.restype = L
             D: Any = ctypes.c_double
             lib.fz_straight.argtypes = [L, D] + [P] * 29
+            lib.fz_sim_set_threads.restype = None
+            lib.fz_sim_set_threads.argtypes = [L, L]
+            lib.fz_sim_hypot_le.restype = None
+            lib.fz_sim_hypot_le.argtypes = [L, P, P, P, P]
+            lib.fz_sim_run_straight.restype = L
+            lib.fz_sim_run_straight.argtypes = [L, L, L] + [P] * 40
+            lib.fz_ir_remember.restype = None
+            lib.fz_ir_remember.argtypes = [L, L, D, D, D] + [P] * 10 + [L]
+            lib.fz_ir_recall.restype = None
+            lib.fz_ir_recall.argtypes = [L, L, D, D, D] + [P] * 9 + [L, P]
         _loaded[mode] = lib
     return _loaded[mode]
