@@ -11,8 +11,8 @@ is amortised): exact mode in double and float, lut mode in double and float (the
 ``fuzzyc compile``). Beside exact double, in the same run: the baseline (the C that
 ``codegen/`` held at ``--baseline`` REF, the commit before the sparse firing; skipped without
 git), the same generator with ``firing="dense"`` (every rule strength written out), and, for
-Table 1, the hand-written limit kernel ``benchmarks/limits/fuzzy_pi_limit.c`` (checked against
-the engine before it is timed). The machine's load (``os.getloadavg``) is printed before and
+Table 1 and the avoidance base, the hand-written limit kernels ``benchmarks/limits/*_limit.c``
+(checked against the engine before they are timed). The machine's load (``os.getloadavg``) is printed before and
 after: on a shared machine compare the ratios of one run, not the absolute numbers. Points are uniform over each input's range (fixed seed); for a table
 larger than 2 MiB, C lut is also timed on a random walk (the locality of a control loop). Every
 number is
@@ -48,7 +48,8 @@ from fuzzydsl.compile.lut_firing import FiringTable, compile_firing  # noqa: E40
 
 SYSTEMS = ["rules/fuzzy_pi.fz", "rules/avoidance.fz"]
 BASELINE = "75fabc0"  # main before the sparse firing (issue 19): its codegen/ is the baseline
-LIMITS = {"fuzzy_pi": ROOT / "benchmarks" / "limits" / "fuzzy_pi_limit.c"}
+LIMITS = {"fuzzy_pi": ROOT / "benchmarks" / "limits" / "fuzzy_pi_limit.c",
+          "avoidance": ROOT / "benchmarks" / "limits" / "avoidance_limit.c"}
 CFLAGS = ["-std=c99", "-O2", "-shared", "-fPIC"]
 
 
@@ -233,8 +234,9 @@ def side_by_side(system: fuzzydsl.System, cname: str, ours: Callable[..., object
                     build_files(dense, work / f"{cname}-dense", cc, entry)))
     limit = LIMITS.get(system.name)
     if limit is not None:
-        fn = build_files({"limit.c": limit.read_text(encoding="utf-8")}, work / f"{cname}-limit",
-                         cc, "fz_limit_eval_batch")
+        files = {"limit.c": limit.read_text(encoding="utf-8")}
+        files.update({h.name: h.read_text(encoding="utf-8") for h in limit.parent.glob("*.h")})
+        fn = build_files(files, work / f"{cname}-limit", cc, "fz_limit_eval_batch")
         kernels.append(("C exact, double, hand-written limit", fn))
     Y = np.empty((n, len(system.outputs)))
     m = min(n, 20_000)

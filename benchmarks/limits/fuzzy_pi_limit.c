@@ -31,23 +31,7 @@ static void degrees(double x, int *k, double *lo, double *hi)
     *hi = u;
 }
 
-/* centroid of max_t min(h_t, tri_t) for 7 triangles peaking at low + t s */
-static double centroid(const double *h, double low, double s)
-{
-    double area = 0.0, mom = 0.0;
-    int t;
-    for (t = 0; t < 6; t++) {
-        const double a = h[t], b = h[t + 1];
-        double m = a < b ? a : b, A, U;
-        m = m < 0.5 ? m : 0.5;
-        A = (a - 0.5 * a * a) + (b - 0.5 * b * b) - (m - m * m);
-        U = (0.5 * a * (1.0 - a) * (1.0 - a) + 1.0 / 6.0 - (0.5 * (1.0 - a) * (1.0 - a) - (1.0 - a) * (1.0 - a) * (1.0 - a) / 3.0))
-            + (b * b * b / 3.0 + 0.5 * b * (1.0 - b * b)) - 0.5 * (m - m * m);
-        area += A;
-        mom += (low + t * s) * A + s * U;
-    }
-    return area > 0.0 ? mom / area : 0.0;
-}
+#include "partition_centroid.h"
 
 void fz_limit_eval_batch(const fz_limit_in *in, fz_limit_out *out, long n)
 {
@@ -69,7 +53,7 @@ void fz_limit_eval_batch(const fz_limit_in *in, fz_limit_out *out, long n)
                 hi_[q] = w > hi_[q] ? w : hi_[q];
             }
         }
-        out[i].dKp = centroid(hp, -0.3, 0.1);
-        out[i].dKi = centroid(hi_, -0.06, 0.02);
+        out[i].dKp = centroid(hp, 7, -0.3, 0.1);
+        out[i].dKi = centroid(hi_, 7, -0.06, 0.02);
     }
 }
