@@ -59,14 +59,11 @@ def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
 def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chunk_size: int = 0,
             on_rows: Callable[[list[Row]], None] | None = None) -> Iterator[list[Row]]:
     """Yield row lists as chunks finish (in any order)."""
-    n = total_runs(spec)
-    if chunk_size <= 0:
-        par = max(1, workers) if not scheduler else 16
-        chunk_size = max(1, min(2000, math.ceil(n / (4 * par))))
-    todo = chunks(spec, chunk_size)
     if scheduler:
-        yield from _dask(spec, todo, scheduler)
-    elif workers > 1:
+        yield from _dask(spec, scheduler, chunk_size)
+        return
+    todo = chunks(spec, chunk_size if chunk_size > 0 else auto_chunk(spec, workers))
+    if workers > 1:
         # multiprocessing.Pool rather than concurrent.futures: on Ctrl-C the parent must be able
         # to stop the workers at once (terminate), and the workers ignore SIGINT so that the
         # parent alone decides (it keeps the finished rows).
@@ -85,12 +82,23 @@ def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chu
             yield run_chunk(spec, c, idx)
 
 
-def _dask(spec: SweepSpec, todo: list[Chunk], address: str) -> Iterator[list[Row]]:
+def auto_chunk(spec: SweepSpec, parallel: int) -> int:
+    """Runs per chunk: about four chunks per worker and controller (so that a slow chunk does
+    not leave the others idle at the end), as large as that allows, since a batch of runs
+    advances in lockstep and per-step costs are shared by the whole batch."""
+    return max(1, min(2000, math.ceil(total_runs(spec) / (4 * max(1, parallel)))))
+
+
+def _dask(spec: SweepSpec, address: str, chunk_size: int) -> Iterator[list[Row]]:
     try:
         from distributed import Client, as_completed as dask_completed
     except ImportError:
         raise RuntimeError("--scheduler needs dask.distributed: pip install 'fuzzydsl[distributed]'") from None
     with Client(address, timeout="10s") as client:  # type: ignore[no-untyped-call]
+        if chunk_size <= 0:  # the cluster's own size: its worker threads
+            threads = sum(client.nthreads().values())
+            chunk_size = auto_chunk(spec, threads)
+        todo = chunks(spec, chunk_size)
         futs = [client.submit(run_chunk, spec, c, idx, pure=False, retries=3) for c, idx in todo]
         try:
             for f in dask_completed(futs):  # type: ignore[no-untyped-call]
