@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import signal
+import threading
 from typing import Any, Callable, Iterator
 
 from ..sim.batch import simulate_runs
@@ -51,6 +52,20 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _pool(workers: int) -> Any:
+    """A spawn pool whose workers ignore SIGINT from their first instruction: an ignored signal
+    stays ignored across exec, and Python keeps it so, whereas the initializer runs only once
+    a worker has imported everything, and a Ctrl-C during that start printed a worker's
+    KeyboardInterrupt traceback."""
+    main = threading.current_thread() is threading.main_thread()  # signal() needs the main one
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        return multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_sigint)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+
+
 def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
     n = total_runs(spec)
     return [(c, list(range(a, min(a + size, n)))) for c in range(len(spec.controllers)) for a in range(0, n, size)]
@@ -67,7 +82,7 @@ def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chu
         # multiprocessing.Pool rather than concurrent.futures: on Ctrl-C the parent must be able
         # to stop the workers at once (terminate), and the workers ignore SIGINT so that the
         # parent alone decides (it keeps the finished rows).
-        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_sigint)
+        pool = _pool(workers)
         try:
             for rows in pool.imap_unordered(_run_chunk_args, [(spec, c, idx) for c, idx in todo]):
                 yield rows
