@@ -11,8 +11,10 @@ is amortised): exact mode in double and float, lut mode in double and float (the
 ``fuzzyc compile``). Beside exact double, in the same run: the baseline (the C that
 ``codegen/`` held at ``--baseline`` REF, the commit before the sparse firing; skipped without
 git), the same generator with ``firing="dense"`` (every rule strength written out), and, for
-Table 1 and the avoidance base, the hand-written limit kernels ``benchmarks/limits/*_limit.c``
-(checked against the engine before they are timed). The machine's load (``os.getloadavg``) is printed before and
+Table 1 and the avoidance base, the hand-written kernels ``benchmarks/limits/*_limit.c``
+(checked against the engine before they are timed): a limit where it is faster than ours
+(Table 1); where it is slower (avoidance, 1.26x here), a kernel written by hand from what is
+known of the system that the generator already beats. The machine's load (``os.getloadavg``) is printed before and
 after: on a shared machine compare the ratios of one run, not the absolute numbers. Points are uniform over each input's range (fixed seed); for a table
 larger than 2 MiB, C lut is also timed on a random walk (the locality of a control loop). Every
 number is
@@ -237,7 +239,7 @@ def side_by_side(system: fuzzydsl.System, cname: str, ours: Callable[..., object
         files = {"limit.c": limit.read_text(encoding="utf-8")}
         files.update({h.name: h.read_text(encoding="utf-8") for h in limit.parent.glob("*.h")})
         fn = build_files(files, work / f"{cname}-limit", cc, "fz_limit_eval_batch")
-        kernels.append(("C exact, double, hand-written limit", fn))
+        kernels.append(("C exact, double, hand-written kernel", fn))
     Y = np.empty((n, len(system.outputs)))
     m = min(n, 20_000)
     want = engine.evaluate({v.name: X[:m, i] for i, v in enumerate(system.inputs)})  # type: ignore[attr-defined]

@@ -1,5 +1,6 @@
-/* A hand-written kernel for rules/avoidance.fz (the paper's section 5, 25 rules): the limit the
- * generated C is measured against in benchmarks/compile.py. It uses everything known about
+/* A hand-written kernel for rules/avoidance.fz (the paper's section 5, 25 rules), timed beside
+ * the generated C in benchmarks/compile.py. It is not a limit: it measured 1.26x slower than
+ * the generated code on this machine, and shows what a direct hand translation costs. It uses everything known about
  * this one system: the five inputs share one Ruspini partition (Far, Middle, Close with
  * breakpoints 0.5, 0.9, 1.3 V), so each input costs two clamped ramps and Middle = 1 - Far -
  * Close; the rules are written out with min/max; the three outputs are uniform partitions of
