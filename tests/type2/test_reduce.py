@@ -66,9 +66,8 @@ def interval_sets(draw: st.DrawFn) -> tuple[list[float], list[float], list[float
     return x, lo, hi
 
 
-@settings(max_examples=300, deadline=None)
-@given(interval_sets())
-def test_every_method_is_the_exhaustive_optimum(case: tuple[list[float], list[float], list[float]]) -> None:
+def _every_method_reaches_the_exhaustive_optimum(
+        case: tuple[list[float], list[float], list[float]]) -> None:
     x, lo, hi = case
     if not any(h > 0 for h in hi):
         return
@@ -79,6 +78,12 @@ def test_every_method_is_the_exhaustive_optimum(case: tuple[list[float], list[fl
         assert ok[0]
         assert abs(yl[0] - want_l) <= 1e-12 * scale, (method, yl[0], want_l)
         assert abs(yr[0] - want_r) <= 1e-12 * scale, (method, yr[0], want_r)
+
+
+@settings(max_examples=300, deadline=None)
+@given(interval_sets())
+def test_every_method_is_the_exhaustive_optimum(case: tuple[list[float], list[float], list[float]]) -> None:
+    _every_method_reaches_the_exhaustive_optimum(case)
 
 
 def test_columns_are_independent_and_unsorted_points_are_sorted() -> None:
@@ -129,13 +134,4 @@ def extreme_interval_sets(draw: st.DrawFn) -> tuple[list[float], list[float], li
 @given(extreme_interval_sets())
 def test_every_method_is_the_exhaustive_optimum_at_every_magnitude(
         case: tuple[list[float], list[float], list[float]]) -> None:
-    x, lo, hi = case
-    if not any(h > 0 for h in hi):
-        return
-    want_l, want_r = exhaustive(x, lo, hi)
-    scale = max(1.0, max(abs(v) for v in x))
-    for method in METHOD_NAMES:
-        yl, yr, ok = reduce(np.array(x), np.array(lo)[:, None], np.array(hi)[:, None], method)
-        assert ok[0]
-        assert abs(yl[0] - want_l) <= 1e-12 * scale, (method, yl[0], want_l)
-        assert abs(yr[0] - want_r) <= 1e-12 * scale, (method, yr[0], want_r)
+    _every_method_reaches_the_exhaustive_optimum(case)
