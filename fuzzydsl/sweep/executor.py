@@ -66,6 +66,31 @@ def _pool(workers: int) -> Any:
             signal.signal(signal.SIGINT, previous)
 
 
+def _interruptible(results: Any) -> Iterator[list[Row]]:
+    """The pool's results, with Ctrl-C raised as KeyboardInterrupt here, between two short
+    waits, rather than wherever the main thread happens to be: raised inside the pool's
+    condition variable it can leave a lock half-released, and the sweep then ended with
+    "release unlocked lock" (exit 2) instead of keeping its rows (seen in CI)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield from results
+        return
+    pressed: list[bool] = []
+    previous = signal.signal(signal.SIGINT, lambda *_: pressed.append(True))
+    try:
+        while True:
+            if pressed:
+                raise KeyboardInterrupt
+            try:
+                rows = results.next(timeout=0.1)
+            except multiprocessing.TimeoutError:
+                continue
+            except StopIteration:
+                return
+            yield rows
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def chunks(spec: SweepSpec, size: int) -> list[Chunk]:
     n = total_runs(spec)
     return [(c, list(range(a, min(a + size, n)))) for c in range(len(spec.controllers)) for a in range(0, n, size)]
@@ -84,8 +109,8 @@ def execute(spec: SweepSpec, workers: int = 0, scheduler: str | None = None, chu
         # parent alone decides (it keeps the finished rows).
         pool = _pool(workers)
         try:
-            for rows in pool.imap_unordered(_run_chunk_args, [(spec, c, idx) for c, idx in todo]):
-                yield rows
+            yield from _interruptible(pool.imap_unordered(_run_chunk_args,
+                                                          [(spec, c, idx) for c, idx in todo]))
             pool.close()
         except BaseException:
             pool.terminate()
