@@ -99,9 +99,12 @@ class BatchIRMemory:
 
     def __call__(self, obs: BatchObservation) -> Out:
         self.remember(obs)
-        if self.valid.any():
+        has: BoolArray = np.any(self.valid, axis=1)
+        if has.any():
             ir = self._recall_c(obs, obs.ir) if self.native is not None else np.maximum(obs.ir, self.recalled(obs))
-            obs = _with_ir(obs, ir)
+            # only the runs that remember something: a run without hits keeps its raw readings
+            # whatever the rest of the batch holds (max with the floor would lift its noise)
+            obs = _with_ir(obs, np.where(has[:, None], ir, obs.ir))
         return self.inner(obs)
 
 

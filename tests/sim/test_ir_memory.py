@@ -93,3 +93,33 @@ def test_without_hits_nothing_changes() -> None:
     mem = BatchIRMemory(Spy(), R)
     mem.reset(1)
     assert np.all(observe(mem, World(()), 0.0, 0.0, 0.0) == FLOOR_VOLTAGE)
+
+
+@settings(max_examples=40, deadline=None)
+@given(readings=st.lists(st.lists(st.floats(0.25, 2.0), min_size=9, max_size=9), min_size=2, max_size=6),
+       poses=st.lists(poses, min_size=6, max_size=6))
+def test_a_run_reads_the_same_in_any_batch(readings: list, poses: list) -> None:
+    """Each run's augmented voltages equal what it gets alone: noisy readings below the floor
+    (0.25 V here) stay as they are in a run that remembers nothing, whatever the other runs
+    of the batch remember."""
+    n = len(readings)
+    ir = np.array(readings)
+    xs, ys, ph = (np.array([p[i] for p in poses[:n]]) for i in range(3))
+
+    def period(mem: BatchIRMemory, rows: slice) -> np.ndarray:
+        k = rows.stop - rows.start
+        a = np.asarray
+        mem(BatchObservation(0, 0.0, 0.05, a(xs[rows]), a(ys[rows]), a(ph[rows]), np.full(k, 5.0),
+                             np.zeros(k), np.zeros(k), ir[rows], np.zeros(k, dtype=bool),
+                             np.zeros((k, 3))))
+        spy = mem.inner
+        assert isinstance(spy, Spy)
+        return spy.seen[-1]
+
+    batch = BatchIRMemory(Spy(), R)
+    batch.reset(n)
+    together = period(batch, slice(0, n))
+    for j in range(n):
+        alone = BatchIRMemory(Spy(), R)
+        alone.reset(1)
+        np.testing.assert_array_equal(period(alone, slice(j, j + 1))[0], together[j])
