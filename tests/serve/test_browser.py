@@ -142,6 +142,11 @@ def test_edit_probe_and_save_in_chromium(server: tuple[str, Path], browser: obje
     other.click("#save")
     other.wait_for_function("document.getElementById('status').textContent.includes('changed on disk')",
                             timeout=10000)
+    # the linter's answer on the edited text comes after the refusal and must not erase it
+    other.wait_for_function("() => window.fz && fz.editor && "
+                            "fz.analysed === fz.editor.getText()",
+                            timeout=10000)
+    assert "changed on disk" in other.inner_text("#status")
     assert path.read_text() == saved
     _shot(other, "5-second-tab-refused")
     # drive the paper's left-obstacle scenario with the editor's rule base to its end
@@ -193,8 +198,8 @@ def test_quick_fix_and_sugeno_probe_in_chromium(tmp_path: Path, browser: object)
         assert page.evaluate("fz.editor.getText()") == quickfix.fix_text(text).text
         page.wait_for_function("!document.querySelector(\"#diagnostics li[data-code='FZ505']\")",
                                timeout=10000)
-        assert page.inner_text("#status").startswith("ok") or "finding" in page.inner_text(
-            "#status")
+        assert page.inner_text("#lint-status").startswith("ok") or "finding" in page.inner_text(
+            "#lint-status")
 
         # the Sugeno file: each term's value and weight, which average to the engine's output
         page.select_option("#file", "b_sugeno.fz")

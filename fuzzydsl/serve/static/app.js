@@ -15,7 +15,11 @@ async function api(path, body) {
   if (!r.ok) { const e = new Error((data && data.error) || r.statusText); e.status = r.status; e.data = data; throw e; }
   return { data, headers: r.headers };
 }
-function status(msg, bad) { const s = $("status"); s.textContent = msg; s.style.color = bad ? "#f88" : "#cfc"; }
+// two lines: what the last file action did (save, format, compile, fix) and what the linter
+// says of the text; one line for both let a late analysis erase a refused save's message
+function show(id, msg, bad) { const s = $(id); s.textContent = msg; s.style.color = bad ? "#f88" : "#cfc"; }
+function status(msg, bad) { show("status", msg, bad); }
+function lintStatus(msg, bad) { show("lint-status", msg, bad); }
 
 function showDiagnostics(diags) {
   const ul = $("diagnostics"); ul.innerHTML = "";
@@ -221,11 +225,11 @@ async function refreshView(text) {
 async function analyse(text) {
   let a;
   try { a = (await api("/api/analyse", { text, name: state.name })).data; }
-  catch (e) { status(e.message, true); return; }
+  catch (e) { lintStatus(e.message, true); return; }
   if (text !== state.editor.getText()) return;
   state.analysed = text;
   showDiagnostics(a.diagnostics);
-  status(!a.ok ? "does not load" : a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok", !a.ok);
+  lintStatus(!a.ok ? "does not load" : a.diagnostics.length ? `${a.diagnostics.length} finding(s)` : "ok", !a.ok);
   document.body.dataset.analysed = String(Date.now());
 }
 
