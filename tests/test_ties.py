@@ -79,20 +79,26 @@ class NaiveExact:
             self._degree[(t, k)] = got
         return got
 
-    def refine(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
+    def _strengths(self, firing: Array, j: int, strengths: Any) -> list[F]:
+        """The rules' strengths at point j: the exact ones where the engine gives them."""
+        exact = None if strengths is None else strengths(int(j), self.rules)
+        return [F(float(firing[r, j])) for r in self.rules] if exact is None else exact
+
+    def refine(self, firing: Array, mu: Array, value: Array, ok: Array,
+               strengths: Any = None) -> None:
         """Overwrite value[j] where the double decision on mu[:, j] was close; firing holds
         the rules' strengths of the same points (n_rules, N), mu the aggregate (R, N)."""
         if not ok.any():
             return
         if self.how == "bisector":
-            self._bisector(firing, mu, value, ok)
+            self._bisector(firing, mu, value, ok, strengths)
             return
         top = np.max(mu, axis=0)
         # relative slack for the roundings, and absolute slack for subnormals (which have none)
         near = mu >= (top * (1.0 - self.close) - self.floor)[None, :]
         for j in np.flatnonzero(ok & (np.count_nonzero(near, axis=0) >= 2)):
             ks = np.flatnonzero(near[:, j])
-            w = [F(float(firing[r, j])) for r in self.rules]
+            w = self._strengths(firing, j, strengths)
             vals = self._values(w, ks)
             best = max(vals)
             at = ks[[v == best for v in vals]]
@@ -103,13 +109,14 @@ class NaiveExact:
             else:
                 value[j] = self.x[at[-1]]
 
-    def _bisector(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
+    def _bisector(self, firing: Array, mu: Array, value: Array, ok: Array,
+                  strengths: Any) -> None:
         cs = np.cumsum(mu, axis=0)
         total = cs[-1]
         slack = total * (self.close * mu.shape[0]) + self.floor * mu.shape[0]
         gap = np.abs(cs - 0.5 * total)
         for j in np.flatnonzero(ok & np.any(gap <= slack[None, :], axis=0)):
-            w = [F(float(firing[r, j])) for r in self.rules]
+            w = self._strengths(firing, j, strengths)
             vals = self._values(w, np.arange(mu.shape[0]))
             whole = sum(vals, ZERO)
             run = ZERO

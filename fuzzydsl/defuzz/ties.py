@@ -29,6 +29,9 @@ SUBNORMAL = 2.0 ** -1074  # the spacing of the subnormal doubles (absolute, per 
 FIXED_ONE = 1 << 1074
 #: the aggregations whose exact value of doubles is a (bounded) sum of doubles
 FIXED_SUMS = ("sum", "bounded_sum")
+#: (point index, rules) → those rules' strengths there in rationals, or None
+#: (``engine.exact_firing``)
+Strengths = Callable[[int, list[int]], "list[F] | None"]
 
 
 def _above_one(total: Array, terms: int) -> Array:
@@ -160,10 +163,15 @@ class Exact:
             self.exact_degrees[t, kk] = block[i, k] = got
         return block
 
-    def _values(self, w: Array, ks: Array, skip_ties: bool = True) -> list[Any] | None:
+    def _values(self, w: Array, ks: Array, skip_ties: bool = True,
+                strengths: list[F] | None = None) -> list[Any] | None:
         """Exact μ at the samples ks for the rules' strengths w (doubles, 0 where none fired);
         with ``skip_ties``, None when every sample has the same key, so that they tie exactly
-        and the doubles' decision (which then sees equal doubles too) stands."""
+        and the doubles' decision (which then sees equal doubles too) stands. ``strengths``: the
+        same rules' strengths in rationals (``engine.exact_firing``); where one differs from
+        its double, the samples are evaluated from them instead."""
+        if strengths is not None and any(F(d) != e for d, e in zip(w.tolist(), strengths)):
+            return self._from_strengths(strengths, ks)
         live = np.flatnonzero(w > 0)
         if not len(live):
             return None if skip_ties else [0] * len(ks)
@@ -187,6 +195,34 @@ class Exact:
                 got = exact[c] = self._exact(wl, col)
             out.append(got)
         return out
+
+    def _from_strengths(self, exact: list[F], ks: Array) -> list[F]:
+        """Exact μ at the samples ks from exact strengths: S_r I(w_r, μ_{t_r}(x_k)) folded in
+        rationals, with the term degrees of ``degrees`` (each distinct column of them once)."""
+        live = [(e, int(t)) for e, t in zip(exact, self.terms.tolist()) if e > 0]
+        if not live:
+            return [ZERO] * len(ks)
+        m = self.degrees(np.array([t for _, t in live], dtype=np.intp), ks)  # (L, K)
+        if (m == m[:, :1]).all():
+            return [self._from_column(live, m[:, 0])] * len(ks)  # one column: they tie exactly
+        done: dict[bytes, F] = {}
+        out: list[F] = []
+        for col in np.ascontiguousarray(m.T):
+            key = col.tobytes()
+            got = done.get(key)
+            if got is None:
+                got = done[key] = self._from_column(live, col)
+            out.append(got)
+        return out
+
+    def _from_column(self, live: list[tuple[F, int]], col: Array) -> F:
+        acc = ZERO
+        for (e, _), mr in zip(live, col.tolist()):
+            if mr == 0.0:
+                continue  # I(w, 0) = 0 and S(a, 0) = a
+            v = self.imp(e, F(mr))
+            acc = v if acc == 0 else self.agg(acc, v)
+        return acc
 
     def _exact(self, wl: Array, col: Array) -> F | int:
         """The exact aggregate of one key: the implied values of the live rules folded by the
@@ -231,13 +267,15 @@ class Exact:
             same |= np.all(_above_one(total, len(self.rules)) | ~inside, axis=0)
         return same
 
-    def refine(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
+    def refine(self, firing: Array, mu: Array, value: Array, ok: Array,
+               strengths: Strengths | None = None) -> None:
         """Overwrite value[j] where the double decision on mu[:, j] was close; firing holds
-        the rules' strengths of the same points (n_rules, N), mu the aggregate (R, N)."""
+        the rules' strengths of the same points (n_rules, N), mu the aggregate (R, N);
+        ``strengths(j)``: point j's strengths of all rules in rationals, or None."""
         if not ok.any():
             return
         if self.how == "bisector":
-            self._bisector(firing, mu, value, ok)
+            self._bisector(firing, mu, value, ok, strengths)
             return
         top = np.max(mu, axis=0)
         # relative slack for the roundings, and absolute slack for subnormals (which have none)
@@ -247,7 +285,7 @@ class Exact:
             todo = todo[~self._settled(firing[:, todo], near[:, todo])]
         for j in todo:
             ks = np.flatnonzero(near[:, j])
-            vals = self._values(firing[self.rules, j], ks)
+            vals = self._values(firing[self.rules, j], ks, strengths=self._own(strengths, int(j)))
             if vals is None:
                 continue
             best = max(vals)
@@ -259,13 +297,19 @@ class Exact:
             else:
                 value[j] = self.x[at[-1]]
 
-    def _bisector(self, firing: Array, mu: Array, value: Array, ok: Array) -> None:
+    def _own(self, strengths: Strengths | None, j: int) -> list[F] | None:
+        """This output's rules' exact strengths at point j, or None."""
+        return None if strengths is None else strengths(j, self.rules.tolist())
+
+    def _bisector(self, firing: Array, mu: Array, value: Array, ok: Array,
+                  strengths: Strengths | None) -> None:
         cs = np.cumsum(mu, axis=0)
         total = cs[-1]
         slack = total * (self.close * mu.shape[0]) + self.floor * mu.shape[0]
         gap = np.abs(cs - 0.5 * total)
         for j in np.flatnonzero(ok & np.any(gap <= slack[None, :], axis=0)):
-            vals = self._values(firing[self.rules, j], np.arange(mu.shape[0]), skip_ties=False)
+            vals = self._values(firing[self.rules, j], np.arange(mu.shape[0]), skip_ties=False,
+                                strengths=self._own(strengths, int(j)))
             assert vals is not None
             whole: Any = sum(vals[1:], vals[0])  # Fractions or integers, as _exact gives
             run: Any = 0 * vals[0]

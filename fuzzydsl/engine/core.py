@@ -19,6 +19,7 @@ from ..inputs import (InputSpec, check_names, matrix_inputs, matrix_outputs, rea
 from ..ir import lower
 from ..model import Evaluator, System, exact_obstacle, provide_engine
 from ..model.system import Matrix
+from .exact_firing import ExactStrengths
 from .firing import RuleFiring
 from .outputs import CHUNK, TINY_AREA, OutputPlan
 from .point import PointPlan
@@ -102,6 +103,7 @@ class Engine:
         self._firing = RuleFiring(ir)
         self.inputs = self._firing.inputs
         self.outputs: list[OutputPlan] = []
+        strengths = ExactStrengths(ir)  # for the sampled near-ties (``defuzz.ties``)
         for o, out in enumerate(ir.outputs if self.sequential is None else ()):
             exact, n = out.exact, out.resolution
             if resolution == "exact":
@@ -113,7 +115,8 @@ class Engine:
                 exact = not out.sugeno
             elif isinstance(resolution, int):
                 exact, n = False, resolution
-            self.outputs.append(OutputPlan(ir, o, out, exact and not out.sugeno, n, grid))
+            self.outputs.append(OutputPlan(ir, o, out, exact and not out.sugeno, n, grid,
+                                           strengths))
         self._seq = (None if self.sequential is None
                      else Sequential(system, ir, resolution, grid))
         self._point = None if self._seq is not None else PointPlan.build(ir, self._firing,

@@ -12,6 +12,7 @@ from .. import defuzz, formula, norms
 from ..defuzz import pairwise, ties
 from ..ir import IR, OutputIR
 from ..membership import evaluate as membership
+from .exact_firing import ExactStrengths
 from .firing import UFUNCS
 
 Array = NDArray[Any]
@@ -26,8 +27,11 @@ class OutputPlan:
     """Everything precomputed to turn the rules' firing strengths into one output's values."""
 
     def __init__(self, ir: IR, o: int, out: OutputIR, exact: bool, resolution: int,
-                 grid: str) -> None:
+                 grid: str, strengths: ExactStrengths | None = None) -> None:
         self.out = out
+        #: the rules' strengths in rationals for the near-ties (None: a sequential system's
+        #: pseudo-rules, which are not the IR's rules)
+        self.strengths = strengths
         self.name = out.name
         terms = ir.consequents[:, o]
         rules = np.nonzero(terms >= 0)[0]
@@ -178,7 +182,7 @@ class OutputPlan:
             for t, root in self.z_formulas:
                 z[t] = self.z_of(root, X, outputs)
             return self.sugeno_defuzz(W, z)
-        return self.sampled(firing, ws)
+        return self.sampled(firing, X, ws)
 
     def exact_of(self, v: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
         """(values, valid) of an exact output from what its form reads (``exact_form.needs``:
@@ -196,7 +200,7 @@ class OutputPlan:
             area[cols], moment[cols] = weak.area_moment(vt, None, defuzz.level_scale(vt))
         return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
 
-    def sampled(self, firing: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
+    def sampled(self, firing: Array, X: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
         """Aggregate on the samples and defuzzify, ``block`` points at a time, in scratch
         buffers of (resolution × block) that stay in cache and are reused between blocks."""
         n = firing.shape[1]
@@ -210,7 +214,7 @@ class OutputPlan:
             mu = self.aggregate(v, ws)
             value, ok = self.sampled_defuzz(self.x, mu, ws)
             if self.ties is not None:
-                self.ties.refine(firing, mu, value, ok)
+                self.ties.refine(firing, mu, value, ok, self._at(X))
         else:
             value = ws(self, "value", (n,))
             ok = ws(self, "ok", (n,), bool)
@@ -220,7 +224,7 @@ class OutputPlan:
                 mu = self.aggregate(v[:, s:e], ws)
                 value[s:e], ok[s:e] = self.sampled_defuzz(self.x, mu, ws)
                 if self.ties is not None:
-                    self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e])
+                    self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e], self._at(X[:, s:e]))
         own = v[self.rules] if self.kind == "rules" else v  # this output's levels
         if self.rescalable_one and len(own):
             top = np.max(own, axis=0)
@@ -231,10 +235,10 @@ class OutputPlan:
                 cols = np.flatnonzero(weak)
                 value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),
                                                    defuzz.level_scale(own[:, cols]),
-                                                   firing[:, cols])
+                                                   firing[:, cols], X[:, cols])
         return value, ok
 
-    def _weak(self, v: Array, scale: Array, firing: Array) -> tuple[Array, Array]:
+    def _weak(self, v: Array, scale: Array, firing: Array, X: Array) -> tuple[Array, Array]:
         """The sampled defuzzifiers of points whose levels are all below ``WEAK_LEVEL``.
 
         Centroid, bisector and the maxima depend on μ only up to a positive factor, so μ is
@@ -248,8 +252,15 @@ class OutputPlan:
             mu = self.aggregate(v, defuzz.Workspace()) * scale
         value, ok = self.sampled_defuzz(self.x, mu, defuzz.Workspace())
         if self.ties is not None:
-            self.ties.refine(firing, mu, value, ok)
+            self.ties.refine(firing, mu, value, ok, self._at(X))
         return value.copy(), ok.copy()
+
+    def _at(self, X: Array) -> ties.Strengths | None:
+        """Point j of the block X → the rules' exact strengths there (``exact_firing``)."""
+        strengths = self.strengths
+        if strengths is None:
+            return None
+        return lambda j, rules: strengths(X[:, j].tolist(), rules)
 
     def aggregate(self, v: Array, ws: defuzz.Workspace) -> Array:
         """The sampled aggregate (R, N): S_r I(w_r, μ_{t_r}(x_k)), from the per-term max levels
