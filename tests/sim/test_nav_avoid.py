@@ -15,6 +15,14 @@ far = st.floats(0.0, 0.5)  # fully Far (below 0.5 V, ~26 cm)
 close = st.floats(1.3, 3.1)  # fully Close (above 1.3 V, ~10 cm)
 
 
+def test_it_loads_lint_clean() -> None:
+    from pathlib import Path
+
+    import fuzzydsl
+
+    assert fuzzydsl.load(Path(__file__).resolve().parents[2] / "rules" / "nav_avoid.fz").diagnostics == ()
+
+
 def outputs(name: str, v: dict[str, float]) -> dict[str, float]:
     rb = load_rule_base(name, "engine", None)
     return {k: float(x[0]) for k, x in evaluate_rows(rb, {s: np.array([v[s]]) for s in SENSORS}).items()}
