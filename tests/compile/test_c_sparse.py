@@ -180,11 +180,12 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
 
 
 def test_the_sparse_firing_is_taken_where_it_pays_off() -> None:
-    """Table 1 (49 rules, ~4 can fire) and angular_pi (147, ~8) take it by default; avoidance
-    (5 inputs, 15 table rules, ~1.7 can fire: the segment searches cost more) does not, but
-    can be asked for."""
+    """Table 1 (49 rules, ~4 can fire) and angular_pi (147, ~8) take it by default, and so
+    does avoidance (5 inputs, 15 table rules, ~1.7 can fire) now that its inputs take the slot
+    form (one division per degree); a system whose inputs need the fz_trap_t loop and whose
+    masks skip few rules does not, but can be asked for."""
     root = Path(__file__).resolve().parents[2]
-    for name, auto in (("fuzzy_pi", True), ("angular_pi", True), ("avoidance", False)):
+    for name, auto in (("fuzzy_pi", True), ("angular_pi", True), ("avoidance", True)):
         system = fuzzydsl.load(root / "rules" / f"{name}.fz")
         assert _Gen(system, "double", "exact").plan_sparse() == auto, name
         assert _Gen(system, "double", "exact").plan_sparse(force=True), name

@@ -26,6 +26,7 @@ import numpy as np
 from ... import defuzz
 
 SNAP = 1e-12  # end values this close to 0 or 1 are 0 or 1
+NOISE = 64 * 2.0 ** -52  # a coefficient this small relative to its summed parts is their rounding
 Coefficients = list[float]  # a1, a2, m1, m2, m3: area = c(a1 + c a2), moment = c(m1 + c(m2 + c m3))
 
 
@@ -47,10 +48,24 @@ def _line(y0: float, y1: float, x0: float, w: float, mid: float) -> tuple[float,
                -sigma * w * w / (6.0 * q * q)]
 
 
-def _add(groups: dict[tuple[Any, ...], Coefficients], key: tuple[Any, ...], c: Coefficients) -> None:
+def _add(groups: dict[tuple[Any, ...], Coefficients], key: tuple[Any, ...], c: Coefficients,
+         size: dict[tuple[Any, ...], Coefficients]) -> None:
     acc = groups.setdefault(key, [0.0] * 5)
+    mag = size.setdefault(key, [0.0] * 5)
     for k in range(5):
         acc[k] += c[k]
+        mag[k] += abs(c[k])
+
+
+def _snap(groups: dict[tuple[Any, ...], Coefficients],
+          size: dict[tuple[Any, ...], Coefficients]) -> None:
+    """A summed coefficient within the rounding of its parts of 0 is 0: the moment of a term
+    symmetric about the middle comes out as ±1e-18, which the C would multiply out for
+    nothing (and the sum's exact value is 0). The change is below 1e-15 of the output's range."""
+    for key, acc in groups.items():
+        for k in range(5):
+            if abs(acc[k]) <= NOISE * size[key][k]:
+                acc[k] = 0.0
 
 
 def closed_groups(shapes: Any, verts: Any, low: float, high: float, mid: float, n_terms: int
@@ -60,6 +75,7 @@ def closed_groups(shapes: Any, verts: Any, low: float, high: float, mid: float, 
     piece has three terms above 0 or some line does not fit (module docstring)."""
     terms: dict[tuple[Any, ...], Coefficients] = {}
     pairs: dict[tuple[Any, ...], Coefficients] = {}
+    size: dict[tuple[Any, ...], Coefficients] = {}
     whole = defuzz.Pieces(shapes, verts, low, high, split_crossings=False)
     for j in range(len(whole.w)):
         if not whole.w[j] > 0:
@@ -72,7 +88,7 @@ def closed_groups(shapes: Any, verts: Any, low: float, high: float, mid: float, 
                         float(whole.w[j]), mid)
             if got is None:
                 return None
-            _add(terms, (t, got[0]), got[1])
+            _add(terms, (t, got[0]), got[1], size)
     cut = defuzz.Pieces(shapes, verts, low, high, split_crossings=True)
     for j in range(len(cut.w)):
         if not cut.w[j] > 0:
@@ -91,8 +107,26 @@ def closed_groups(shapes: Any, verts: Any, low: float, high: float, mid: float, 
         got = _line(y0, y1, float(cut.x0[j]), float(cut.w[j]), mid)
         if got is None:
             return None
-        _add(pairs, (t, u, got[0]), got[1])
+        _add(pairs, (t, u, got[0]), got[1], size)
+    _snap(terms, size)
+    _snap(pairs, size)
     return terms, pairs
+
+
+def horner(num: Any, c: str, coefs: Coefficients) -> str | None:
+    """c(k0 + c(k1 + c k2 ...)) as C, the zero coefficients left out (exact: for a finite c,
+    x + c·0 = x), or None when all are 0."""
+    e: str | None = None
+    for v in reversed(coefs):
+        lit = num(v)
+        tail = None if e is None else f"{c} * ({e})" if " " in e else f"{c} * {e}"
+        if float(lit.rstrip("f")) == 0.0:
+            e = tail
+        else:
+            e = lit if tail is None else f"{lit} + {tail}"
+    if e is None:
+        return None
+    return f"{c} * ({e})" if " " in e else f"{c} * {e}"
 
 
 def closed_lines(num: Any, real: str, terms: dict[tuple[Any, ...], Coefficients],
@@ -101,21 +135,36 @@ def closed_lines(num: Any, real: str, terms: dict[tuple[Any, ...], Coefficients]
     n = num
     lines = [f"{real} area = {n(0)}, mom = {n(0)}, c;"]
 
-    def horner(sign: str, c: Coefficients) -> list[str]:
-        a1, a2, m1, m2, m3 = (n(v) for v in c)
-        return [f"area {sign}= c * ({a1} + c * {a2});",
-                f"mom {sign}= c * ({m1} + c * ({m2} + c * {m3}));"]
+    def polys(sign: str, c: Coefficients) -> list[str]:
+        out = []
+        for var, part in (("area", c[:2]), ("mom", c[2:])):
+            e = horner(n, "c", part)
+            if e is not None:
+                out.append(f"{var} {sign}= {e};")
+        return out
 
     for (t, q), c in sorted(terms.items()):
         if t in present:
             lines.append(f"c = h[{t}] > {n(q)} ? {n(q)} : h[{t}];")
-            lines += horner("+", c)
+            lines += polys("+", c)
     for (t, u, q), c in sorted(pairs.items()):
         if t in present and u in present:
             lines.append(f"c = h[{t}] > h[{u}] ? h[{u}] : h[{t}];")
             lines.append(f"c = c > {n(q)} ? {n(q)} : c;")
-            lines += horner("-", c)
+            lines += polys("-", c)
     return lines
+
+
+def group_list(terms: dict[tuple[Any, ...], Coefficients],
+               pairs: dict[tuple[Any, ...], Coefficients], present: set[int]
+               ) -> list[tuple[int, int, float, Coefficients]]:
+    """The groups of ``closed_lines`` in its order as (t, u, top, coefficients), a term as the
+    pair (t, t) (min(h_t, h_t) = h_t), a pair's coefficients negated (area − X = area + (−X),
+    bit for bit): the rows of the per-cell form (``Sparse.cell_closed``)."""
+    rows = [(t, t, q, list(c)) for (t, q), c in sorted(terms.items()) if t in present]
+    rows += [(t, u, q, [-v for v in c]) for (t, u, q), c in sorted(pairs.items())
+             if t in present and u in present]
+    return rows
 
 
 def usable(groups: Any) -> bool:

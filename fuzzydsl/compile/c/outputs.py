@@ -49,6 +49,12 @@ class Outputs(Firing):
                     lines.append(f"if (w{r} > {var}[{t}]) {var}[{t}] = w{r};")
         return lines
 
+    def closed_code(self, o: int, plan: Any, terms: Any, pairs: Any, present: set[int]
+                    ) -> tuple[list[str], list[tuple[str, list[str]]]]:
+        """(the closed-form lines of output o, the const tables they read): straight-line
+        here, per cell in the sparse firing (``sparse.py``)."""
+        return closed_lines(self.num, self.real, terms, pairs, present), []
+
     def formula_names(self, o: int) -> dict[str, str]:
         """The C expression of every name a formula of output ``o`` may read: the inputs."""
         return {name: f"x{i}" for i, name in enumerate(self.ir.input_names)}
@@ -97,8 +103,9 @@ class Outputs(Firing):
                 if groups is not None and usable(groups):
                     blk["kind"] = "closed"
                     blk["levels"] = self.levels(plan, "max", "h")
-                    blk["lines"] = closed_lines(self.num, self.real, *groups,
-                                                {int(t) for t in plan.present})
+                    blk["lines"], extra = self.closed_code(o, plan, *groups,
+                                                           {int(t) for t in plan.present})
+                    tables += extra
                     self.needs.add("finish")
                     return blk
                 self._maxmin(blk, shapes, verts, out, plan)

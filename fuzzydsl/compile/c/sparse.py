@@ -30,11 +30,16 @@ from typing import Any
 
 import numpy as np
 
-from ...ir import AND, MODIFIERS, OP_LOAD
+from ...ir import AND, MODIFIERS, OP_AND, OP_LOAD, OP_NOT
+from .closed import closed_lines, group_list
 from .outputs import Outputs
 
 WORD = 64  # rules per mask word (unsigned long long)
+MAX_CELLS = 4096  # segment combinations the per-cell closed form tabulates at most
+ZERO, ONE, SOME = 0, 1, 2
+COST_ROW, COST_TERM, COST_PAIR, COST_MISS = 13.0, 17.0, 20.0, 45.0  # what a degree or rule strength is known to be on a cell
 SKIP_PER_INPUT = 8  # rules the masks must skip (on average) per input searched, to be worth it
+SKIP_PER_INPUT_SLOTS = 2  # the same where the inputs take the slot form (``_slots``)
 
 
 class Sparse(Outputs):
@@ -61,14 +66,20 @@ class Sparse(Outputs):
                 return False  # a sum level would add the other rules out of rule order
         self.loads = self._loads()
         self.segments = [self._segments(i) for i in range(ir.n_inputs)]
+        self.slots = [self._slots(i) for i in range(ir.n_inputs)]
+        self.cell_used = False
         split = [i for i, s in enumerate(self.segments) if s is not None and s[0]]
         if not split:
             return False
         # worth it only where the masks skip many more rules than the segment searches and
         # the loop's control cost: measured (cachegrind), Table 1 (49 rules, 2 inputs, ~4 that
-        # can fire) gains ~20 % of its instructions, avoidance (25 rules, 5 inputs) loses ~15 %
+        # can fire) gains ~20 % of its instructions; avoidance (25 rules, 5 inputs, ~1.7 that
+        # can fire) lost ~15 % with the fz_trap_t loop per input, and gains ~13 % where every
+        # split input takes the slot form (one division per degree) and the per-cell closed form
         skipped = len(self.table_rules) - self.expected_candidates(split)
-        if not force and skipped < SKIP_PER_INPUT * len(split):
+        per_input = SKIP_PER_INPUT_SLOTS if all(self.slots[i] is not None for i in split) \
+            else SKIP_PER_INPUT
+        if not force and skipped < per_input * len(split):
             return False
         self.sparse = True
         return True
@@ -146,6 +157,62 @@ class Sparse(Outputs):
             active.append(act)
         return feet, active
 
+    def _sides(self, i: int, k: int, t: int) -> tuple[bool, bool] | None:
+        """Which sides of term t the degree on segment k of input i needs: (rising, falling),
+        a side not needed being provably >= 1 there (then clip(min(up, down)) is the clip of
+        the other side, bit for bit: rounding is monotonic, so x >= b gives (x - a)/(b - a) >= 1
+        and x <= c gives (d - x)/(d - c) >= 1). None: a side of zero width in the target type
+        (0/0 at its foot, kept as the engine's formula computes it)."""
+        a, b, c, d = self._trap_params(i, t)  # type: ignore[misc]
+        feet, _ = self.segments[i]  # type: ignore[misc]
+        v = self.ir.inputs[i]
+        edges = [self._round(v.low)] + list(feet) + [self._round(v.high)]
+        s_lo, s_hi = edges[k], edges[k + 1]
+        for p, q in ((a, b), (c, d)):
+            if q > p and self._round(q) - self._round(p) == 0:
+                return None
+        return not s_lo >= self._round(b), not s_hi <= self._round(c)
+
+    def _slots(self, i: int) -> list[list[tuple[int, str, str]]] | None:
+        """Per segment of a split input, per term that can be non-zero there: (term, p, q)
+        with degree = clip01((x - p) / q), the one side it needs written as (x - a)/(b - a) or
+        (x - d)/(-(d - c)) (= (d - x)/(d - c) bit for bit: the rounding is symmetric), or
+        p = -big, q = 1 where neither side is needed (the degree is 1). None when some term
+        needs both sides, or a vertical one, on a segment (the generic fz_trap_t loop)."""
+        seg = self.segments[i]
+        if seg is None or not seg[0]:
+            return None
+        n = self.num
+        out: list[list[tuple[int, str, str]]] = []
+        for k, act in enumerate(seg[1]):
+            row = []
+            for t in act:
+                need = self._sides(i, k, t)
+                if need is None or all(need):
+                    return None
+                a, b, c, d = self._trap_params(i, t)  # type: ignore[misc]
+                if need[0]:
+                    if not b > a:
+                        return None
+                    row.append((t, n(a), self._width(a, b)))
+                elif need[1]:
+                    if not d > c:
+                        return None
+                    row.append((t, n(d), n(-float(self._width(c, d).rstrip("f")))))
+                else:
+                    row.append((t, f"-{n.big}", n(1)))
+            out.append(row)
+        return out
+
+    def literal_class(self, i: int, k: int, t: int) -> int:
+        """What the degree of term t is on segment k of split input i: ZERO (not active), ONE
+        (active, neither side needed) or SOME."""
+        feet, active = self.segments[i]  # type: ignore[misc]
+        if t not in active[k]:
+            return ZERO
+        need = self._sides(i, k, t)
+        return ONE if need is not None and not any(need) else SOME
+
     def _side_table(self, i: int, t: int) -> list[str]:
         """a, b, b − a (−1: a vertical side), c, d, d − c (−1: vertical) for ``fz_trap_t``,
         the same literals the dense code writes (``_side``/``_width``)."""
@@ -158,8 +225,8 @@ class Sparse(Outputs):
     # -- code ---------------------------------------------------------------------------------------
 
     def sparse_inputs_code(self) -> list[str]:
-        """Per input: its degree array m<i>[T + 1] (slot T: the identity 1), filled for the
-        terms of the point's segment (or for every read term of a dense input)."""
+        """Per input: its degree array m<i>[T + 2] (slot T: the identity 1, T + 1: scratch),
+        filled for the terms of the point's segment (or for every read term of a dense input)."""
         ir, n, R = self.ir, self.num, self.real
         lines: list[str] = []
         self.needs.add("trap")
@@ -167,7 +234,7 @@ class Sparse(Outputs):
             T = ir.inputs[i].n_terms
             terms = self._read_terms(i)
             name = self.system.inputs[i].name
-            lines.append(f"{R} m{i}[{T + 1}] = {{ {n(0)} }}; /* degrees of '{self._c(name)}' */")
+            lines.append(f"{R} m{i}[{T + 2}] = {{ {n(0)} }}; /* degrees of '{self._c(name)}' */")
             # (void): the rules that read this input may all be written out and then pruned
             lines.append(f"m{i}[{T}] = {n(1)};")
             lines.append(f"(void)m{i};")
@@ -178,6 +245,26 @@ class Sparse(Outputs):
                 continue
             feet, active = seg
             lines.append(f"k{i} = {' + '.join(f'(x{i} >= {n(b)})' for b in feet)};")
+            slots = self.slots[i]
+            if slots is not None:
+                # a fixed number of slots per segment, the ones a segment lacks writing the
+                # scratch slot: straight-line code, one division per degree
+                width = max(len(row) for row in slots)
+                terms_, ps, qs = [], [], []
+                for row in slots:
+                    row = row + [(T + 1, n(0), n(1))] * (width - len(row))
+                    terms_ += [str(t) for t, _, _ in row]
+                    ps += [p for _, p, _ in row]
+                    qs += [q for _, _, q in row]
+                self.tables.append((f"static const int fz_st{i}[{len(terms_)}]", terms_))
+                self.tables.append((f"static const {R} fz_sp{i}[{len(ps)}]", ps))
+                self.tables.append((f"static const {R} fz_sq{i}[{len(qs)}]", qs))
+                self.needs.add("deg")
+                for j in range(width):
+                    at = f"{width} * k{i} + {j}" if j else f"{width} * k{i}"
+                    lines.append(f"m{i}[fz_st{i}[{at}]] = fz_deg((x{i} - fz_sp{i}[{at}]) / "
+                                 f"fz_sq{i}[{at}]);")
+                continue
             starts, flat = [0], []
             for act in active:
                 flat.extend(act)
@@ -194,7 +281,161 @@ class Sparse(Outputs):
             lines.append(f"for (j = fz_act{i}_start[k{i}]; j < fz_act{i}_start[k{i} + 1]; j++) "
                          f"m{i}[fz_act{i}[j]] = fz_trap_t(x{i}, fz_tr{i} + 6 * fz_act{i}[j]);")
             # the dense code's trapezoid for the terms that stay 0 here is exactly 0 too
+        if self.cell_used:
+            lines.append(f"cell = {self._cell_expr()};")
         return lines
+
+    # -- the per-cell closed form -------------------------------------------------------------------
+
+    def _split(self) -> list[int]:
+        return [i for i in range(self.ir.n_inputs)
+                if self.segments[i] is not None and len(self.segments[i][0]) > 0]  # type: ignore[index]
+
+    def _cell_expr(self) -> str:
+        e = ""
+        for i in self._split():
+            K = len(self.segments[i][1])  # type: ignore[index]
+            e = f"k{i}" if not e else f"({e}) * {K} + k{i}"
+        return e
+
+    def _cells(self) -> list[tuple[int, ...]] | None:
+        """Every combination of the split inputs' segments, in the order of ``_cell_expr``."""
+        import itertools
+
+        sizes = [len(self.segments[i][1]) for i in self._split()]  # type: ignore[index]
+        if int(np.prod(sizes)) > MAX_CELLS:
+            return None
+        return list(itertools.product(*[range(k) for k in sizes]))
+
+    def rule_class(self, r: int, cell: dict[int, int]) -> int:
+        """ZERO when rule r's strength is exactly 0 on the cell (a t-norm with an operand 0,
+        an s-norm of zeros, not of 1), else ONE or SOME: the rule's program on the classes of
+        its literals (a weight keeps 0)."""
+        ir = self.ir
+        flip = {ZERO: ONE, ONE: ZERO, SOME: SOME}
+        stack: list[int] = []
+        for op, a, t, ch in ir.rule_program(r):
+            if op == OP_LOAD:
+                i = int(a)
+                v = self.literal_class(i, cell[i], int(t)) if i in cell else SOME
+                for mod in (MODIFIERS[k] for k in ir.chain_table[int(ch)] if k):
+                    if mod == "not":
+                        v = flip[v]
+                    elif mod == "any":
+                        v = ONE
+                    elif v == ONE:  # a hedge of 1: left unknown (0 stays 0)
+                        v = SOME
+                stack.append(v)
+            elif op == OP_NOT:
+                stack.append(flip[stack.pop()])
+            else:
+                na = int(a)
+                args = stack[-na:]
+                del stack[-na:]
+                if op == OP_AND:  # 0 absorbs
+                    stack.append(ZERO if ZERO in args else
+                                 ONE if ir.and_ == "min" and all(x == ONE for x in args) else SOME)
+                else:
+                    stack.append(ZERO if all(x == ZERO for x in args) else
+                                 ONE if ir.or_ == "max" and ONE in args else SOME)
+        v = stack[0] if stack else ZERO
+        return SOME if v == ONE and ir.weights[r] != 1.0 else v
+
+    def cell_closed(self, o: int, plan: Any, rows: list[tuple[int, int, float, list[float]]],
+                    full: list[str]) -> tuple[list[str], list[tuple[str, list[str]]]]:
+        """The closed-form lines of output o (``closed.group_list`` rows), visiting only the
+        groups whose terms can have a level above 0 on the point's cell (a group left out adds
+        c = 0, exactly nothing), in their order, padded to the most any cell needs with a row of
+        zeros on the sentinel level. ``full``: the straight-line form, kept where the cells are
+        too many or the lists save too little."""
+        cells = self._cells() if self.sparse else None
+        if cells is None or not rows:
+            return full, []
+        split = self._split()
+        T = int(plan.n_terms)
+        lists: list[list[int]] = []
+        for combo in cells:
+            cell = dict(zip(split, combo))
+            live = {int(t) for r, t in zip(plan.rules, plan.rule_terms)
+                    if self.rule_class(int(r), cell) != ZERO}
+            lists.append([g for g, (t, u, _, _) in enumerate(rows) if t in live and u in live])
+        # terms (t = u) and pairs padded apart: a term needs no second level
+        n_terms = sum(1 for t, u, _, _ in rows if t == u)
+        counts = [(sum(1 for g in gl if g < n_terms), sum(1 for g in gl if g >= n_terms))
+                  for gl in lists]
+        weight = self._cell_weights(cells)
+        n_full = len(rows)
+        # (expected cost, terms slots, pairs slots) in instructions, as measured on x86-64
+        # (cachegrind): a row written out ~13, a row through the cell's list ~17 (term) or
+        # ~20 (pair); cells whose lists are longer than the slots take the straight-line form
+        # after a branch that mispredicts (~45) about as often as the rarer side comes
+        best = (float(COST_ROW * n_full), -1, -1)
+        for wt in sorted({c[0] for c in counts}):
+            for wp in sorted({c[1] for c in counts}):
+                big = sum(w for w, (ct, cp) in zip(weight, counts) if ct > wt or cp > wp)
+                cost = COST_TERM * wt + COST_PAIR * wp + big * COST_ROW * n_full + \
+                    (min(big, 1.0 - big) * COST_MISS + 2.0 if big > 0 else 0.0)
+                if cost < best[0]:
+                    best = (cost, wt, wp)
+        _, wt, wp = best
+        if wt < 0:
+            return full, []
+        n, R = self.num, self.real
+        pad = len(rows)
+        idx = "unsigned char" if 6 * pad < 256 and T < 256 else "unsigned short"
+        flat: list[str] = []
+        bigs: list[str] = []
+        for gl, (ct, cp) in zip(lists, counts):
+            ts = [g for g in gl if g < n_terms]
+            ps = [g for g in gl if g >= n_terms]
+            bigs.append("1" if ct > wt or cp > wp else "0")
+            if ct > wt or cp > wp:
+                ts, ps = [], []  # the straight-line form
+            for g in ts + [pad] * (wt - len(ts)):
+                flat += [str(rows[g][0] if g < pad else T), str(6 * g)]
+            for g in ps + [pad] * (wp - len(ps)):
+                flat += [str(rows[g][0] if g < pad else T), str(rows[g][1] if g < pad else T),
+                         str(6 * g)]
+        ks = [n(v) for _, _, q, c in rows for v in [q] + c] + [n(0)] * 6
+        pre = f"fz_o{o}"
+        stride = 2 * wt + 3 * wp
+        tables = [(f"static const {idx} {pre}_cell[{max(1, len(flat))}]", flat or ["0"]),
+                  (f"static const {R} {pre}_k[{len(ks)}]", ks)]
+        self.cell_used = True
+        lines = [f"const {idx} *g = {pre}_cell + {stride} * cell;",
+                 f"const {R} *k;",
+                 "/* the groups (level, row of top and coefficients) that can be above 0 here */"]
+        for j in range(wt):
+            lines += [f"k = {pre}_k + g[{2 * j + 1}];",
+                      f"c = h[g[{2 * j}]] > k[0] ? k[0] : h[g[{2 * j}]];",
+                      "area += c * (k[1] + c * k[2]);",
+                      "mom += c * (k[3] + c * (k[4] + c * k[5]));"]
+        for j in range(wp):
+            o3 = 2 * wt + 3 * j
+            lines += [f"k = {pre}_k + g[{o3 + 2}];",
+                      f"c = h[g[{o3}]] > h[g[{o3 + 1}]] ? h[g[{o3 + 1}]] : h[g[{o3}]];",
+                      "c = c > k[0] ? k[0] : c;",
+                      "area += c * (k[1] + c * k[2]);",
+                      "mom += c * (k[3] + c * (k[4] + c * k[5]));"]
+        if "1" in bigs:
+            tables.append((f"static const unsigned char {pre}_big[{len(bigs)}]", bigs))
+            lines = ([full[0], f"if ({pre}_big[cell]) {{"] + [f"    {ln}" for ln in full[1:]] +
+                     ["} else {"] + [f"    {ln}" for ln in lines] + ["}"])
+        else:
+            lines = [full[0]] + lines
+        return lines, tables
+
+    def _cell_weights(self, cells: list[tuple[int, ...]]) -> list[float]:
+        """The probability of each cell for inputs uniform over their ranges, independent."""
+        probs = []
+        for i in self._split():
+            feet, act = self.segments[i]  # type: ignore[misc]
+            v = self.ir.inputs[i]
+            e = [v.low] + list(feet) + [v.high]
+            span = v.high - v.low
+            probs.append([(e[k + 1] - e[k]) / span if span > 0 else 1.0 / len(act)
+                          for k in range(len(act))])
+        return [float(np.prod([probs[j][c] for j, c in enumerate(combo)])) for combo in cells]
 
     def _c(self, text: str) -> str:
         from ..names import comment_text
@@ -307,11 +548,20 @@ class Sparse(Outputs):
     def sparse_decls(self) -> list[str]:
         """The scalar locals the sparse code uses (C99 allows them here, before any statement
         that reads them)."""
-        ks = [f"k{i} = 0" for i in range(self.ir.n_inputs)
-              if self.segments[i] is not None and len(self.segments[i][0]) > 0]  # type: ignore[index]
-        return [f"int j, r, {', '.join(ks)};", "unsigned long long cand;", f"{self.real} v;"]
+        split = self._split()
+        ks = [f"k{i} = 0" for i in split]
+        loop = any(self.slots[i] is None for i in split)
+        decl = f"int {'j, ' if loop else ''}r, {', '.join(ks)}{', cell' if self.cell_used else ''};"
+        return [decl, "unsigned long long cand;", f"{self.real} v;"]
 
     # -- hooks the output blocks call ---------------------------------------------------------------
+
+    def closed_code(self, o: int, plan: Any, terms: Any, pairs: Any, present: set[int]
+                    ) -> tuple[list[str], list[tuple[str, list[str]]]]:
+        full = closed_lines(self.num, self.real, terms, pairs, present)
+        if not self.sparse:
+            return full, []
+        return self.cell_closed(o, plan, group_list(terms, pairs, present), full)
 
     def wref(self, r: int) -> str:
         """The C expression for rule r's strength."""
