@@ -12,9 +12,9 @@ is amortised): exact mode in double and float, lut mode in double and float (the
 ``codegen/`` held at ``--baseline`` REF, the commit before the sparse firing; skipped without
 git), the same generator with ``firing="dense"`` (every rule strength written out), and, for
 Table 1 and the avoidance base, the hand-written kernels ``benchmarks/limits/*_limit.c``
-(checked against the engine before they are timed): a limit where it is faster than ours
-(Table 1); where it is slower (avoidance, 1.26x here), a kernel written by hand from what is
-known of the system that the generator already beats. The machine's load (``os.getloadavg``) is printed before and
+(checked against the engine before they are timed): limits, written by hand from everything
+known about the one system (the avoidance kernel also looks up the 2^5 outputs of the points
+where no sensor has a fractional degree). The machine's load (``os.getloadavg``) is printed before and
 after: on a shared machine compare the ratios of one run, not the absolute numbers. Points are uniform over each input's range (fixed seed); for a table
 larger than 2 MiB, C lut is also timed on a random walk (the locality of a control loop). Every
 number is

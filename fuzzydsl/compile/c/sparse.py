@@ -37,7 +37,8 @@ from .outputs import Outputs
 WORD = 64  # rules per mask word (unsigned long long)
 MAX_CELLS = 4096  # segment combinations the per-cell closed form tabulates at most
 ZERO, ONE, SOME = 0, 1, 2
-COST_ROW, COST_TERM, COST_PAIR, COST_MISS = 13.0, 17.0, 20.0, 45.0  # what a degree or rule strength is known to be on a cell
+COST_ROW, COST_TERM, COST_PAIR, COST_MISS = 13.0, 17.0, 20.0, 60.0
+MAX_BIG = 0.1  # the share of the points the per-cell closed form may send to the straight line  # what a degree or rule strength is known to be on a cell
 SKIP_PER_INPUT = 8  # rules the masks must skip (on average) per input searched, to be worth it
 SKIP_PER_INPUT_SLOTS = 2  # the same where the inputs take the slot form (``_slots``)
 
@@ -368,11 +369,14 @@ class Sparse(Outputs):
         # (expected cost, terms slots, pairs slots) in instructions, as measured on x86-64
         # (cachegrind): a row written out ~13, a row through the cell's list ~17 (term) or
         # ~20 (pair); cells whose lists are longer than the slots take the straight-line form
-        # after a branch that mispredicts (~45) about as often as the rarer side comes
+        # after a branch that mispredicts (~60) about as often as the rarer side comes (at
+        # most MAX_BIG of the points: a branch taken more often than that measured slower)
         best = (float(COST_ROW * n_full), -1, -1)
         for wt in sorted({c[0] for c in counts}):
             for wp in sorted({c[1] for c in counts}):
                 big = sum(w for w, (ct, cp) in zip(weight, counts) if ct > wt or cp > wp)
+                if big > MAX_BIG:
+                    continue
                 cost = COST_TERM * wt + COST_PAIR * wp + big * COST_ROW * n_full + \
                     (min(big, 1.0 - big) * COST_MISS + 2.0 if big > 0 else 0.0)
                 if cost < best[0]:
