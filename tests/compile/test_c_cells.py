@@ -1,10 +1,12 @@
-"""The per-cell closed form and the slot degrees of the sparse firing (``sparse.py``) against
+"""The per-cell closed form, the crisp-cell lookup and the slot degrees of the sparse firing
+(``sparse.py``) against
 the dense C and the engine, on random rule tables drawn where they apply: inputs that are
 partitions of triangles or trapezoids (or shoulders and triangles that leave gaps and plateaus),
 outputs that are partitions (the closed-form max-min centroid), table rules over random cells
 beside rules with ``not``, ``very``, ``or`` and weights (which the cell analysis must keep where
 they can fire). A group the cell's list leaves out must be exactly 0 at every point of the cell,
-so the sparse and the dense C agree bit for bit (double and float) at every foot and peak and
+and a crisp cell's looked-up outputs must be the ones its C computes, so the sparse and the
+dense C agree bit for bit (double and float) at every foot and peak and
 the floats beside them, and the double C agrees with the engine to 1e-9 of the range.
 """
 
@@ -106,6 +108,7 @@ def test_per_cell_closed_form_agrees_with_the_dense_c_bit_for_bit(tmp_path) -> N
     assert sum("_cell[" in s for s in sources) >= len(sources) // 2, "no per-cell closed form"
     assert any("_big[" in s for s in sources), "no cell took the straight-line branch"
     assert sum("fz_sp" in s for s in sources) >= len(sources) // 2, "no slot degrees"
+    assert any("fz_crisp[cell]" in s for s in sources), "no crisp-cell lookup"
     with ThreadPoolExecutor(max_workers=2) as pool:
         built = list(pool.map(lambda j: _build(j[3], j[4]), jobs))
     libs = {(k, real, dense): b for (k, real, dense, _, _), b in zip(jobs, built)}

@@ -38,6 +38,12 @@ WORD = 64  # rules per mask word (unsigned long long)
 MAX_CELLS = 4096  # segment combinations the per-cell closed form tabulates at most
 ZERO, ONE, SOME = 0, 1, 2
 COST_ROW, COST_TERM, COST_PAIR, COST_MISS = 13.0, 17.0, 20.0, 60.0
+MIN_CRISP = 0.05  # the share of the points in crisp cells below which no lookup is written
+# the norms whose result on degrees 0 and 1 is 0 or 1 as for min / max (identities exact)
+CRISP_TNORMS = {"min", "prod", "bounded_difference", "drastic_product", "einstein_product",
+                "hamacher_product", "nilpotent_minimum"}
+CRISP_SNORMS = {"max", "probor", "bounded_sum", "drastic_sum", "einstein_sum", "hamacher_sum",
+                "nilpotent_maximum", "normalized_sum"}
 MAX_BIG = 0.1  # the share of the points the per-cell closed form may send to the straight line  # what a degree or rule strength is known to be on a cell
 SKIP_PER_INPUT = 8  # rules the masks must skip (on average) per input searched, to be worth it
 SKIP_PER_INPUT_SLOTS = 2  # the same where the inputs take the slot form (``_slots``)
@@ -69,6 +75,8 @@ class Sparse(Outputs):
         self.segments = [self._segments(i) for i in range(ir.n_inputs)]
         self.slots = [self._slots(i) for i in range(ir.n_inputs)]
         self.cell_used = False
+        self.closed_rows: dict[int, list[tuple[int, int, float, list[float]]]] = {}
+        self.crisp_table: tuple[list[int], list[list[float]]] | None = None
         split = [i for i, s in enumerate(self.segments) if s is not None and s[0]]
         if not split:
             return False
@@ -282,9 +290,110 @@ class Sparse(Outputs):
             lines.append(f"for (j = fz_act{i}_start[k{i}]; j < fz_act{i}_start[k{i} + 1]; j++) "
                          f"m{i}[fz_act{i}[j]] = fz_trap_t(x{i}, fz_tr{i} + 6 * fz_act{i}[j]);")
             # the dense code's trapezoid for the terms that stay 0 here is exactly 0 too
-        if self.cell_used:
+        crisp = self.crisp_table
+        if self.cell_used or crisp is not None:
+            self.cell_used = True
             lines.append(f"cell = {self._cell_expr()};")
+        if crisp is not None:
+            index, values = crisp
+            idx = "unsigned char" if len(values) < 256 else "unsigned short"
+            self.tables.append((f"static const {idx} fz_crisp[{len(index)}]",
+                                [str(ix) for ix in index]))
+            consts = [n(val) for row in values for val in row]
+            self.tables.append((f"static const {R} fz_crisp_out[{len(consts)}]", consts))
+            n_out = self.ir.n_outputs
+            lines.append("if (fz_crisp[cell]) {")
+            lines.append("    /* every degree 0 or 1 here: the outputs of the cell, computed as "
+                         "below */")
+            lines.append(f"    const {R} *o = fz_crisp_out + {n_out} * (fz_crisp[cell] - 1);")
+            lines += [f"    out->{c} = o[{k}];" for k, c in enumerate(self.out_cnames)]
+            lines.append("    return;")
+            lines.append("}")
         return lines
+
+    # -- crisp cells ------------------------------------------------------------------------------
+
+    def _crisp(self) -> tuple[list[int], list[list[float]]] | None:
+        """Where every input is split and every output a closed-form max-min centroid: the cells
+        on which every degree is 0 or 1 (each active term's sides both >= 1), and there the
+        outputs, computed with the operations of the C in its order and type (the rule
+        strengths are then 0, 1 or a weight; the closed form's rows as the per-cell and
+        straight-line forms write them), so that the lookup returns the C's own result bit
+        for bit. None where that does not apply or the crisp cells are rare (MIN_CRISP)."""
+        ir = self.ir
+        split = self._split()
+        if (len(split) != ir.n_inputs or self.system.stateful
+                or set(self.closed_rows) != set(range(ir.n_outputs))
+                or ir.and_ not in CRISP_TNORMS or ir.or_ not in CRISP_SNORMS):
+            return None
+        cells = self._cells()
+        if cells is None:
+            return None
+        weight = self._cell_weights(cells)
+        index, values, share = [0] * len(cells), [], 0.0
+        for j, combo in enumerate(cells):
+            if not all(self.literal_class(i, k, t) == ONE
+                       for i, k in zip(split, combo) for t in self.segments[i][1][k]):  # type: ignore[index]
+                continue
+            outs = self._crisp_outputs(dict(zip(split, combo)))
+            if outs is None:
+                return None
+            values.append(outs)
+            index[j] = len(values)
+            share += weight[j]
+        if share < MIN_CRISP:
+            return None
+        return index, values
+
+    def _crisp_outputs(self, cell: dict[int, int]) -> list[float] | None:
+        ir = self.ir
+        real = np.float32 if self.real == "float" else np.float64
+
+        def rd(v: float) -> Any:  # a literal of the C, in its type
+            return real(float(self.num(v).rstrip("f")))
+
+        strengths: list[Any] = []
+        for r in range(int(ir.n_rules)):
+            stack: list[float] = []
+            for op, a, t, ch in ir.rule_program(r):
+                if op == OP_LOAD:
+                    i = int(a)
+                    v = 1.0 if int(t) in self.segments[i][1][cell[i]] else 0.0  # type: ignore[index]
+                    for mod in (MODIFIERS[k] for k in ir.chain_table[int(ch)] if k):
+                        v = 1.0 - v if mod == "not" else 1.0 if mod == "any" else v
+                    stack.append(v)
+                elif op == OP_NOT:
+                    stack.append(1.0 - stack.pop())
+                else:
+                    na = int(a)
+                    args = stack[-na:]
+                    del stack[-na:]
+                    stack.append(0.0 if 0.0 in args else 1.0) if op == OP_AND else \
+                        stack.append(1.0 if 1.0 in args else 0.0)
+            v = stack[0] if stack else 0.0
+            strengths.append(real(v) * rd(float(ir.weights[r])) if ir.weights[r] != 1.0
+                             else real(v))
+        outs = []
+        for o, rows in sorted(self.closed_rows.items()):
+            plan = self.engine.outputs[o]
+            h: list[Any] = [real(0.0)] * (int(plan.n_terms) + 2)
+            for rr, tt in zip(plan.rules, plan.rule_terms):
+                w = strengths[int(rr)]
+                h[int(tt)] = w if w > h[int(tt)] else h[int(tt)]
+            area, mom = real(0.0), real(0.0)
+            for t, u, q, c in rows:
+                x = h[u] if h[t] > h[u] else h[t]
+                x = rd(q) if x > rd(q) else x
+                a1, a2, m1, m2, m3 = (rd(v) for v in c)
+                area = area + x * (a1 + x * a2)
+                mom = mom + x * (m1 + x * (m2 + x * m3))
+            fallback = rd(float(ir.outputs[o].fallback))
+            if not area > 0:
+                outs.append(float(fallback))
+                continue
+            v = rd(float(plan.mid)) + mom / area
+            outs.append(float(v) if np.isfinite(v) else float(fallback))
+        return outs
 
     # -- the per-cell closed form -------------------------------------------------------------------
 
@@ -553,6 +662,8 @@ class Sparse(Outputs):
         """The scalar locals the sparse code uses (C99 allows them here, before any statement
         that reads them)."""
         split = self._split()
+        self.crisp_table = self._crisp()  # the output blocks are written: their rows are known
+        self.cell_used |= self.crisp_table is not None
         ks = [f"k{i} = 0" for i in split]
         loop = any(self.slots[i] is None for i in split)
         decl = f"int {'j, ' if loop else ''}r, {', '.join(ks)}{', cell' if self.cell_used else ''};"
@@ -565,7 +676,9 @@ class Sparse(Outputs):
         full = closed_lines(self.num, self.real, terms, pairs, present)
         if not self.sparse:
             return full, []
-        return self.cell_closed(o, plan, group_list(terms, pairs, present), full)
+        rows = group_list(terms, pairs, present)
+        self.closed_rows[o] = rows
+        return self.cell_closed(o, plan, rows, full)
 
     def wref(self, r: int) -> str:
         """The C expression for rule r's strength."""
