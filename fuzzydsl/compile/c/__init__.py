@@ -34,7 +34,9 @@ norms.py, the and/or groups folded input by input as the engine folds them (iden
 where a norm does not return its operand exactly), postfix programs for general antecedents.
 Where an input's terms are triangles/trapezoids, the sparse firing (``sparse.py``) computes only
 the degrees that can be non-zero at the point and visits only the rules that can fire (the
-same values: the others are exactly 0). Per output one of:
+same values: the others are exactly 0), with one quotient per degree, the closed-form groups
+of the output terms that can fire on the point's segments only, and a lookup where every
+degree is 0 or 1. Per output one of:
 
 * max aggregation, min implication: the exact centroid of μ(x) = max_t min(h_t, μ_t(x)). Where
   at most two output terms overlap and their lines rise from 0 (partitions of triangles and

@@ -22,6 +22,19 @@ arrays hold exact zeros for the terms off the segment), and update the max level
 loop; with a sum level and such rules the whole system keeps the dense code (a sum in rule
 order). Results are identical to the dense code's; a system without a table rule or without an
 input that splits keeps the dense code (``firing.py``).
+
+Three refinements on top, each giving the dense code's results bit for bit:
+
+* slot degrees: on its segment an active term needs at most one side (the other is provably
+  >= 1 there), so a degree is one quotient ``clip01((x - p) / q)`` with p, q per segment from
+  a table, straight-line (an input where some term needs both sides keeps the fz_trap_t loop);
+* the per-cell closed form: a cell is one combination of the split inputs' segments; an
+  abstract evaluation of every rule on it (each literal 0, 1 or unknown) tells which output
+  terms can have a level above 0, and the closed form of ``closed.py`` visits only the groups of
+  those terms, padded to a fixed count (the cells whose lists are longer take the straight-line
+  form after a branch, for at most MAX_BIG of uniform points);
+* crisp cells: where every degree on a cell is exactly 0 or 1, the outputs are constants,
+  computed at generation time with the C's operations in its order and type, and looked up.
 """
 
 from __future__ import annotations
