@@ -7,7 +7,7 @@
  */
 
 #include "angular_pi.h"
-#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x27bdd35c
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x22c61423
 #error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -273,22 +273,22 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
     int r, k0 = 0, k1 = 0, k2 = 0;
     unsigned long long cand;
     double v;
+    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
+    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
+    k2 = (x2 >= 0.5);
     double m0[9] = { 0.0 }; /* degrees of 'e' */
     m0[7] = 1.0;
     (void)m0;
-    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
     m0[fz_st0[2 * k0]] = fz_deg((x0 - fz_sp0[2 * k0]) / fz_sq0[2 * k0]);
     m0[fz_st0[2 * k0 + 1]] = fz_deg((x0 - fz_sp0[2 * k0 + 1]) / fz_sq0[2 * k0 + 1]);
     double m1[9] = { 0.0 }; /* degrees of 'de' */
     m1[7] = 1.0;
     (void)m1;
-    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
     m1[fz_st1[2 * k1]] = fz_deg((x1 - fz_sp1[2 * k1]) / fz_sq1[2 * k1]);
     m1[fz_st1[2 * k1 + 1]] = fz_deg((x1 - fz_sp1[2 * k1 + 1]) / fz_sq1[2 * k1 + 1]);
     double m2[5] = { 0.0 }; /* degrees of 'd' */
     m2[3] = 1.0;
     (void)m2;
-    k2 = (x2 >= 0.5);
     m2[fz_st2[2 * k2]] = fz_deg((x2 - fz_sp2[2 * k2]) / fz_sq2[2 * k2]);
     m2[fz_st2[2 * k2 + 1]] = fz_deg((x2 - fz_sp2[2 * k2 + 1]) / fz_sq2[2 * k2 + 1]);
     /* firing strength of every rule (weight included) */

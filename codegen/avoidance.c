@@ -7,7 +7,7 @@
  */
 
 #include "avoidance.h"
-#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x9c13345e
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x3f31c4b7
 #error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -4402,36 +4402,11 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
     int r, k0 = 0, k1 = 0, k2 = 0, k3 = 0, k4 = 0, cell;
     unsigned long long cand;
     double v;
-    double m0[5] = { 0.0 }; /* degrees of 'IR1' */
-    m0[3] = 1.0;
-    (void)m0;
     k0 = (x0 >= 0.5) + (x0 >= 0.9) + (x0 >= 1.3);
-    m0[fz_st0[2 * k0]] = fz_deg((x0 - fz_sp0[2 * k0]) / fz_sq0[2 * k0]);
-    m0[fz_st0[2 * k0 + 1]] = fz_deg((x0 - fz_sp0[2 * k0 + 1]) / fz_sq0[2 * k0 + 1]);
-    double m1[5] = { 0.0 }; /* degrees of 'IR2' */
-    m1[3] = 1.0;
-    (void)m1;
     k1 = (x1 >= 0.5) + (x1 >= 0.9) + (x1 >= 1.3);
-    m1[fz_st1[2 * k1]] = fz_deg((x1 - fz_sp1[2 * k1]) / fz_sq1[2 * k1]);
-    m1[fz_st1[2 * k1 + 1]] = fz_deg((x1 - fz_sp1[2 * k1 + 1]) / fz_sq1[2 * k1 + 1]);
-    double m2[5] = { 0.0 }; /* degrees of 'IR3' */
-    m2[3] = 1.0;
-    (void)m2;
     k2 = (x2 >= 0.5) + (x2 >= 0.9) + (x2 >= 1.3);
-    m2[fz_st2[2 * k2]] = fz_deg((x2 - fz_sp2[2 * k2]) / fz_sq2[2 * k2]);
-    m2[fz_st2[2 * k2 + 1]] = fz_deg((x2 - fz_sp2[2 * k2 + 1]) / fz_sq2[2 * k2 + 1]);
-    double m3[5] = { 0.0 }; /* degrees of 'IR8' */
-    m3[3] = 1.0;
-    (void)m3;
     k3 = (x3 >= 0.5) + (x3 >= 0.9) + (x3 >= 1.3);
-    m3[fz_st3[2 * k3]] = fz_deg((x3 - fz_sp3[2 * k3]) / fz_sq3[2 * k3]);
-    m3[fz_st3[2 * k3 + 1]] = fz_deg((x3 - fz_sp3[2 * k3 + 1]) / fz_sq3[2 * k3 + 1]);
-    double m4[5] = { 0.0 }; /* degrees of 'IR9' */
-    m4[3] = 1.0;
-    (void)m4;
     k4 = (x4 >= 0.5) + (x4 >= 0.9) + (x4 >= 1.3);
-    m4[fz_st4[2 * k4]] = fz_deg((x4 - fz_sp4[2 * k4]) / fz_sq4[2 * k4]);
-    m4[fz_st4[2 * k4 + 1]] = fz_deg((x4 - fz_sp4[2 * k4 + 1]) / fz_sq4[2 * k4 + 1]);
     cell = ((((k0) * 4 + k1) * 4 + k2) * 4 + k3) * 4 + k4;
     if (fz_crisp[cell]) {
         /* every degree 0 or 1 here: the outputs of the cell, computed as below */
@@ -4441,6 +4416,31 @@ static void fz_eval_one(const fz_avoidance_in *in, fz_avoidance_out *out)
         out->Omegaob = o[2];
         return;
     }
+    double m0[5] = { 0.0 }; /* degrees of 'IR1' */
+    m0[3] = 1.0;
+    (void)m0;
+    m0[fz_st0[2 * k0]] = fz_deg((x0 - fz_sp0[2 * k0]) / fz_sq0[2 * k0]);
+    m0[fz_st0[2 * k0 + 1]] = fz_deg((x0 - fz_sp0[2 * k0 + 1]) / fz_sq0[2 * k0 + 1]);
+    double m1[5] = { 0.0 }; /* degrees of 'IR2' */
+    m1[3] = 1.0;
+    (void)m1;
+    m1[fz_st1[2 * k1]] = fz_deg((x1 - fz_sp1[2 * k1]) / fz_sq1[2 * k1]);
+    m1[fz_st1[2 * k1 + 1]] = fz_deg((x1 - fz_sp1[2 * k1 + 1]) / fz_sq1[2 * k1 + 1]);
+    double m2[5] = { 0.0 }; /* degrees of 'IR3' */
+    m2[3] = 1.0;
+    (void)m2;
+    m2[fz_st2[2 * k2]] = fz_deg((x2 - fz_sp2[2 * k2]) / fz_sq2[2 * k2]);
+    m2[fz_st2[2 * k2 + 1]] = fz_deg((x2 - fz_sp2[2 * k2 + 1]) / fz_sq2[2 * k2 + 1]);
+    double m3[5] = { 0.0 }; /* degrees of 'IR8' */
+    m3[3] = 1.0;
+    (void)m3;
+    m3[fz_st3[2 * k3]] = fz_deg((x3 - fz_sp3[2 * k3]) / fz_sq3[2 * k3]);
+    m3[fz_st3[2 * k3 + 1]] = fz_deg((x3 - fz_sp3[2 * k3 + 1]) / fz_sq3[2 * k3 + 1]);
+    double m4[5] = { 0.0 }; /* degrees of 'IR9' */
+    m4[3] = 1.0;
+    (void)m4;
+    m4[fz_st4[2 * k4]] = fz_deg((x4 - fz_sp4[2 * k4]) / fz_sq4[2 * k4]);
+    m4[fz_st4[2 * k4 + 1]] = fz_deg((x4 - fz_sp4[2 * k4 + 1]) / fz_sq4[2 * k4 + 1]);
     /* firing strength of every rule (weight included) */
     double lv0[5] = { 0.0 };
     double lv1[7] = { 0.0 };

@@ -7,7 +7,7 @@
  */
 
 #include "fuzzy_pi.h"
-#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x2e264463
+#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x97377bc4
 #error "fuzzy_pi.h does not belong to fuzzy_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -391,19 +391,19 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
     int r, k0 = 0, k1 = 0, cell;
     unsigned long long cand;
     double v;
+    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
+    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
+    cell = (k0) * 6 + k1;
     double m0[9] = { 0.0 }; /* degrees of 'e' */
     m0[7] = 1.0;
     (void)m0;
-    k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
     m0[fz_st0[2 * k0]] = fz_deg((x0 - fz_sp0[2 * k0]) / fz_sq0[2 * k0]);
     m0[fz_st0[2 * k0 + 1]] = fz_deg((x0 - fz_sp0[2 * k0 + 1]) / fz_sq0[2 * k0 + 1]);
     double m1[9] = { 0.0 }; /* degrees of 'ed' */
     m1[7] = 1.0;
     (void)m1;
-    k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
     m1[fz_st1[2 * k1]] = fz_deg((x1 - fz_sp1[2 * k1]) / fz_sq1[2 * k1]);
     m1[fz_st1[2 * k1 + 1]] = fz_deg((x1 - fz_sp1[2 * k1 + 1]) / fz_sq1[2 * k1 + 1]);
-    cell = (k0) * 6 + k1;
     /* firing strength of every rule (weight included) */
     double lv0[9] = { 0.0 };
     double lv1[9] = { 0.0 };

@@ -251,6 +251,9 @@ class Sparse(Outputs):
         filled for the terms of the point's segment (or for every read term of a dense input)."""
         ir, n, R = self.ir, self.num, self.real
         lines: list[str] = []
+        # the segments first: a crisp cell needs nothing else
+        seg_lines = [f"k{i} = {' + '.join(f'(x{i} >= {n(b)})' for b in self.segments[i][0])};"  # type: ignore[index]
+                     for i in self._split()]
         self.needs.add("trap")
         for i in range(ir.n_inputs):
             T = ir.inputs[i].n_terms
@@ -266,7 +269,6 @@ class Sparse(Outputs):
                     lines.append(f"m{i}[{t}] = {self.membership(i, t, f'x{i}')};")
                 continue
             feet, active = seg
-            lines.append(f"k{i} = {' + '.join(f'(x{i} >= {n(b)})' for b in feet)};")
             slots = self.slots[i]
             if slots is not None:
                 # a fixed number of slots per segment, the ones a segment lacks writing the
@@ -306,7 +308,7 @@ class Sparse(Outputs):
         crisp = self.crisp_table
         if self.cell_used or crisp is not None:
             self.cell_used = True
-            lines.append(f"cell = {self._cell_expr()};")
+            seg_lines.append(f"cell = {self._cell_expr()};")
         if crisp is not None:
             index, values = crisp
             idx = "unsigned char" if len(values) < 256 else "unsigned short"
@@ -315,14 +317,14 @@ class Sparse(Outputs):
             consts = [n(val) for row in values for val in row]
             self.tables.append((f"static const {R} fz_crisp_out[{len(consts)}]", consts))
             n_out = self.ir.n_outputs
-            lines.append("if (fz_crisp[cell]) {")
-            lines.append("    /* every degree 0 or 1 here: the outputs of the cell, computed as "
-                         "below */")
-            lines.append(f"    const {R} *o = fz_crisp_out + {n_out} * (fz_crisp[cell] - 1);")
-            lines += [f"    out->{c} = o[{k}];" for k, c in enumerate(self.out_cnames)]
-            lines.append("    return;")
-            lines.append("}")
-        return lines
+            seg_lines.append("if (fz_crisp[cell]) {")
+            seg_lines.append("    /* every degree 0 or 1 here: the outputs of the cell, computed "
+                             "as below */")
+            seg_lines.append(f"    const {R} *o = fz_crisp_out + {n_out} * (fz_crisp[cell] - 1);")
+            seg_lines += [f"    out->{c} = o[{k}];" for k, c in enumerate(self.out_cnames)]
+            seg_lines.append("    return;")
+            seg_lines.append("}")
+        return seg_lines + lines
 
     # -- crisp cells ------------------------------------------------------------------------------
 
