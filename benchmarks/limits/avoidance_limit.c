@@ -8,7 +8,7 @@
  * - a point where no sensor is between 0.5 and 1.3 V (a fifth of the uniform points) has only
  *   degrees 0 and 1, so its outputs are one of 2^5 constants, one per pattern of Close
  *   sensors: computed once per batch by the general path and looked up;
- * - the rules written out with min/max, branch-free;
+ * - the rules written out with min/max, branch-free (SSE2's min/max where there is SSE2);
  * - the three outputs are uniform partitions of triangles: the max-min centroid in closed
  *   form per interval between two peaks (partition_centroid.h's, its polynomials expanded:
  *   area a - a^2/2 + b - b^2/2 - m + m^2, moment a/2 - a^2/2 + a^3/6 + b/2 - b^3/6 - m/2 +
@@ -19,26 +19,46 @@
 typedef struct { double IR1, IR2, IR3, IR8, IR9; } fz_limit_in;
 typedef struct { double Vxob, Vyob, Omegaob; } fz_limit_out;
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+/* min/max as the SSE2 instructions: compilers turn a ? : on a computed value and a constant
+ * into a branch, which random points mispredict */
+static double mn(double a, double b) { return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b))); }
+static double mx(double a, double b) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b))); }
+#else
 static double mn(double a, double b) { return b < a ? b : a; }
 static double mx(double a, double b) { return b > a ? b : a; }
+#endif
 
-#define UP(h, w) ((h) = (w) > (h) ? (w) : (h))
+#define UP(h, w) ((h) = mx((h), (w)))
 
-/* the centroid of max_t min(h_t, tri_t), n triangles peaking at low + t s; 0 where nothing fired */
-static double centroid(const double *h, int n, double low, double s)
+/* one interval between the peaks of terms t and t + 1 (levels a, b), peaks low + t s apart by s */
+#define INTERVAL(a_, b_, t, low, s)                                                             \
+    do {                                                                                    \
+        const double a = (a_), b = (b_), m = mn(mn(a, b), 0.5);                             \
+        const double A = a * (1.0 - 0.5 * a) + b * (1.0 - 0.5 * b) - m * (1.0 - m);         \
+        const double U = a * (0.5 + a * (-0.5 + a * (1.0 / 6.0))) +                         \
+                         b * (0.5 - b * b * (1.0 / 6.0)) - m * (0.5 - 0.5 * m);             \
+        area += A;                                                                          \
+        mom += ((low) + (t) * (s)) * A + (s) * U;                                           \
+    } while (0)
+
+/* the centroid of max_t min(h_t, tri_t) over 3 or 5 triangles; 0 where nothing fired */
+static double centroid3(const double *h, double low, double s)
 {
     double area = 0.0, mom = 0.0;
-    int t;
-    for (t = 0; t < n - 1; t++) {
-        const double a = h[t], b = h[t + 1];
-        double m = a < b ? a : b, A, U;
-        m = m < 0.5 ? m : 0.5;
-        A = a * (1.0 - 0.5 * a) + b * (1.0 - 0.5 * b) - m * (1.0 - m);
-        U = a * (0.5 + a * (-0.5 + a * (1.0 / 6.0))) + b * (0.5 - b * b * (1.0 / 6.0))
-            - m * (0.5 - 0.5 * m);
-        area += A;
-        mom += (low + t * s) * A + s * U;
-    }
+    INTERVAL(h[0], h[1], 0, low, s);
+    INTERVAL(h[1], h[2], 1, low, s);
+    return area > 0.0 ? mom / area : 0.0;
+}
+
+static double centroid5(const double *h, double low, double s)
+{
+    double area = 0.0, mom = 0.0;
+    INTERVAL(h[0], h[1], 0, low, s);
+    INTERVAL(h[1], h[2], 1, low, s);
+    INTERVAL(h[2], h[3], 2, low, s);
+    INTERVAL(h[3], h[4], 3, low, s);
     return area > 0.0 ? mom / area : 0.0;
 }
 
@@ -48,13 +68,9 @@ static void general(const double *x, fz_limit_out *out)
            om[5] = {0, 0, 0, 0, 0};
     int k;
     for (k = 0; k < 5; k++) {
-        double v = x[k] < 0.0 ? 0.0 : (x[k] > 3.1 ? 3.1 : x[k]), f, c;
-        f = (0.9 - v) * 2.5;
-        c = (v - 0.9) * 2.5;
-        f = f > 0.0 ? f : 0.0;
-        F[k] = f < 1.0 ? f : 1.0;
-        c = c > 0.0 ? c : 0.0;
-        C[k] = c < 1.0 ? c : 1.0;
+        const double v = mn(mx(x[k], 0.0), 3.1);
+        F[k] = mn(mx((0.9 - v) * 2.5, 0.0), 1.0);
+        C[k] = mn(mx((v - 0.9) * 2.5, 0.0), 1.0);
         M[k] = 1.0 - F[k] - C[k];
     }
     /* inputs: 0 IR1, 1 IR2, 2 IR3, 3 IR8, 4 IR9 */
@@ -105,9 +121,9 @@ static void general(const double *x, fz_limit_out *out)
     UP(om[3], w[22]);
     UP(om[4], w[0]); UP(om[4], w[1]); UP(om[4], w[2]); UP(om[4], w[4]); UP(om[4], w[6]);
     UP(om[4], w[9]); UP(om[4], w[11]); UP(om[4], w[12]); UP(om[4], w[19]); UP(om[4], w[21]);
-    out->Vxob = centroid(vx, 3, 0.0, 0.15);
-    out->Vyob = centroid(vy, 5, -0.3, 0.15);
-    out->Omegaob = centroid(om, 5, -1.0, 0.5);
+    out->Vxob = centroid3(vx, 0.0, 0.15);
+    out->Vyob = centroid5(vy, -0.3, 0.15);
+    out->Omegaob = centroid5(om, -1.0, 0.5);
 }
 
 void fz_limit_eval_batch(const fz_limit_in *in, fz_limit_out *out, long n)
