@@ -7,7 +7,7 @@
  */
 
 #include "angular_pi.h"
-#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x22c61423
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0xae21e527
 #error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -93,22 +93,6 @@ static const double fz_sp2[4] = {
 
 static const double fz_sq2[4] = {
     -0.5, 0.5, -0.5, 0.5
-};
-
-static const unsigned long long fz_mask0[18] = {
-    0x7ffe000000003fffULL, 0xfffc00000000ULL, 0x0ULL, 0xff000000001fff80ULL, 0x7ffe000000003fULL, 0x0ULL,
-    0x800000000fffc000ULL, 0x3fff000000001fffULL, 0x0ULL, 0x7ffe00000ULL, 0xff800000000fffc0ULL, 0x1fULL,
-    0x3fff0000000ULL, 0xc000000007ffe000ULL, 0xfffULL, 0x1fff800000000ULL, 0x3fff00000ULL, 0x7ffe0ULL
-};
-
-static const unsigned long long fz_mask1[18] = {
-    0x83060c183060c183ULL, 0xc183060c183060c1ULL, 0x3060ULL, 0x60c183060c18306ULL, 0x83060c183060c183ULL, 0x60c1ULL,
-    0xc183060c183060cULL, 0x60c183060c18306ULL, 0xc183ULL, 0x183060c183060c18ULL, 0xc183060c183060cULL, 0x18306ULL,
-    0x3060c183060c1830ULL, 0x183060c183060c18ULL, 0x3060cULL, 0x60c183060c183060ULL, 0x3060c183060c1830ULL, 0x60c18ULL
-};
-
-static const unsigned long long fz_mask2[6] = {
-    0xffffffffffffffffULL, 0x3ffffffffULL, 0x0ULL, 0xfffe000000000000ULL, 0xffffffffffffffffULL, 0x7ffffULL
 };
 
 static const int fz_rt0[147] = {
@@ -249,6 +233,22 @@ static const int fz_c1[147] = {
     1, 0, 1, 1, 1, 1,
     1, 0, 0, 0, 0, 0,
     0, 0, 0
+};
+
+static const unsigned long long fz_mask0[18] = {
+    0x7ffe000000003fffULL, 0xfffc00000000ULL, 0x0ULL, 0xff000000001fff80ULL, 0x7ffe000000003fULL, 0x0ULL,
+    0x800000000fffc000ULL, 0x3fff000000001fffULL, 0x0ULL, 0x7ffe00000ULL, 0xff800000000fffc0ULL, 0x1fULL,
+    0x3fff0000000ULL, 0xc000000007ffe000ULL, 0xfffULL, 0x1fff800000000ULL, 0x3fff00000ULL, 0x7ffe0ULL
+};
+
+static const unsigned long long fz_mask1[18] = {
+    0x83060c183060c183ULL, 0xc183060c183060c1ULL, 0x3060ULL, 0x60c183060c18306ULL, 0x83060c183060c183ULL, 0x60c1ULL,
+    0xc183060c183060cULL, 0x60c183060c18306ULL, 0xc183ULL, 0x183060c183060c18ULL, 0xc183060c183060cULL, 0x18306ULL,
+    0x3060c183060c1830ULL, 0x183060c183060c18ULL, 0x3060cULL, 0x60c183060c183060ULL, 0x3060c183060c1830ULL, 0x60c18ULL
+};
+
+static const unsigned long long fz_mask2[6] = {
+    0xffffffffffffffffULL, 0x3ffffffffULL, 0x0ULL, 0xfffe000000000000ULL, 0xffffffffffffffffULL, 0x7ffffULL
 };
 
 static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)

@@ -7,7 +7,7 @@
  */
 
 #include "fuzzy_pi.h"
-#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x97377bc4
+#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x03649322
 #error "fuzzy_pi.h does not belong to fuzzy_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -26,21 +26,6 @@ static double fz_deg(double v)
     v = v > 0.0 ? v : 0.0;
     return v < 1.0 ? v : 1.0;
 }
-
-/* the index of the lowest set bit of m != 0 (the next rule that can fire) */
-#if defined(__GNUC__) || defined(__clang__)
-#define fz_ctz(m) __builtin_ctzll(m)
-#else
-static int fz_ctz(unsigned long long m)
-{
-    int b = 0;
-    while (!(m & 1u)) {
-        m >>= 1;
-        b++;
-    }
-    return b;
-}
-#endif
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -83,15 +68,7 @@ static const double fz_sq1[12] = {
     -0.33333333333333326, 0.33333333333333326, -0.3333333333333335, 0.3333333333333335, -0.33333333333333326, 0.33333333333333326
 };
 
-static const unsigned long long fz_mask0[6] = {
-    0x3fffULL, 0x1fff80ULL, 0xfffc000ULL, 0x7ffe00000ULL, 0x3fff0000000ULL, 0x1fff800000000ULL
-};
-
-static const unsigned long long fz_mask1[6] = {
-    0xc183060c183ULL, 0x183060c18306ULL, 0x3060c183060cULL, 0x60c183060c18ULL, 0xc183060c1830ULL, 0x183060c183060ULL
-};
-
-static const int fz_rt0[49] = {
+static const int fz_rt0[50] = {
     0, 0, 0, 0, 0, 0,
     0, 1, 1, 1, 1, 1,
     1, 1, 2, 2, 2, 2,
@@ -100,10 +77,10 @@ static const int fz_rt0[49] = {
     4, 4, 4, 4, 4, 5,
     5, 5, 5, 5, 5, 5,
     6, 6, 6, 6, 6, 6,
-    6
+    6, 7
 };
 
-static const int fz_rt1[49] = {
+static const int fz_rt1[50] = {
     0, 1, 2, 3, 4, 5,
     6, 0, 1, 2, 3, 4,
     5, 6, 0, 1, 2, 3,
@@ -112,10 +89,10 @@ static const int fz_rt1[49] = {
     2, 3, 4, 5, 6, 0,
     1, 2, 3, 4, 5, 6,
     0, 1, 2, 3, 4, 5,
-    6
+    6, 7
 };
 
-static const int fz_c0[49] = {
+static const int fz_c0[50] = {
     6, 6, 5, 5, 4, 3,
     3, 6, 6, 5, 4, 4,
     3, 2, 5, 5, 5, 4,
@@ -124,10 +101,10 @@ static const int fz_c0[49] = {
     3, 2, 2, 1, 1, 4,
     3, 2, 1, 1, 1, 0,
     3, 3, 1, 1, 1, 0,
-    0
+    0, 8
 };
 
-static const int fz_c1[49] = {
+static const int fz_c1[50] = {
     0, 0, 1, 1, 2, 3,
     3, 0, 0, 1, 2, 2,
     3, 3, 0, 1, 2, 2,
@@ -136,7 +113,34 @@ static const int fz_c1[49] = {
     3, 4, 4, 5, 6, 3,
     3, 4, 4, 5, 6, 6,
     3, 3, 4, 5, 5, 6,
-    6
+    6, 8
+};
+
+static const unsigned char fz_rl[144] = {
+    0, 1, 7, 8, 1, 2,
+    8, 9, 2, 3, 9, 10,
+    3, 4, 10, 11, 4, 5,
+    11, 12, 5, 6, 12, 13,
+    7, 8, 14, 15, 8, 9,
+    15, 16, 9, 10, 16, 17,
+    10, 11, 17, 18, 11, 12,
+    18, 19, 12, 13, 19, 20,
+    14, 15, 21, 22, 15, 16,
+    22, 23, 16, 17, 23, 24,
+    17, 18, 24, 25, 18, 19,
+    25, 26, 19, 20, 26, 27,
+    21, 22, 28, 29, 22, 23,
+    29, 30, 23, 24, 30, 31,
+    24, 25, 31, 32, 25, 26,
+    32, 33, 26, 27, 33, 34,
+    28, 29, 35, 36, 29, 30,
+    36, 37, 30, 31, 37, 38,
+    31, 32, 38, 39, 32, 33,
+    39, 40, 33, 34, 40, 41,
+    35, 36, 42, 43, 36, 37,
+    43, 44, 37, 38, 44, 45,
+    38, 39, 45, 46, 39, 40,
+    46, 47, 40, 41, 47, 48
 };
 
 static const unsigned char fz_o0_cell[540] = {
@@ -389,7 +393,6 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
 
     /* membership degrees the rules read */
     int r, k0 = 0, k1 = 0, cell;
-    unsigned long long cand;
     double v;
     k0 = (x0 >= -0.6666666666666667) + (x0 >= -0.33333333333333337) + (x0 >= 0.0) + (x0 >= 0.33333333333333326) + (x0 >= 0.6666666666666667);
     k1 = (x1 >= -0.6666666666666667) + (x1 >= -0.33333333333333337) + (x1 >= 0.0) + (x1 >= 0.33333333333333326) + (x1 >= 0.6666666666666667);
@@ -407,14 +410,24 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
     /* firing strength of every rule (weight included) */
     double lv0[9] = { 0.0 };
     double lv1[9] = { 0.0 };
-    cand = fz_mask0[k0] & fz_mask1[k1];
-    while (cand) {
-        r = fz_ctz(cand);
-        cand &= cand - 1u;
-        v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
-        lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
-        lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
-    }
+    /* the rules that can fire on the cell, padded with rule 49 (whose strength goes to the sinks) */
+    const unsigned char *rl = fz_rl + 4 * cell;
+    r = rl[0];
+    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+    lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    r = rl[1];
+    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+    lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    r = rl[2];
+    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+    lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
+    r = rl[3];
+    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
+    lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     { /* output 'dKp': closed */
         const double *h = lv0;
         double area = 0.0, mom = 0.0, c;

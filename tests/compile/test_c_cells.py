@@ -1,4 +1,5 @@
-"""The per-cell closed form, the crisp-cell lookup and the slot degrees of the sparse firing
+"""The per-cell closed form and rule lists, the crisp-cell lookup and the slot degrees of the
+sparse firing
 (``sparse.py``) against
 the dense C and the engine, on random rule tables drawn where they apply: inputs that are
 partitions of triangles or trapezoids (or shoulders and triangles that leave gaps and plateaus),
@@ -109,6 +110,8 @@ def test_per_cell_closed_form_agrees_with_the_dense_c_bit_for_bit(tmp_path) -> N
     assert any("_big[" in s for s in sources), "no cell took the straight-line branch"
     assert sum("fz_sp" in s for s in sources) >= len(sources) // 2, "no slot degrees"
     assert any("fz_crisp[cell]" in s for s in sources), "no crisp-cell lookup"
+    assert any("fz_rl[" in s for s in sources), "no per-cell rule lists"
+    assert any("fz_rlong[cell]" in s for s in sources), "no cell kept the mask loop"
     with ThreadPoolExecutor(max_workers=2) as pool:
         built = list(pool.map(lambda j: _build(j[3], j[4]), jobs))
     libs = {(k, real, dense): b for (k, real, dense, _, _), b in zip(jobs, built)}

@@ -153,7 +153,9 @@ def test_sparse_and_dense_c_agree_bit_for_bit_and_with_the_engine(tmp_path) -> N
         for real in ("double", "float"):
             for dense in (False, True):
                 files = generate_c(system, float_type=real, firing="dense" if dense else "sparse")
-                assert ("fz_mask" in files[next(n for n in files if n.endswith(".c"))]) != dense
+                src = files[next(n for n in files if n.endswith(".c"))]
+                # the sparse firing: the mask loop, or per-cell rule lists (sparse.py)
+                assert ("fz_mask" in src or "fz_rl[" in src) != dense
                 jobs.append((k, real, dense, files, tmp_path / f"s{k}-{real}-{int(dense)}"))
     with ThreadPoolExecutor(max_workers=4) as pool:
         built = list(pool.map(lambda j: _build(j[3], j[4]), jobs))

@@ -51,6 +51,8 @@ WORD = 64  # rules per mask word (unsigned long long)
 MAX_CELLS = 4096  # segment combinations the per-cell closed form tabulates at most
 ZERO, ONE, SOME = 0, 1, 2
 COST_ROW, COST_TERM, COST_PAIR, COST_MISS = 13.0, 17.0, 20.0, 60.0
+RULE_LIST_SHARE = 0.95  # the share of the points the per-cell rule lists cover
+MAX_RULE_LIST = 4  # rules a list may pad to (each costs about as much as a loop turn)
 MIN_CRISP = 0.05  # the share of the points in crisp cells below which no lookup is written
 # the norms whose result on degrees 0 and 1 is 0 or 1 as for min / max (identities exact)
 CRISP_TNORMS = {"min", "prod", "bounded_difference", "drastic_product", "einstein_product",
@@ -90,6 +92,7 @@ class Sparse(Outputs):
         self.cell_used = False
         self.closed_rows: dict[int, list[tuple[int, int, float, list[float]]]] = {}
         self.crisp_table: tuple[list[int], list[list[float]]] | None = None
+        self.rule_lists: tuple[int, list[int], list[bool]] | None = None
         split = [i for i, s in enumerate(self.segments) if s is not None and s[0]]
         if not split:
             return False
@@ -578,6 +581,7 @@ class Sparse(Outputs):
         lines: list[str] = []
         split = [i for i in range(ir.n_inputs)
                  if self.segments[i] is not None and len(self.segments[i][0]) > 0]  # type: ignore[index]
+        mask_tables: list[tuple[str, list[str]]] = []  # only where the mask loop is written
         for i in split:
             feet, active = self.segments[i]  # type: ignore[misc]
             vals = []
@@ -589,26 +593,32 @@ class Sparse(Outputs):
                         if r in self.table_rules and (t < 0 or t in act):
                             bits |= 1 << (r - wd * WORD)
                     vals.append(f"0x{bits:x}ULL")
-            self.tables.append((f"static const unsigned long long fz_mask{i}[{len(vals)}]", vals))
+            mask_tables.append((f"static const unsigned long long fz_mask{i}[{len(vals)}]", vals))
         # the inputs the dense code folds over: those some 'and' rule tests (firing.py)
         ands = ir.kind == AND
         tested = [i for i in range(ir.n_inputs) if np.any(ir.terms[ands, i] >= 0)]
+        lists = self.rule_lists
+        # with the per-cell rule lists, rule n_r pads them: the identity on every input, weight
+        # 1, concluding the sinks
+        n_t = n_r + (lists is not None)
         for i in tested:
             T = ir.inputs[i].n_terms
-            self.tables.append((f"static const int fz_rt{i}[{n_r}]",
-                                [str(int(t)) if t >= 0 else str(T) for t in ir.terms[:, i]]))
+            self.tables.append((f"static const int fz_rt{i}[{n_t}]",
+                                [str(int(t)) if t >= 0 else str(T) for t in ir.terms[:, i]] +
+                                [str(T)] * (n_t - n_r)))
         weighted = not np.all(ir.weights == 1.0)
         if weighted:
-            self.tables.append((f"static const {R} fz_wt[{n_r}]", [n(w) for w in ir.weights]))
+            self.tables.append((f"static const {R} fz_wt[{n_t}]",
+                                [n(w) for w in ir.weights] + [n(1)] * (n_t - n_r)))
         for o, (how, T) in sorted(self.sparse_levels.items()):
             plan = self.engine.outputs[o]
-            concl = [T + 1] * n_r  # T + 1: a sink for the rules that do not conclude o
+            concl = [T + 1] * n_t  # T + 1: a sink for the rules that do not conclude o
             for rr, tt in zip(plan.rules, plan.rule_terms):
                 concl[int(rr)] = int(tt)
-            self.tables.append((f"static const int fz_c{o}[{n_r}]", [str(c) for c in concl]))
+            self.tables.append((f"static const int fz_c{o}[{n_t}]", [str(c) for c in concl]))
             lines.append(f"{R} lv{o}[{T + 2}] = {{ {n(0)} }};")
         if self.sparse_need_w:
-            lines.append(f"{R} wr[{n_r}] = {{ {n(0)} }};")
+            lines.append(f"{R} wr[{n_t}] = {{ {n(0)} }};")
         # the fold of the dense code: input by input, the identity slot where a rule does not test
         if tested:
             e = f"m{tested[0]}[fz_rt{tested[0]}[r]]"
@@ -626,16 +636,44 @@ class Sparse(Outputs):
                 body.append(f"lv{o}[fz_c{o}[r]] = v > lv{o}[fz_c{o}[r]] ? v : lv{o}[fz_c{o}[r]];")
         if self.sparse_need_w:
             body.append("wr[r] = v;")
-        self.needs.add("ctz")
+        loop: list[str] = []
         for wd in range(words):
             mask = " & ".join(f"fz_mask{i}[k{i} * {words} + {wd}]" if words > 1 else f"fz_mask{i}[k{i}]"
                               for i in split)
-            lines.append(f"cand = {mask};")
-            lines.append("while (cand) {")
-            lines.append(f"    r = {wd * WORD} + fz_ctz(cand);" if wd else "    r = fz_ctz(cand);")
-            lines.append("    cand &= cand - 1u;")
-            lines += [f"    {b}" for b in body]
-            lines.append("}")
+            loop.append(f"cand = {mask};")
+            loop.append("while (cand) {")
+            loop.append(f"    r = {wd * WORD} + fz_ctz(cand);" if wd else "    r = fz_ctz(cand);")
+            loop.append("    cand &= cand - 1u;")
+            loop += [f"    {b}" for b in body]
+            loop.append("}")
+        if lists is None:
+            self.needs.add("ctz")
+            self.tables += mask_tables
+            lines += loop
+        else:
+            width, flat, long = lists
+            idx = "unsigned char" if n_r < 256 else "unsigned short"
+            self.tables.append((f"static const {idx} fz_rl[{max(1, len(flat))}]",
+                                [str(r) for r in flat] or ["0"]))
+            listed = ["/* the rules that can fire on the cell, padded with rule "
+                      f"{n_r} (whose strength goes to the sinks) */"]
+            if width:
+                listed.append(f"const {idx} *rl = fz_rl + {width} * cell;")
+            for j in range(width):
+                listed.append(f"r = rl[{j}];")
+                listed += body
+            if any(long):
+                self.needs.add("ctz")
+                self.tables += mask_tables
+                self.tables.append((f"static const unsigned char fz_rlong[{len(long)}]",
+                                    ["1" if b else "0" for b in long]))
+                lines.append("if (fz_rlong[cell]) {")
+                lines += [f"    {ln}" for ln in loop]
+                lines.append("} else {")
+                lines += [f"    {ln}" for ln in listed]
+                lines.append("}")
+            else:
+                lines += listed
         lines += self._other_rules()
         return lines
 
@@ -678,11 +716,50 @@ class Sparse(Outputs):
         that reads them)."""
         split = self._split()
         self.crisp_table = self._crisp()  # the output blocks are written: their rows are known
-        self.cell_used |= self.crisp_table is not None
+        self.rule_lists = self._rule_lists()
+        self.cell_used |= self.crisp_table is not None or self.rule_lists is not None
         ks = [f"k{i} = 0" for i in split]
         loop = any(self.slots[i] is None for i in split)
         decl = f"int {'j, ' if loop else ''}r, {', '.join(ks)}{', cell' if self.cell_used else ''};"
-        return [decl, "unsigned long long cand;", f"{self.real} v;"]
+        cand = self.rule_lists is None or any(self.rule_lists[2])
+        return [decl] + (["unsigned long long cand;"] if cand else []) + [f"{self.real} v;"]
+
+    def _rule_lists(self) -> tuple[int, list[int], list[bool]] | None:
+        """Per cell the table rules the masks would let through, in rule order, padded to the
+        count that covers RULE_LIST_SHARE of the points that get that far (uniform inputs; a
+        crisp cell returns before): (count, the flat lists, which cells are longer and keep
+        the mask loop). A loop whose trip count changes from point to point mispredicts its
+        exit about once a point; None where the lists would be long, or the masks have more
+        than one word."""
+        ir = self.ir
+        n_r = int(ir.n_rules)
+        cells = self._cells()
+        if cells is None or n_r + 1 > WORD:
+            return None
+        split = self._split()
+        weight = self._cell_weights(cells)
+        crisp = self.crisp_table[0] if self.crisp_table is not None else [0] * len(cells)
+        lists = []
+        for combo in cells:
+            cell = dict(zip(split, combo))
+            lists.append([r for r in sorted(self.table_rules)
+                          if all(int(ir.terms[r, i]) < 0 or
+                                 int(ir.terms[r, i]) in self.segments[i][1][cell[i]]  # type: ignore[index]
+                                 for i in split)])
+        live = [w if not c else 0.0 for w, c in zip(weight, crisp)]
+        total = sum(live)
+        width = 0
+        while sum(w for w, gl in zip(live, lists) if len(gl) <= width) < RULE_LIST_SHARE * total:
+            width += 1
+        if width > MAX_RULE_LIST:
+            return None
+        flat: list[int] = []
+        long = []
+        for gl in lists:
+            long.append(len(gl) > width)
+            gl = [] if len(gl) > width else gl
+            flat += gl + [n_r] * (width - len(gl))
+        return width, flat, long
 
     # -- hooks the output blocks call ---------------------------------------------------------------
 
