@@ -10,7 +10,7 @@
  *   sensors: computed once per batch by the general path and looked up;
  * - the rules written out with min/max, branch-free (SSE2's min/max where there is SSE2);
  * - the three outputs are uniform partitions of triangles: the max-min centroid in closed
- *   form per interval between two peaks (partition_centroid.h's, its polynomials expanded:
+ *   form per interval between two peaks (by inclusion-exclusion, the polynomials expanded:
  *   area a - a^2/2 + b - b^2/2 - m + m^2, moment a/2 - a^2/2 + a^3/6 + b/2 - b^3/6 - m/2 +
  *   m^2/2 with m = min(a, b, 1/2)).
  * The benchmark checks its results against the engine (1e-9 of each range) before timing it. */
