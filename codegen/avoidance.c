@@ -7,7 +7,7 @@
  */
 
 #include "avoidance.h"
-#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0xf8b37550
+#if !defined(FZ_AVOIDANCE_H_PAIR) || FZ_AVOIDANCE_H_PAIR != 0x735827e1
 #error "avoidance.h does not belong to avoidance.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -61,8 +61,8 @@ static const int fz_st0[8] = {
 };
 
 static const double fz_sp0[8] = {
-    -1e300, 0.0, 0.9, 0.5, 1.3, 0.9,
-    -1e300, 0.0
+    -1.0, 0.0, 0.9, 0.5, 1.3, 0.9,
+    0.0, 0.0
 };
 
 static const double fz_sq0[8] = {
@@ -76,8 +76,8 @@ static const int fz_st1[8] = {
 };
 
 static const double fz_sp1[8] = {
-    -1e300, 0.0, 0.9, 0.5, 1.3, 0.9,
-    -1e300, 0.0
+    -1.0, 0.0, 0.9, 0.5, 1.3, 0.9,
+    0.0, 0.0
 };
 
 static const double fz_sq1[8] = {
@@ -91,8 +91,8 @@ static const int fz_st2[8] = {
 };
 
 static const double fz_sp2[8] = {
-    -1e300, 0.0, 0.9, 0.5, 1.3, 0.9,
-    -1e300, 0.0
+    -1.0, 0.0, 0.9, 0.5, 1.3, 0.9,
+    0.0, 0.0
 };
 
 static const double fz_sq2[8] = {
@@ -106,8 +106,8 @@ static const int fz_st3[8] = {
 };
 
 static const double fz_sp3[8] = {
-    -1e300, 0.0, 0.9, 0.5, 1.3, 0.9,
-    -1e300, 0.0
+    -1.0, 0.0, 0.9, 0.5, 1.3, 0.9,
+    0.0, 0.0
 };
 
 static const double fz_sq3[8] = {
@@ -121,8 +121,8 @@ static const int fz_st4[8] = {
 };
 
 static const double fz_sp4[8] = {
-    -1e300, 0.0, 0.9, 0.5, 1.3, 0.9,
-    -1e300, 0.0
+    -1.0, 0.0, 0.9, 0.5, 1.3, 0.9,
+    0.0, 0.0
 };
 
 static const double fz_sq4[8] = {

@@ -39,12 +39,14 @@ Three refinements on top, each giving the dense code's results bit for bit:
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from ...ir import AND, MODIFIERS, OP_AND, OP_LOAD, OP_NOT
 from .closed import closed_lines, group_list
+from .literals import FLT_MAX
 from .outputs import Outputs
 
 WORD = 64  # rules per mask word (unsigned long long)
@@ -202,7 +204,7 @@ class Sparse(Outputs):
         """Per segment of a split input, per term that can be non-zero there: (term, p, q)
         with degree = clip01((x - p) / q), the one side it needs written as (x - a)/(b - a) or
         (x - d)/(-(d - c)) (= (d - x)/(d - c) bit for bit: the rounding is symmetric), or
-        p = -big, q = 1 where neither side is needed (the degree is 1). None when some term
+        p below the segment, q = 1 where neither side is needed (the degree is 1). None when some term
         needs both sides, or a vertical one, on a segment (the generic fz_trap_t loop)."""
         seg = self.segments[i]
         if seg is None or not seg[0]:
@@ -225,9 +227,29 @@ class Sparse(Outputs):
                         return None
                     row.append((t, n(d), n(-float(self._width(c, d).rstrip("f")))))
                 else:
-                    row.append((t, f"-{n.big}", n(1)))
+                    one = self._one_below(i, k)
+                    if one is None:
+                        return None
+                    row.append((t, one, n(1)))
             out.append(row)
         return out
+
+    def _one_below(self, i: int, k: int) -> str | None:
+        """A literal p with x - p >= 1 in the target type for every x of segment k (from its
+        lower edge s: x - p >= s - p by the monotonic rounding, checked in that type), so that
+        clip01((x - p) / 1) is the degree 1 of a term neither of whose sides is needed there;
+        None where no such finite p is found."""
+        feet, _ = self.segments[i]  # type: ignore[misc]
+        s_lo = ([self._round(self.ir.inputs[i].low)] + list(feet))[k]
+        p = s_lo - max(1.0, abs(s_lo))
+        real = np.float32 if self.real == "float" else np.float64
+        if not math.isfinite(p) or (self.real == "float" and abs(p) > FLT_MAX):
+            return None
+        lit = self.num(p)
+        with np.errstate(over="ignore"):
+            if not real(s_lo) - real(float(lit.rstrip("f"))) >= 1:
+                return None
+        return lit
 
     def literal_class(self, i: int, k: int, t: int) -> int:
         """What the degree of term t is on segment k of split input i: ZERO (not active), ONE
