@@ -134,3 +134,24 @@ def test_per_cell_closed_form_agrees_with_the_dense_c_bit_for_bit(tmp_path) -> N
         for j, v in enumerate(system.outputs):
             err = np.where(ok, np.abs(got[:, j] - engine[v.name]), 0.0) / (v.high - v.low)
             assert err.max() <= 1e-9, f"{err.max():.3g} of the range at {X[np.argmax(err)]}:\n{text}"
+
+
+def test_degree_one_slots_hold_on_ranges_far_from_zero(tmp_path) -> None:
+    """A term whose degree is 1 on a whole segment is written (x - p)/1 with p below the
+    segment: on a float range reaching -1e35 a fixed p = -1e30 would give x - p < 0 there
+    (degree 0); p is checked in the target type, so sparse and dense agree bit for bit."""
+    system = fuzzydsl.loads(
+        "system s { and = min  or = max  implication = min  aggregation = max }\n"
+        "input x0 [-1e35, 1e35] { a b c = partition(trapezoid) }\n"
+        "input x1 [-1e6, -9e5] { a b c = partition(trapezoid) }\n"
+        "output y [-1, 1] { p q r = partition(triangle) }\n"
+        "rules {\n  if x0 is a and x1 is a then y is p\n  if x0 is b and x1 is b then y is q\n"
+        "  if x0 is c then y is r\n  if x1 is c and x0 is a then y is q\n}\n")
+    X = _points(system, np.random.default_rng(3))
+    for real in ("float", "double"):
+        files = generate_c(system, float_type=real, firing="sparse")
+        assert "fz_sp" in files["s.c"]  # the slot form was taken
+        got = _run(*_build(files, tmp_path / f"sparse-{real}"), X, real, 1)
+        want = _run(*_build(generate_c(system, float_type=real, firing="dense"),
+                            tmp_path / f"dense-{real}"), X, real, 1)
+        assert (got == want).all(), f"{real}: {X[np.nonzero(got[:, 0] != want[:, 0])[0][0]]}"
