@@ -2,7 +2,7 @@
 # engine's values (expected.h). Regenerate the sources with ./regenerate.sh.
 CC ?= cc
 CFLAGS ?= -std=c99 -Wall -Wextra -Werror -pedantic -O2
-SYSTEMS = fuzzy_pi angular_pi avoidance avoidance_type2 nav_heading nav_speed
+SYSTEMS = fuzzy_pi angular_pi avoidance avoidance_type2 nav_avoid nav_heading nav_speed
 OBJS = $(SYSTEMS:=.o)
 
 .PHONY: check clean

@@ -9,6 +9,7 @@
 #include "avoidance.h"
 #include "avoidance_type2.h"
 #include "fuzzy_pi.h"
+#include "nav_avoid.h"
 #include "nav_heading.h"
 #include "nav_speed.h"
 
@@ -81,6 +82,8 @@ static void expect(const char *sys, int line, int k, double got, double want, do
 #define FZ_avoidance_N_OUTPUTS_ FZ_AVOIDANCE_N_OUTPUTS
 #define FZ_avoidance_type2_N_INPUTS_ FZ_AVOIDANCE_TYPE2_N_INPUTS
 #define FZ_avoidance_type2_N_OUTPUTS_ FZ_AVOIDANCE_TYPE2_N_OUTPUTS
+#define FZ_nav_avoid_N_INPUTS_ FZ_NAV_AVOID_N_INPUTS
+#define FZ_nav_avoid_N_OUTPUTS_ FZ_NAV_AVOID_N_OUTPUTS
 #define FZ_nav_heading_N_INPUTS_ FZ_NAV_HEADING_N_INPUTS
 #define FZ_nav_heading_N_OUTPUTS_ FZ_NAV_HEADING_N_OUTPUTS
 #define FZ_nav_speed_N_INPUTS_ FZ_NAV_SPEED_N_INPUTS
@@ -89,6 +92,7 @@ FZ_SYSTEM(fuzzy_pi)
 FZ_SYSTEM(angular_pi)
 FZ_SYSTEM(avoidance)
 FZ_SYSTEM(avoidance_type2)
+FZ_SYSTEM(nav_avoid)
 FZ_SYSTEM(nav_heading)
 FZ_SYSTEM(nav_speed)
 
