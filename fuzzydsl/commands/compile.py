@@ -29,6 +29,12 @@ it are left alone). Both print what they wrote and the interpolation error they 
 in the header: fuzzydsl.compile.fixed); --target arduino writes that pair as an Arduino library
 folder with an example sketch; --report size builds what was written for Cortex-M0 and M4F and
 prints flash, RAM and stack (fuzzydsl.compile.targets.size).
+--firing auto | sparse | dense   exact float/double C: how the rule strengths are written.
+                            auto (default) takes the sparse firing where it pays off: only
+                            the rules that can fire on the point's segments, per-cell lists
+                            and a lookup of the crisp cells (fast, but its tables cost flash:
+                            rules/avoidance.fz ~42 KB on Cortex-M4 against ~10 KB dense);
+                            dense writes every strength out. All give the same results.
 Every output is written atomically: when the compile fails, earlier output is untouched.
 --json prints what was written and the table's grid and recorded errors as one JSON object. On
 a terminal, progress (sampling, refinements, C generation) goes to stderr.
@@ -80,6 +86,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="C: print flash, RAM and stack for Cortex-M0 and M4F")
     p.add_argument("--mode", choices=("exact", "lut"), default="exact",
                    help="C: exact engine semantics, or an embedded lookup table")
+    p.add_argument("--firing", choices=("auto", "sparse", "dense"), default=None,
+                   help="exact float/double C: sparse firing where it pays off (auto, the "
+                   "default), wherever it applies, or never (dense: smallest code)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     p.add_argument("--json", action="store_true",
                    help="print what was written (and the table's grid and errors) as JSON")
@@ -117,10 +126,17 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "lut" and (args.float_type or args.report):
         flag = "--float" if args.float_type else "--report"
         raise UsageError(f"{flag} applies to --target c and arduino", command=NAME)
+    if args.firing is not None and (args.target != "c" or args.mode != "exact"
+                                    or float_type == "fixed"):
+        raise UsageError("--firing applies to --target c --mode exact with --float double or "
+                         "float", command=NAME)
     if args.target == "lut" and out.is_dir():
         raise UsageError(f"-o {out} is a directory; --target lut writes one .npz file",
                          command=NAME)
     if is_chain_file(args.file):  # several systems connected: one table or one C function
+        if args.firing is not None:
+            raise UsageError("--firing applies to a single system's C, not a chain",
+                             command=NAME)
         from ..chain.cli import run_compile
 
         return run_compile(args, grid_spec, error_spec, max_bytes)
@@ -159,7 +175,8 @@ def run(args: argparse.Namespace) -> int:
         from ..compile.c import generate_c, write_c
 
         with progress.stage(f"generating C ({args.mode}, {float_type})"):
-            files = generate_c(system, float_type=float_type, mode=args.mode, table=table)
+            files = generate_c(system, float_type=float_type, mode=args.mode, table=table,
+                               firing=args.firing or "auto")
             written = write_c(files, out)
     if args.json:
         doc: dict[str, object] = {"system": system.name, "target": args.target,

@@ -191,3 +191,37 @@ def test_the_sparse_firing_is_taken_where_it_pays_off() -> None:
         system = fuzzydsl.load(root / "rules" / f"{name}.fz")
         assert _Gen(system, "double", "exact").plan_sparse() == auto, name
         assert _Gen(system, "double", "exact").plan_sparse(force=True), name
+
+
+def test_fuzzyc_compile_firing_flag_chooses_the_firing_and_both_agree(tmp_path, capsys) -> None:
+    """``--firing dense`` writes every strength out (no mask loop, no per-cell lists: the
+    smaller code an embedded user may want), the default the sparse firing; the two builds
+    give the same outputs bit for bit on random points; the flag where it cannot apply is a
+    usage error (exit 2) that writes nothing."""
+    from fuzzydsl.cli import main
+
+    root = Path(__file__).resolve().parents[2]
+    fz = str(root / "rules" / "avoidance.fz")
+    system = fuzzydsl.load(fz)
+    built = {}
+    for firing in ("dense", None):
+        out = tmp_path / str(firing)
+        argv = ["compile", fz, "--target", "c", "-o", str(out), "-q"]
+        assert main(argv + (["--firing", firing] if firing else [])) == 0
+        files = {p.name: p.read_text() for p in out.iterdir()}
+        src = files["avoidance.c"]
+        assert (("fz_mask" in src) or ("fz_rl[" in src)) == (firing is None), firing
+        built[firing] = (_build(files, tmp_path / f"b-{firing}"), len(src))
+    assert built["dense"][1] < built[None][1]
+    rng = np.random.default_rng(7)
+    X = np.column_stack([rng.uniform(v.low, v.high, 5000) for v in system.inputs])
+    dense = _run(*built["dense"][0], X, "double", len(system.outputs))
+    sparse = _run(*built[None][0], X, "double", len(system.outputs))
+    assert np.array_equal(dense, sparse)
+    capsys.readouterr()
+    for extra in (["--target", "lut", "-o", str(tmp_path / "t.npz")],
+                  ["--target", "c", "-o", str(tmp_path / "f"), "--float", "fixed"],
+                  ["--target", "c", "-o", str(tmp_path / "l"), "--mode", "lut"]):
+        assert main(["compile", fz, "--firing", "dense", *extra]) == 2, extra
+        assert "--firing applies to" in capsys.readouterr().err
+    assert not any((tmp_path / n).exists() for n in ("t.npz", "f", "l"))
