@@ -223,7 +223,7 @@ class Engine:
             if fire_all is not None:
                 fire_all[s:e] = w.T
             for plan in self.outputs:
-                v, ok = plan.evaluate(w, Xb, ws)
+                v, ok = plan.evaluate(w, Xb, ws, own=True)
                 values[plan.name][s:e] = v
                 valid[plan.name][s:e] = ok
         result: dict[str, Value] = {}
@@ -253,7 +253,7 @@ class Engine:
             else:
                 if dense is None:
                     dense = sparse.dense(rules, w, ws)
-                v, ok = plan.evaluate(dense, Xb, ws)
+                v, ok = plan.evaluate(dense, Xb, ws, own=True)
             values[plan.name][s:e] = v
             valid[plan.name][s:e] = ok
 
@@ -330,7 +330,7 @@ class Engine:
             if point is not None:
                 value, good = point.output(o, w, x, column, X, ws)
             else:
-                v, ok = plan.evaluate(column(), X, ws)
+                v, ok = plan.evaluate(column(), X, ws, own=True)
                 value, good = float(v[0]), bool(ok[0])
             if good and not math.isfinite(value):
                 raise self._numerical(f"output '{plan.name}' is {value!r}", X[:, 0])

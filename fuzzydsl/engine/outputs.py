@@ -168,9 +168,12 @@ class OutputPlan:
         return np.broadcast_to(formula.evaluate(root, values), X.shape[1:])
 
     def evaluate(self, firing: Array, X: Array, ws: defuzz.Workspace,
-                 outputs: Mapping[str, Array] | None = None) -> tuple[Array, Array]:
+                 outputs: Mapping[str, Array] | None = None,
+                 own: bool = False) -> tuple[Array, Array]:
         """(values, valid) for the N points of a block; valid False where no rule fired.
-        ``outputs``: see ``z_of``."""
+        ``outputs``: see ``z_of``. ``own``: ``firing`` are the rules' strengths at X, so a
+        sampled near-tie may be re-decided on their exact values there (``exact_firing``);
+        strengths from elsewhere (a firing table's interpolation) must not be."""
         if self.exact and not self.sugeno:
             form = self.exact_form
             v = (self.levels(firing, form.needs, ws) if form.needs in ("max", "sum")
@@ -182,7 +185,7 @@ class OutputPlan:
             for t, root in self.z_formulas:
                 z[t] = self.z_of(root, X, outputs)
             return self.sugeno_defuzz(W, z)
-        return self.sampled(firing, X, ws)
+        return self.sampled(firing, X if own else None, ws)
 
     def exact_of(self, v: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
         """(values, valid) of an exact output from what its form reads (``exact_form.needs``:
@@ -200,9 +203,11 @@ class OutputPlan:
             area[cols], moment[cols] = weak.area_moment(vt, None, defuzz.level_scale(vt))
         return self.mid + np.divide(moment, area, out=np.zeros_like(area), where=ok), ok
 
-    def sampled(self, firing: Array, X: Array, ws: defuzz.Workspace) -> tuple[Array, Array]:
+    def sampled(self, firing: Array, X: Array | None, ws: defuzz.Workspace
+                ) -> tuple[Array, Array]:
         """Aggregate on the samples and defuzzify, ``block`` points at a time, in scratch
-        buffers of (resolution × block) that stay in cache and are reused between blocks."""
+        buffers of (resolution × block) that stay in cache and are reused between blocks.
+        ``X``: the points ``firing`` belongs to, or None where it is not the rules' own."""
         n = firing.shape[1]
         if self.kind == "max":
             v = self.levels(firing, "max", ws)
@@ -224,7 +229,8 @@ class OutputPlan:
                 mu = self.aggregate(v[:, s:e], ws)
                 value[s:e], ok[s:e] = self.sampled_defuzz(self.x, mu, ws)
                 if self.ties is not None:
-                    self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e], self._at(X[:, s:e]))
+                    self.ties.refine(firing[:, s:e], mu, value[s:e], ok[s:e],
+                                     self._at(None if X is None else X[:, s:e]))
         own = v[self.rules] if self.kind == "rules" else v  # this output's levels
         if self.rescalable_one and len(own):
             top = np.max(own, axis=0)
@@ -235,10 +241,11 @@ class OutputPlan:
                 cols = np.flatnonzero(weak)
                 value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),
                                                    defuzz.level_scale(own[:, cols]),
-                                                   firing[:, cols], X[:, cols])
+                                                   firing[:, cols], None if X is None else X[:, cols])
         return value, ok
 
-    def _weak(self, v: Array, scale: Array, firing: Array, X: Array) -> tuple[Array, Array]:
+    def _weak(self, v: Array, scale: Array, firing: Array, X: Array | None
+              ) -> tuple[Array, Array]:
         """The sampled defuzzifiers of points whose levels are all below ``WEAK_LEVEL``.
 
         Centroid, bisector and the maxima depend on μ only up to a positive factor, so μ is
@@ -255,10 +262,10 @@ class OutputPlan:
             self.ties.refine(firing, mu, value, ok, self._at(X))
         return value.copy(), ok.copy()
 
-    def _at(self, X: Array) -> ties.Strengths | None:
+    def _at(self, X: Array | None) -> ties.Strengths | None:
         """Point j of the block X → the rules' exact strengths there (``exact_firing``)."""
         strengths = self.strengths
-        if strengths is None:
+        if strengths is None or X is None:
             return None
         return lambda j, rules: strengths(X[:, j].tolist(), rules)
 

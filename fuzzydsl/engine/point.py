@@ -99,7 +99,7 @@ class PointPlan:
             if area >= TINY_AREA:
                 return plan.mid + moment / area, True
             # levels so weak that the area is tiny: the batch plan rescales them
-        v, ok = plan.evaluate(column(), X, ws)
+        v, ok = plan.evaluate(column(), X, ws, own=True)
         return float(v[0]), bool(ok[0])
 
 
