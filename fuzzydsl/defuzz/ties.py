@@ -34,6 +34,19 @@ FIXED_SUMS = ("sum", "bounded_sum")
 Strengths = Callable[[int, list[int]], "list[F] | None"]
 
 
+def _per_column(keys: Array, value: Callable[[Array], Any]) -> list[Any]:
+    """value(column) for every column of keys (L, K), computed once per distinct column."""
+    done: dict[bytes, Any] = {}
+    out: list[Any] = []
+    for col in np.ascontiguousarray(keys.T):
+        key = col.tobytes()
+        got = done.get(key)
+        if got is None:
+            got = done[key] = value(col)
+        out.append(got)
+    return out
+
+
 def _above_one(total: Array, terms: int) -> Array:
     """Where a double sum of ``terms`` values in [0, 1] is provably ≥ 1 in exact arithmetic:
     the double sum is within ``terms`` ulps of the exact one, so this far above 1 the bounded
@@ -186,15 +199,8 @@ class Exact:
                 keys[:, _above_one(keys.sum(axis=0), len(live))] = 1.0
         if skip_ties and (keys == keys[:, :1]).all():
             return None
-        cols = [col.tobytes() for col in np.ascontiguousarray(keys.T)]
-        exact: dict[bytes, Any] = {}  # Fractions, or integers at 2^-1074 (FIXED_SUMS)
-        out: list[Any] = []
-        for c, col in zip(cols, keys.T):
-            got = exact.get(c)
-            if got is None:
-                got = exact[c] = self._exact(wl, col)
-            out.append(got)
-        return out
+        # Fractions, or integers at 2^-1074 (FIXED_SUMS)
+        return _per_column(keys, lambda col: self._exact(wl, col))
 
     def _from_strengths(self, exact: list[F], ks: Array) -> list[F]:
         """Exact μ at the samples ks from exact strengths: S_r I(w_r, μ_{t_r}(x_k)) folded in
@@ -203,17 +209,7 @@ class Exact:
         if not live:
             return [ZERO] * len(ks)
         m = self.degrees(np.array([t for _, t in live], dtype=np.intp), ks)  # (L, K)
-        if (m == m[:, :1]).all():
-            return [self._from_column(live, m[:, 0])] * len(ks)  # one column: they tie exactly
-        done: dict[bytes, F] = {}
-        out: list[F] = []
-        for col in np.ascontiguousarray(m.T):
-            key = col.tobytes()
-            got = done.get(key)
-            if got is None:
-                got = done[key] = self._from_column(live, col)
-            out.append(got)
-        return out
+        return _per_column(m, lambda col: self._from_column(live, col))
 
     def _from_column(self, live: list[tuple[F, int]], col: Array) -> F:
         acc = ZERO

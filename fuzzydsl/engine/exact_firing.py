@@ -15,6 +15,7 @@ themselves are the exact values rounded once to doubles, as the reference evalua
 from __future__ import annotations
 
 from fractions import Fraction
+from functools import cached_property
 from typing import Callable, Sequence
 
 import numpy as np
@@ -106,7 +107,11 @@ class ExactStrengths:
         self.tnorm: Callable[[F, F], F] | None = TNORMS.get(ir.and_)
         self.snorm: Callable[[F, F], F] | None = AGGREGATIONS.get(ir.or_)
         self.weights = [F(float(w)) for w in ir.weights]
-        self.programs = [ir.rule_program(r).tolist() for r in range(ir.n_rules)]
+
+    @cached_property
+    def programs(self) -> list[list[list[int]]]:
+        """Every rule's program, made on the first near-tie (most engines never meet one)."""
+        return [self.ir.rule_program(r).tolist() for r in range(self.ir.n_rules)]
 
     def _literal(self, x: float, i: int, t: int, ch: int) -> F:
         """A literal's degree: the term's degree correctly rounded to a double (the best a

@@ -241,7 +241,8 @@ class OutputPlan:
                 cols = np.flatnonzero(weak)
                 value[cols], ok[cols] = self._weak(np.ascontiguousarray(v[:, cols]),
                                                    defuzz.level_scale(own[:, cols]),
-                                                   firing[:, cols], None if X is None else X[:, cols])
+                                                   firing[:, cols],
+                                                   None if X is None else X[:, cols])
         return value, ok
 
     def _weak(self, v: Array, scale: Array, firing: Array, X: Array | None
