@@ -7,7 +7,7 @@
  */
 
 #include "angular_pi.h"
-#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0xae21e527
+#if !defined(FZ_ANGULAR_PI_H_PAIR) || FZ_ANGULAR_PI_H_PAIR != 0x18c687dd
 #error "angular_pi.h does not belong to angular_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -41,6 +41,9 @@ static int fz_ctz(unsigned long long m)
     return b;
 }
 #endif
+
+/* norms.flush: a rule strength below the smallest normal double does not fire */
+static double fz_flush(double w) { return w < 2.2250738585072014e-308 ? 0.0 : w; }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -298,7 +301,7 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
     while (cand) {
         r = fz_ctz(cand);
         cand &= cand - 1u;
-        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     }
@@ -306,7 +309,7 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
     while (cand) {
         r = 64 + fz_ctz(cand);
         cand &= cand - 1u;
-        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     }
@@ -314,7 +317,7 @@ static void fz_eval_one(const fz_angular_pi_in *in, fz_angular_pi_out *out)
     while (cand) {
         r = 128 + fz_ctz(cand);
         cand &= cand - 1u;
-        v = fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     }

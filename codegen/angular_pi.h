@@ -13,7 +13,7 @@
  */
 #ifndef FZ_ANGULAR_PI_H
 #define FZ_ANGULAR_PI_H
-#define FZ_ANGULAR_PI_H_PAIR 0xae21e527 /* this .h with its .c, see angular_pi.c */
+#define FZ_ANGULAR_PI_H_PAIR 0x18c687dd /* this .h with its .c, see angular_pi.c */
 
 #ifdef __cplusplus
 extern "C" {

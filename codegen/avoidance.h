@@ -13,7 +13,7 @@
  */
 #ifndef FZ_AVOIDANCE_H
 #define FZ_AVOIDANCE_H
-#define FZ_AVOIDANCE_H_PAIR 0x735827e1 /* this .h with its .c, see avoidance.c */
+#define FZ_AVOIDANCE_H_PAIR 0x9d1f9493 /* this .h with its .c, see avoidance.c */
 
 #ifdef __cplusplus
 extern "C" {

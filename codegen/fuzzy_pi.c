@@ -7,7 +7,7 @@
  */
 
 #include "fuzzy_pi.h"
-#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x03649322
+#if !defined(FZ_FUZZY_PI_H_PAIR) || FZ_FUZZY_PI_H_PAIR != 0x2a15b7f1
 #error "fuzzy_pi.h does not belong to fuzzy_pi.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -26,6 +26,9 @@ static double fz_deg(double v)
     v = v > 0.0 ? v : 0.0;
     return v < 1.0 ? v : 1.0;
 }
+
+/* norms.flush: a rule strength below the smallest normal double does not fire */
+static double fz_flush(double w) { return w < 2.2250738585072014e-308 ? 0.0 : w; }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -413,19 +416,19 @@ static void fz_eval_one(const fz_fuzzy_pi_in *in, fz_fuzzy_pi_out *out)
     /* the rules that can fire on the cell, padded with rule 49 (whose strength goes to the sinks) */
     const unsigned char *rl = fz_rl + 4 * cell;
     r = rl[0];
-    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    v = fz_flush(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]));
     lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
     lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     r = rl[1];
-    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    v = fz_flush(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]));
     lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
     lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     r = rl[2];
-    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    v = fz_flush(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]));
     lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
     lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     r = rl[3];
-    v = fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]);
+    v = fz_flush(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]));
     lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
     lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
     { /* output 'dKp': closed */

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_FUZZY_PI_H
 #define FZ_FUZZY_PI_H
-#define FZ_FUZZY_PI_H_PAIR 0x03649322 /* this .h with its .c, see fuzzy_pi.c */
+#define FZ_FUZZY_PI_H_PAIR 0x2a15b7f1 /* this .h with its .c, see fuzzy_pi.c */
 
 #ifdef __cplusplus
 extern "C" {

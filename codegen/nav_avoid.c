@@ -7,7 +7,7 @@
  */
 
 #include "nav_avoid.h"
-#if !defined(FZ_NAV_AVOID_H_PAIR) || FZ_NAV_AVOID_H_PAIR != 0x5e6e50af
+#if !defined(FZ_NAV_AVOID_H_PAIR) || FZ_NAV_AVOID_H_PAIR != 0xb5a4fbcc
 #error "nav_avoid.h does not belong to nav_avoid.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -41,6 +41,16 @@ static int fz_ctz(unsigned long long m)
     return b;
 }
 #endif
+
+/* norms.flush: a rule strength below the smallest normal double does not fire */
+static double fz_flush(double w) { return w < 2.2250738585072014e-308 ? 0.0 : w; }
+
+/* norms.below_one: v, or the largest double below 1 where v rounded up to 1 though its
+ * complement c is positive (a degree is 1 only where it is exactly 1: the drastic norms test it) */
+static double fz_below1(double v, double c)
+{
+    return (c > 0.0 && v > 0.9999999999999999) ? 0.9999999999999999 : v;
+}
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -5139,7 +5149,7 @@ static void fz_eval_one(const fz_nav_avoid_in *in, fz_nav_avoid_out *out)
         while (cand) {
             r = fz_ctz(cand);
             cand &= cand - 1u;
-            v = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]);
+            v = fz_flush(fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]));
             lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
             lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
             lv2[fz_c2[r]] = v > lv2[fz_c2[r]] ? v : lv2[fz_c2[r]];
@@ -5148,39 +5158,39 @@ static void fz_eval_one(const fz_nav_avoid_in *in, fz_nav_avoid_out *out)
         /* the rules that can fire on the cell, padded with rule 28 (whose strength goes to the sinks) */
         const unsigned char *rl = fz_rl + 3 * cell;
         r = rl[0];
-        v = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
         lv2[fz_c2[r]] = v > lv2[fz_c2[r]] ? v : lv2[fz_c2[r]];
         r = rl[1];
-        v = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
         lv2[fz_c2[r]] = v > lv2[fz_c2[r]] ? v : lv2[fz_c2[r]];
         r = rl[2];
-        v = fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]);
+        v = fz_flush(fz_t_min(fz_t_min(fz_t_min(fz_t_min(m0[fz_rt0[r]], m1[fz_rt1[r]]), m2[fz_rt2[r]]), m3[fz_rt3[r]]), m4[fz_rt4[r]]));
         lv0[fz_c0[r]] = v > lv0[fz_c0[r]] ? v : lv0[fz_c0[r]];
         lv1[fz_c1[r]] = v > lv1[fz_c1[r]] ? v : lv1[fz_c1[r]];
         lv2[fz_c2[r]] = v > lv2[fz_c2[r]] ? v : lv2[fz_c2[r]];
     }
-    const double m1_0_c1 = (1.0 - m1[0]);
-    const double m1_2_c1 = (1.0 - m1[2]);
-    const double m2_1_c1 = (1.0 - m2[1]);
-    const double m2_2_c1 = (1.0 - m2[2]);
-    const double m3_2_c1 = (1.0 - m3[2]);
-    const double m4_0_c1 = (1.0 - m4[0]);
-    const double m4_2_c1 = (1.0 - m4[2]);
-    const double w10 = fz_t_min(m0[2], fz_s_max(fz_t_min(m1[2], m4_2_c1), fz_t_min(m1[1], m4[0]))); /* rule 11, line 82:5 */
-    const double w12 = fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[2]); /* rule 13, line 84:5 */
-    const double w13 = fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[1]); /* rule 14, line 85:5 */
-    const double w15 = fz_t_min(fz_t_min(m0[1], m1_0_c1), m4[0]); /* rule 16, line 89:5 */
-    const double w16 = fz_t_min(fz_t_min(m0[1], m1[0]), m4_0_c1); /* rule 17, line 90:5 */
-    const double w19 = fz_t_min(m0[1], fz_s_max(fz_t_min(m1[1], m4[1]), fz_t_min(m1[2], m4[2]))); /* rule 20, line 93:5 */
-    const double w20 = fz_t_min(fz_t_min(fz_t_min(m0[0], m1[0]), m3_2_c1), m4[0]); /* rule 21, line 96:5 */
-    const double w22 = fz_t_min(fz_t_min(m0[0], m3_2_c1), m4[1]); /* rule 23, line 98:5 */
-    const double w23 = fz_t_min(fz_t_min(fz_t_min(m0[0], m1[1]), m2_1_c1), m4[0]); /* rule 24, line 99:5 */
-    const double w24 = fz_t_min(fz_t_min(m0[0], m1[2]), m2_2_c1); /* rule 25, line 100:5 */
-    const double w25 = fz_t_min(fz_t_min(fz_t_min(m0[0], m1_2_c1), m2[2]), m3_2_c1); /* rule 26, line 103:5 */
+    const double m1_0_c1 = fz_below1((1.0 - m1[0]), m1[0]);
+    const double m1_2_c1 = fz_below1((1.0 - m1[2]), m1[2]);
+    const double m2_1_c1 = fz_below1((1.0 - m2[1]), m2[1]);
+    const double m2_2_c1 = fz_below1((1.0 - m2[2]), m2[2]);
+    const double m3_2_c1 = fz_below1((1.0 - m3[2]), m3[2]);
+    const double m4_0_c1 = fz_below1((1.0 - m4[0]), m4[0]);
+    const double m4_2_c1 = fz_below1((1.0 - m4[2]), m4[2]);
+    const double w10 = fz_flush(fz_t_min(m0[2], fz_s_max(fz_t_min(m1[2], m4_2_c1), fz_t_min(m1[1], m4[0])))); /* rule 11, line 82:5 */
+    const double w12 = fz_flush(fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[2])); /* rule 13, line 84:5 */
+    const double w13 = fz_flush(fz_t_min(fz_t_min(m0[2], m1_2_c1), m4[1])); /* rule 14, line 85:5 */
+    const double w15 = fz_flush(fz_t_min(fz_t_min(m0[1], m1_0_c1), m4[0])); /* rule 16, line 89:5 */
+    const double w16 = fz_flush(fz_t_min(fz_t_min(m0[1], m1[0]), m4_0_c1)); /* rule 17, line 90:5 */
+    const double w19 = fz_flush(fz_t_min(m0[1], fz_s_max(fz_t_min(m1[1], m4[1]), fz_t_min(m1[2], m4[2])))); /* rule 20, line 93:5 */
+    const double w20 = fz_flush(fz_t_min(fz_t_min(fz_t_min(m0[0], m1[0]), m3_2_c1), m4[0])); /* rule 21, line 96:5 */
+    const double w22 = fz_flush(fz_t_min(fz_t_min(m0[0], m3_2_c1), m4[1])); /* rule 23, line 98:5 */
+    const double w23 = fz_flush(fz_t_min(fz_t_min(fz_t_min(m0[0], m1[1]), m2_1_c1), m4[0])); /* rule 24, line 99:5 */
+    const double w24 = fz_flush(fz_t_min(fz_t_min(m0[0], m1[2]), m2_2_c1)); /* rule 25, line 100:5 */
+    const double w25 = fz_flush(fz_t_min(fz_t_min(fz_t_min(m0[0], m1_2_c1), m2[2]), m3_2_c1)); /* rule 26, line 103:5 */
     lv0[0] = w10 > lv0[0] ? w10 : lv0[0];
     lv0[0] = w12 > lv0[0] ? w12 : lv0[0];
     lv0[0] = w13 > lv0[0] ? w13 : lv0[0];

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_NAV_AVOID_H
 #define FZ_NAV_AVOID_H
-#define FZ_NAV_AVOID_H_PAIR 0x5e6e50af /* this .h with its .c, see nav_avoid.c */
+#define FZ_NAV_AVOID_H_PAIR 0xb5a4fbcc /* this .h with its .c, see nav_avoid.c */
 
 #ifdef __cplusplus
 extern "C" {

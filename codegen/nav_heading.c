@@ -7,7 +7,7 @@
  */
 
 #include "nav_heading.h"
-#if !defined(FZ_NAV_HEADING_H_PAIR) || FZ_NAV_HEADING_H_PAIR != 0x98a89e2c
+#if !defined(FZ_NAV_HEADING_H_PAIR) || FZ_NAV_HEADING_H_PAIR != 0x8f6b176e
 #error "nav_heading.h does not belong to nav_heading.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -27,6 +27,9 @@ static double fz_trap(double up, double down)
     v = v < 0.0 ? 0.0 : v;
     return v > 1.0 ? 1.0 : v;
 }
+
+/* norms.flush: a rule strength below the smallest normal double does not fire */
+static double fz_flush(double w) { return w < 2.2250738585072014e-308 ? 0.0 : w; }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -51,10 +54,10 @@ static void fz_eval_one(const fz_nav_heading_in *in, fz_nav_heading_out *out)
     const double m1_0 = fz_trap((x1 >= 0.0 ? 1.0 : 0.0), ((0.5 - x1) / 0.4)); /* d is Near */
     const double m1_1 = fz_trap(((x1 - 0.1) / 0.4), (x1 <= 3.0 ? 1.0 : 0.0)); /* d is Far */
     /* firing strength of every rule (weight included) */
-    const double w0 = m0_0; /* rule 1, line 37:5 */
-    const double w1 = fz_t_min(m0_1, m1_0); /* rule 2, line 38:5 */
-    const double w2 = fz_t_min(m0_1, m1_1); /* rule 3, line 39:5 */
-    const double w3 = m0_2; /* rule 4, line 40:5 */
+    const double w0 = fz_flush(m0_0); /* rule 1, line 37:5 */
+    const double w1 = fz_flush(fz_t_min(m0_1, m1_0)); /* rule 2, line 38:5 */
+    const double w2 = fz_flush(fz_t_min(m0_1, m1_1)); /* rule 3, line 39:5 */
+    const double w3 = fz_flush(m0_2); /* rule 4, line 40:5 */
     { /* output 'w': sugeno */
         double W[4];
         W[0] = w0;

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_NAV_HEADING_H
 #define FZ_NAV_HEADING_H
-#define FZ_NAV_HEADING_H_PAIR 0x98a89e2c /* this .h with its .c, see nav_heading.c */
+#define FZ_NAV_HEADING_H_PAIR 0x8f6b176e /* this .h with its .c, see nav_heading.c */
 
 #ifdef __cplusplus
 extern "C" {

@@ -7,7 +7,7 @@
  */
 
 #include "nav_speed.h"
-#if !defined(FZ_NAV_SPEED_H_PAIR) || FZ_NAV_SPEED_H_PAIR != 0x5dbec5a1
+#if !defined(FZ_NAV_SPEED_H_PAIR) || FZ_NAV_SPEED_H_PAIR != 0x75dffe48
 #error "nav_speed.h does not belong to nav_speed.c (one file of another fuzzyc compile, or a compile interrupted between the two files): run fuzzyc compile again"
 #endif
 #include <math.h>
@@ -27,6 +27,9 @@ static double fz_trap(double up, double down)
     v = v < 0.0 ? 0.0 : v;
     return v > 1.0 ? 1.0 : v;
 }
+
+/* norms.flush: a rule strength below the smallest normal double does not fire */
+static double fz_flush(double w) { return w < 2.2250738585072014e-308 ? 0.0 : w; }
 
 static double fz_t_min(double a, double b) { return b < a ? b : a; }
 
@@ -55,11 +58,11 @@ static void fz_eval_one(const fz_nav_speed_in *in, fz_nav_speed_out *out)
     const double m2_0 = fz_trap((x2 >= 0.0 ? 1.0 : 0.0), ((3.04208 - x2) / 2.04208)); /* k is Gentle */
     const double m2_1 = fz_trap(((x2 - 1.0) / 2.04208), (x2 <= 10.0 ? 1.0 : 0.0)); /* k is Sharp */
     /* firing strength of every rule (weight included) */
-    const double w0 = fz_t_min(m0_0, m1_0); /* rule 1, line 48:5 */
-    const double w1 = fz_t_min(m0_0, m1_1); /* rule 2, line 49:5 */
-    const double w2 = fz_t_min(fz_t_min(m0_1, m1_0), m2_0); /* rule 3, line 50:5 */
-    const double w3 = fz_t_min(fz_t_min(m0_1, m1_0), m2_1); /* rule 4, line 51:5 */
-    const double w4 = fz_t_min(m0_1, m1_1); /* rule 5, line 52:5 */
+    const double w0 = fz_flush(fz_t_min(m0_0, m1_0)); /* rule 1, line 48:5 */
+    const double w1 = fz_flush(fz_t_min(m0_0, m1_1)); /* rule 2, line 49:5 */
+    const double w2 = fz_flush(fz_t_min(fz_t_min(m0_1, m1_0), m2_0)); /* rule 3, line 50:5 */
+    const double w3 = fz_flush(fz_t_min(fz_t_min(m0_1, m1_0), m2_1)); /* rule 4, line 51:5 */
+    const double w4 = fz_flush(fz_t_min(m0_1, m1_1)); /* rule 5, line 52:5 */
     { /* output 'v': sugeno */
         double W[5];
         W[0] = w0;

@@ -13,7 +13,7 @@
  */
 #ifndef FZ_NAV_SPEED_H
 #define FZ_NAV_SPEED_H
-#define FZ_NAV_SPEED_H_PAIR 0x5dbec5a1 /* this .h with its .c, see nav_speed.c */
+#define FZ_NAV_SPEED_H_PAIR 0x75dffe48 /* this .h with its .c, see nav_speed.c */
 
 #ifdef __cplusplus
 extern "C" {

@@ -194,13 +194,16 @@ def h_somewhat(x: Array) -> Array:
 
 def h_extremely(x: Array) -> Array:
     """2x² for x ≤ ½, 1 − 2(1 − x)² above (contrast intensification; fuzzylite's 'extremely')."""
-    return cast(Array, np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) * (1.0 - x)))
+    c = 1.0 - x
+    return cast(Array, np.where(x <= 0.5, 2.0 * x * x, below_one(1.0 - 2.0 * c * c, c)))
 
 
 def h_seldom(x: Array) -> Array:
     """√(x/2) for x ≤ ½, 1 − √((1 − x)/2) above (contrast diffusion; fuzzylite's 'seldom')."""
+    c = 1.0 - x
     with np.errstate(invalid="ignore"):
-        return cast(Array, np.where(x <= 0.5, np.sqrt(0.5 * x), 1.0 - np.sqrt(0.5 * (1.0 - x))))
+        return cast(Array, np.where(x <= 0.5, np.sqrt(0.5 * x),
+                                    below_one(1.0 - np.sqrt(0.5 * c), c)))
 
 
 def h_any(x: Array) -> Array:
@@ -208,9 +211,40 @@ def h_any(x: Array) -> Array:
     return np.ones_like(x, dtype=float)
 
 
+#: the largest double below 1
+BELOW_ONE = float(np.nextafter(1.0, 0.0))
+#: the smallest normal double: a rule strength below it is 0 (``flush``)
+TINY = float(np.finfo(float).tiny)
+
+
+def flush(w: Array) -> Array:
+    """Rule strengths below the smallest normal double set to 0, in place (and returned).
+
+    A strength of 1e-320 is a subnormal with a few significant bits: the products and ratios
+    of the output stage (w·μ, Σ w·z / Σ w) lose all their accuracy on it, so an engine that
+    let it fire would give an arbitrary value where the definition gives a precise one. The
+    language defines such a rule as not fired (docs/language.md), as it already treats a
+    gaussian tail beyond the smallest subnormal; every backend applies the same cut."""
+    np.putmask(w, w < TINY, 0.0)
+    return w
+
+
+def below_one(v: Array, c: Array) -> Array:
+    """v, or the largest double below 1 where v rounded up to 1 though its complement c is
+    positive. A degree is 1 only where it is exactly 1: the drastic norms test ``== 1``, and
+    ``not s_shape`` one ulp from the foot (1 − 3e-33) would otherwise count as a full 1 and
+    fire a drastic product that the definition leaves at 0 (issue 11)."""
+    return cast(Array, np.where(c > 0, np.minimum(v, BELOW_ONE), v))
+
+
+def complement(x: Array) -> Array:
+    """1 − x, below 1 wherever x > 0 (``below_one``)."""
+    return below_one(1.0 - np.asarray(x, dtype=float), x)
+
+
 def h_not(x: Array) -> Array:
-    """1 − x (Zadeh's complement; ``is not`` and ``not (...)``)."""
-    return cast(Array, 1.0 - x)
+    """1 − x (Zadeh's complement; ``is not`` and ``not (...)``), below 1 where x > 0."""
+    return complement(x)
 
 
 HEDGES: dict[str, Hedge] = {
@@ -231,7 +265,9 @@ def hedge_chain(mu: Array, names: Iterable[str]) -> Array:
     once (1 − μ)² < 2⁻⁵⁴, so a rule that should fire weakly would not fire at all (issue 11). So
     every hedge also gives its complement from (v, c): very 1 − v² = c(1 + v), somewhat
     1 − √v = c / (1 + √v), extremely/seldom their other branch; ``not`` swaps the two. c starts as
-    1 − μ (exact for μ ≥ ½). The C backend emits the same steps (``compile/c/firing.py``)."""
+    1 − μ (exact for μ ≥ ½). A value that rounded up to 1 while its complement is positive ends
+    as the largest double below 1 (``below_one``). The C backend emits the same steps
+    (``compile/c/firing.py``)."""
     v = np.asarray(mu, dtype=float)
     c = 1.0 - v
     for name in names:
@@ -256,7 +292,7 @@ def hedge_chain(mu: Array, names: Iterable[str]) -> Array:
             v, c = np.where(low, lo_v, 1.0 - hi_c), np.where(low, 1.0 - lo_v, hi_c)
         else:
             raise KeyError(name)
-    return v
+    return below_one(v, c)
 
 
 def fold(norm: Norm, operands: Iterable[Array]) -> Array:

@@ -153,27 +153,46 @@ def test_sampled_outputs_do_not_depend_on_a_common_weak_scale(defuzzifier: str) 
         assert np.max(np.abs(a[out.name] - b[out.name])) <= 1e-12 * (out.high - out.low)
 
 
-def test_subnormal_firing_on_a_sampled_output_keeps_its_centroid() -> None:
-    """tests/fuzz/known engine-183: one rule firing at a subnormal level on a gaussian output;
-    min(w, μ_k) is exact, so the centroid is Σ min(w, μ_k)·x_k / Σ min(w, μ_k) in rationals."""
+@pytest.mark.parametrize("x0", [1e-300, 3e-306, 1.4e-308])
+def test_tiny_firing_on_a_sampled_output_keeps_its_centroid(x0: float) -> None:
+    """tests/fuzz/known engine-183: one rule firing at a tiny (normal) level on a gaussian
+    output; min(w, μ_k) is exact, so the centroid is Σ min(w, μ_k)·x_k / Σ min(w, μ_k) in
+    rationals, though the products w·x_k underflow in doubles."""
     from fractions import Fraction
 
     from fuzzydsl.membership import evaluate as membership
 
-    system = fuzzydsl.loads("""system g { }
-input x0 [0, 1] { t1 = triangle(0, 0.6, 1) }
-output y1 [0.5, 0.5000000025] { NB = gaussian(0.5, 3e-11) }
-rules { if x0 is t1 then y1 is NB }
-""")
-    w = float(membership("triangle", (0, 0.6, 1), np.array([5e-324]))[0])
-    assert 0 < w < 1e-322
+    system = fuzzydsl.loads(TINY_GAUSSIAN)
+    w = float(membership("triangle", (0, 0.6, 1), np.array([x0]))[0])
+    assert np.finfo(float).tiny <= w < 1e-271  # below the engine's rescaling threshold 2^-900
     x = np.linspace(0.5, 0.5000000025, 101)
     mu = np.minimum(w, membership("gaussian", (0.5, 3e-11), x))
     num = sum(Fraction(float(m)) * Fraction(float(xi)) for m, xi in zip(mu, x))
     den = sum(Fraction(float(m)) for m in mu)
     want = float(num / den)
-    got = system.evaluate({"x0": 5e-324})["y1"]
+    got = system.evaluate({"x0": x0})["y1"]
     assert abs(got - want) <= max(1e-12 * 2.5e-9, 4 * float(np.spacing(want)))  # a few ulps
+
+
+TINY_GAUSSIAN = """system g { }
+input x0 [0, 1] { t1 = triangle(0, 0.6, 1) }
+output y1 [0.5, 0.5000000025] default 0.5000000001 { NB = gaussian(0.5, 3e-11) }
+rules { if x0 is t1 then y1 is NB }
+"""
+
+
+@pytest.mark.parametrize("x0", [5e-324, 1e-310, 1.3e-308])
+def test_a_subnormal_strength_does_not_fire(x0: float) -> None:
+    """docs/language.md: a strength below the smallest normal double counts as 0 (norms.flush):
+    its few bits cannot carry the output stage's products. The rule is reported as not fired,
+    in the batch and one point at a time, and the output takes its default."""
+    system = fuzzydsl.loads(TINY_GAUSSIAN)
+    assert 0 < x0 / 0.6 < np.finfo(float).tiny
+    for got in (system.engine.evaluate({"x0": x0}, firing=True),
+                system.engine.evaluate({"x0": np.array([x0, x0])}, firing=True)):
+        assert np.all(np.asarray(got.firing) == 0.0)
+        assert np.all(got.fallback["y1"])
+        assert np.all(np.asarray(got["y1"]) == 0.5000000001)
 
 
 def test_one_point_at_a_tiny_level_is_the_batch_value() -> None:

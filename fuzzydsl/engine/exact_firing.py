@@ -26,6 +26,7 @@ from ..ir import IR, OP_AND, OP_LOAD, OP_NOT
 from ..membership import evaluate as membership
 
 F = Fraction
+TINY = F(norms.TINY)  # a strength below it does not fire (norms.flush)
 ZERO, ONE = F(0), F(1)
 RATIONAL_HEDGES = ("very", "extremely", "any", "not")
 
@@ -154,6 +155,7 @@ class ExactStrengths:
                     for v in args[1:]:
                         acc = norm(acc, v)
                     stack.append(acc)
-            out.append(self.weights[r] * (stack[0] if stack else F(0)))
+            w = self.weights[r] * (stack[0] if stack else F(0))
+            out.append(w if w >= TINY else F(0))  # norms.flush: no subnormal strength fires
         return out
 

@@ -163,7 +163,7 @@ class RuleFiring:
             w[r] = self._run_program(r, rows, n)
         if self.weights is not None:
             w *= self.weights
-        return w
+        return norms.flush(w)
 
     def _run_program(self, r: int, rows: list[Array], n: int) -> Array:
         """Interpret rule r's postfix program (general and/or/not antecedents)."""
@@ -173,7 +173,7 @@ class RuleFiring:
             if op == OP_LOAD:
                 stack.append(rows[a][self.inputs[a].row(int(b), int(c))])
             elif op == OP_NOT:
-                stack.append(1.0 - stack.pop())
+                stack.append(norms.complement(stack.pop()))
             else:
                 args = stack[-a:]
                 del stack[-a:]

@@ -72,7 +72,7 @@ class PointPlan:
             w = np.zeros(self.n_rules)
         if self.weights is not None:
             w *= self.weights
-        return w
+        return norms.flush(w)
 
     def levels(self, plan: OutputPlan, w: Array, how: np.ufunc) -> list[float]:
         """Per term, the max (or sum) of the strengths of the rules concluding it (the batch's

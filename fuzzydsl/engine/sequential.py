@@ -170,7 +170,7 @@ class Sequential:
         if isinstance(e, Is):
             return self._literal(e, X, acc, n)
         if isinstance(e, Not):
-            return 1.0 - self._degree(e.operand, X, acc, ops, n)
+            return norms.complement(self._degree(e.operand, X, acc, ops, n))
         norm = norms.TNORMS[ops[0]] if isinstance(e, And) else norms.SNORMS[ops[1]]
         assert isinstance(e, (And, Or))
         result = self._degree(e.operands[0], X, acc, ops, n)
@@ -196,7 +196,7 @@ class Sequential:
         for h in reversed(p.hedges):
             if h != "any":
                 mu = norms.HEDGES[h](mu)
-        return 1.0 - mu if p.negated else mu
+        return norms.complement(mu) if p.negated else mu
 
     # -- outputs ---------------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import norms
 from ..defuzz import Workspace
 from ..ir import AND, IR
 from .firing import InputPlan
@@ -218,7 +219,7 @@ class SparseFiring:
             w = norm(w[:, None, :], deg[i][None, :, :]).reshape(-1, n)
             key = (key[:, None, :] + idx[i][None, :, :] * self.strides[i]).reshape(-1, n)
         rules = self.table.take(key, mode="clip")
-        return rules, np.ascontiguousarray(w)
+        return rules, norms.flush(np.ascontiguousarray(w))
 
     def point(self, x: list[float]) -> list[tuple[int, float]]:
         """(rule, strength) of the candidate rules at one point, in plain floats: the same
@@ -241,8 +242,8 @@ class SparseFiring:
                 continue
             cands = [(k + ke, (w * d if prod else (w if w <= d else d)))
                      for k, w in cands for ke, d in both]
-        table = self.table_py
-        return [(table[k], w) for k, w in cands]
+        table, tiny = self.table_py, norms.TINY
+        return [(table[k], w if w >= tiny else 0.0) for k, w in cands]
 
     def dense(self, rules: Array, w: Array, ws: Workspace) -> Array:
         """(n_rules, N): every rule's strength, 0 where it is no candidate."""

@@ -136,10 +136,13 @@ class Firing(GenBase):
     def hedge(self, name: str, e: str) -> str:
         n = self.num
         if name == "not":
-            return f"({n(1)} - {e})"
+            self.needs.update(("not", "below1"))
+            return f"fz_not({e})"
         if name == "any":
             return n(1)
         self.needs.add(f"h_{name}")
+        if name in ("extremely", "seldom"):
+            self.needs.add("below1")
         return f"fz_h_{name}({e})"
 
     def chain(self, e: str, mods: list[str]) -> str:
@@ -168,6 +171,10 @@ class Firing(GenBase):
                 v, c = (f"({low} ? {lv} : {n(1)} - {hc})", f"({low} ? {n(1)} - {lv} : {hc})")
             else:
                 raise CompileError(f"unknown hedge {mod!r}")
+        if any(m in ("not", "extremely", "seldom") for m in mods):
+            # a 1 − small that rounded up to 1: norms.below_one (the drastic norms test == 1)
+            self.needs.add("below1")
+            return f"fz_below1({v}, {c})"
         return v
 
     def norm(self, kind: str, name: str, a: str, b: str) -> str:
@@ -247,7 +254,8 @@ class Firing(GenBase):
                 if op == OP_LOAD:
                     stack.append(self.rows[(int(a), int(b), int(c))])
                 elif op == OP_NOT:
-                    stack.append(f"({n(1)} - {stack.pop()})")
+                    self.needs.update(("not", "below1"))
+                    stack.append(f"fz_not({stack.pop()})")
                 else:
                     na = int(a)
                     args = stack[-na:]
@@ -265,6 +273,8 @@ class Firing(GenBase):
             if weighted and ir.weights[r] != 1.0:
                 e = f"{e} * {n(ir.weights[r])}"
             line, col = (int(v) for v in ir.rule_lines[r])
-            lines.append(f"const {self.real} w{r} = {e}; /* rule {r + 1}, line {line}:{col} */")
+            self.needs.add("flush")
+            lines.append(f"const {self.real} w{r} = fz_flush({e}); /* rule {r + 1}, line "
+                         f"{line}:{col} */")
         return lines
 

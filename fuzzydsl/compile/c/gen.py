@@ -115,6 +115,10 @@ class GenBase:
             # norms.nilpotent_side's tie band, 4 ulp of 1 in the target type
             "tie": n(2.0 ** (-21 if self.real == "float" else -50)),
             "tie_floor": n(2.0 ** (-17 if self.real == "float" else -46)),
+            # norms.BELOW_ONE in the target type: 1 - 2^-24 (float), 1 - 2^-53 (double)
+            "below_one": n(1.0 - 2.0 ** (-24 if self.real == "float" else -53)),
+            # norms.TINY in the target type: FLT_MIN / DBL_MIN, the smallest normal number
+            "tiny": n(2.0 ** (-126 if self.real == "float" else -1022)),
             "input_names": [c_string(v.name) for v in s.inputs],
             "input_units": [c_string(v.unit or "") for v in s.inputs],
             "output_names": [c_string(v.name) for v in s.outputs],

@@ -411,8 +411,8 @@ class Sparse(Outputs):
                     stack.append(0.0 if 0.0 in args else 1.0) if op == OP_AND else \
                         stack.append(1.0 if 1.0 in args else 0.0)
             v = stack[0] if stack else 0.0
-            strengths.append(real(v) * rd(float(ir.weights[r])) if ir.weights[r] != 1.0
-                             else real(v))
+            w = real(v) * rd(float(ir.weights[r])) if ir.weights[r] != 1.0 else real(v)
+            strengths.append(w if w >= np.finfo(real).tiny else real(0.0))  # fz_flush
         outs = []
         for o, rows in sorted(self.closed_rows.items()):
             plan = self.engine.outputs[o]
@@ -650,7 +650,8 @@ class Sparse(Outputs):
             e = n(1)
         if weighted:
             e = f"{e} * fz_wt[r]"
-        body = [f"v = {e};"]
+        self.needs.add("flush")
+        body = [f"v = fz_flush({e});"]
         for o, (how, _) in sorted(self.sparse_levels.items()):
             if how == "sum":
                 body.append(f"lv{o}[fz_c{o}[r]] += v;")

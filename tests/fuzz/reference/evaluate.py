@@ -10,7 +10,9 @@ Semantics (docs/language.md, with the engine's module docstring where the docs a
 2. A literal ``x is [not] h1 h2 T``: μ_T(x), then the hedges innermost first (h2, then h1), then
    ``not`` (1 − μ). ``not (e)`` is 1 − e. ``and`` / ``or`` fold the system's t-norm / s-norm over
    the operands left to right (all are associative and commutative).
-3. Firing strength w_r = weight_r · antecedent_r.
+3. Firing strength w_r = weight_r · antecedent_r, and 0 where that is below the smallest normal
+   double 2⁻¹⁰²² (docs/language.md: a subnormal strength has too few bits for the output
+   stage's products and ratios to mean anything, so such a rule does not fire).
 4. Mamdani output: μ(y) = S_r I(w_r, μ_{t_r}(y)) over the rules concluding it (I = implication,
    S = aggregation). Resolution: the output's, else the system's; ``exact`` or unset means the
    exact centroid when the output's defuzzifier is centroid, every term piecewise-linear, I in
@@ -42,6 +44,14 @@ from .numbers import ONE, ZERO, Margin, q, tame
 
 MAMDANI = ("centroid", "bisector", "mom", "som", "lom")
 DEFAULT_RESOLUTION = 101
+
+
+SMALLEST_NORMAL = Fraction(1, 2 ** 1022)
+
+
+def _cut(w: Fraction) -> Fraction:
+    """A strength below the smallest normal double is 0 (semantics 3)."""
+    return w if w >= SMALLEST_NORMAL else ZERO
 
 
 class OutOfRange(Exception):
@@ -180,7 +190,7 @@ class Reference:
                 x = min(max(x, lo), hi)
             xs[name] = x
             degrees[name] = {t.name: t.degree(x) for t in terms}
-        firing = [q(r.weight) * self._expr(r.antecedent, degrees, margin)
+        firing = [_cut(q(r.weight) * self._expr(r.antecedent, degrees, margin))
                   for r in self.system.rules]
         outputs = {}
         for k, o in enumerate(self.outputs):

@@ -94,18 +94,28 @@ def power(x: Fraction, e: Fraction) -> Fraction:
     return _back(_CTX.power(_mp(x), _mp(e)))
 
 
-TAME_BITS = 640  # a degree whose denominator is longer than this is rounded ...
-KEEP_BITS = 512  # ... to this many significant bits (relative 1e-154)
+TAME_BITS = 640  # a value whose denominator is this much longer than its magnitude needs ...
+KEEP_BITS = 512  # ... is rounded to this many significant bits (relative 1e-154)
 
 
 def tame(x: Fraction) -> Fraction:
     """Bound the size of a value: chains of rational norms (Einstein, Hamacher) and sums of
     samples with unrelated denominators otherwise grow without bound. The rounding, relative
     2^-512, is invisible to every check, keeps tiny values such as 1e-300 · μ nonzero, and equal
-    inputs still give equal outputs."""
-    if x.denominator.bit_length() <= TAME_BITS or x == 0:
+    inputs still give equal outputs.
+
+    The bound is on precision, not size: 1e-300 alone has a 1,000-bit denominator, and a bound
+    on the denominator rounded every running sum of such samples, so that 49 equal samples no
+    longer summed to exactly half of 98 (engine-153: a bisector tie the reference itself broke
+    at 2^-511). A value is rounded only where its denominator is ``TAME_BITS`` longer than its
+    magnitude needs; sums of equal rounded values then stay exact."""
+    if x == 0:
         return x
-    shift = x.denominator.bit_length() - abs(x.numerator).bit_length() + KEEP_BITS
+    den_bits = x.denominator.bit_length()
+    magnitude = den_bits - abs(x.numerator).bit_length()  # about −log2 |x|
+    if den_bits <= TAME_BITS + max(0, magnitude):
+        return x
+    shift = max(0, magnitude + KEEP_BITS)
     return Fraction(round(x * (1 << shift)), 1 << shift)
 
 
