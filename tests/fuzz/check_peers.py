@@ -14,7 +14,9 @@ there. Tolerances (``scale`` = range width, or |value| when larger):
   rounding decided (its samples are computed with other formulas and on (k + ½)·(hi − lo)/N
   instead of our (k + ½)·((hi − lo)/N)): not a failure, listed in ``ROUNDED``;
 - where fuzzylite says no rule fired (NaN with its default switched off), our ``fallback`` must be
-  True, and False elsewhere.
+  True, and False elsewhere, except where every rule fuzzylite fired has a strength below the
+  smallest normal double: our language defines such a rule as not fired (docs/language.md,
+  ``norms.flush``), fuzzylite lets it fire; a convention, listed in ``SUBNORMAL``.
 Systems the FLL exporter refuses are skipped with its reason.
 """
 
@@ -109,6 +111,8 @@ def run_files(jobs: list[dict]) -> dict[str, Any]:
 
 #: (output, point, pyfuzzylite, fuzzydsl) where the exact reference sided with fuzzydsl
 ROUNDED: list[tuple[str, dict[str, float], float, float]] = []
+#: (output, point) where fuzzylite fired only rules whose strength is subnormal (module doc)
+SUBNORMAL: list[tuple[str, dict[str, float]]] = []
 
 
 def closest_bisector(x: np.ndarray, mu: np.ndarray) -> np.ndarray:
@@ -123,6 +127,30 @@ def closest_bisector(x: np.ndarray, mu: np.ndarray) -> np.ndarray:
         at = dist == np.min(dist, axis=0, keepdims=True)
         out: np.ndarray = (x[:, None] * at).sum(axis=0) / at.sum(axis=0)
     return out
+
+
+def _arbiter(system: Any, arbiter: list[Any]) -> Any:
+    """The exact reference on fuzzylite's grid, built on first need."""
+    if not arbiter:
+        from .reference import Reference
+
+        arbiter.append(Reference(system, grid="midpoint", resolution=RESOLUTION,
+                                 bisector="closest"))
+    return arbiter[0]
+
+
+def _only_subnormal(system: Any, output: str, point: dict[str, float], arbiter: list[Any]) -> bool:
+    """Whether the rules concluding ``output`` at the point have exact strengths that are all
+    below the smallest normal double, some of them positive (what fuzzylite fires and we cut)."""
+    from .reference.evaluate import SMALLEST_NORMAL
+
+    try:
+        res = _arbiter(system, arbiter).evaluate(point)
+    except Exception:  # noqa: BLE001 - the engine check reports reference failures
+        return False
+    mine = [w for r, w in zip(system.rules, res.uncut)
+            if any(c.variable == output for c in r.consequents)]
+    return any(w > 0 for w in mine) and all(w < SMALLEST_NORMAL for w in mine)
 
 
 def check(system: Any, job: dict, result: dict) -> list[Failure]:
@@ -148,15 +176,16 @@ def check(system: Any, job: dict, result: dict) -> list[Failure]:
         nothing = np.isnan(theirs)
         bad_fire = nothing != fb
         bad_value = ~nothing & ~fb & ~(np.abs(ours - np.where(nothing, 0, theirs)) <= tol)
+        for j in np.flatnonzero(bad_fire & fb):
+            point = {n: float(c[j]) for n, c in cols.items()}
+            if _only_subnormal(system, o.name, point, arbiter):
+                bad_fire[j] = False
+                SUBNORMAL.append((o.name, point))
         for j in np.flatnonzero(bad_value):
             # a near-tie (maximum, half) that fuzzylite's rounding decided one way and the exact
             # evaluation of the same definition on the same grid the other: fuzzylite's rounding
             point = {n: float(c[j]) for n, c in cols.items()}
-            if not arbiter:
-                from .reference import Reference
-
-                arbiter.append(Reference(system, grid="midpoint", resolution=RESOLUTION,
-                                         bisector="closest"))
+            _arbiter(system, arbiter)
             try:
                 exact = float(arbiter[0].evaluate(point).outputs[o.name].value)
             except Exception:  # noqa: BLE001 - the engine check reports reference failures

@@ -138,11 +138,16 @@ def run_cases(cases: list[Case], checks: Iterable[str] = CHECKS, workdir: Path |
             results = check_peers.run(jobs)
             for key, (c, job) in owner.items():
                 check_peers.ROUNDED.clear()
+                check_peers.SUBNORMAL.clear()
                 c.failures += check_peers.check(c.system, job, results[key])
                 if check_peers.ROUNDED:
                     # not failures: the exact reference sided with us (check_peers docstring)
                     c.refused["peer-rounding"] = ("pyfuzzylite off where the exact reference "
                                                   "on its grid agrees with fuzzydsl")
+                if check_peers.SUBNORMAL:
+                    c.refused["peer-subnormal"] = ("pyfuzzylite fired rules whose strength is "
+                                                   "below 2^-1022, which fuzzydsl defines as "
+                                                   "not fired")
         share = (time.perf_counter() - t0) / len(live)
         for c in live:
             c.seconds += share

@@ -80,6 +80,7 @@ class Result:
     near_norm: float | None = None  # the same, of the norms alone (what firing depends on)
     ties_norm: int = 0
     degrees: dict[str, dict[str, Fraction]] = field(default_factory=dict)  # input → term → μ
+    uncut: list[Fraction] = field(default_factory=list)  # per rule, before semantics 3's cut
 
 
 @dataclass
@@ -190,13 +191,14 @@ class Reference:
                 x = min(max(x, lo), hi)
             xs[name] = x
             degrees[name] = {t.name: t.degree(x) for t in terms}
-        firing = [_cut(q(r.weight) * self._expr(r.antecedent, degrees, margin))
-                  for r in self.system.rules]
+        uncut = [q(r.weight) * self._expr(r.antecedent, degrees, margin)
+                 for r in self.system.rules]
+        firing = [_cut(w) for w in uncut]
         outputs = {}
         for k, o in enumerate(self.outputs):
             outputs[o["name"]] = self._defuzzify(k, o, firing, xs, margin)
         return Result(outputs, firing, margin.near, margin.ties, margin.near_norm, margin.ties_norm,
-                      degrees)
+                      degrees, uncut)
 
     def _expr(self, e: Any, degrees: dict[str, dict[str, Fraction]], m: Margin) -> Fraction:
         kind = e.kind
