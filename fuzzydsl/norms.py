@@ -195,15 +195,14 @@ def h_somewhat(x: Array) -> Array:
 def h_extremely(x: Array) -> Array:
     """2x² for x ≤ ½, 1 − 2(1 − x)² above (contrast intensification; fuzzylite's 'extremely')."""
     c = 1.0 - x
-    return cast(Array, np.where(x <= 0.5, 2.0 * x * x, below_one(1.0 - 2.0 * c * c, c)))
+    return np.where(x <= 0.5, 2.0 * x * x, below_one(1.0 - 2.0 * c * c, c))
 
 
 def h_seldom(x: Array) -> Array:
     """√(x/2) for x ≤ ½, 1 − √((1 − x)/2) above (contrast diffusion; fuzzylite's 'seldom')."""
     c = 1.0 - x
     with np.errstate(invalid="ignore"):
-        return cast(Array, np.where(x <= 0.5, np.sqrt(0.5 * x),
-                                    below_one(1.0 - np.sqrt(0.5 * c), c)))
+        return np.where(x <= 0.5, np.sqrt(0.5 * x), below_one(1.0 - np.sqrt(0.5 * c), c))
 
 
 def h_any(x: Array) -> Array:
@@ -234,7 +233,7 @@ def below_one(v: Array, c: Array) -> Array:
     positive. A degree is 1 only where it is exactly 1: the drastic norms test ``== 1``, and
     ``not s_shape`` one ulp from the foot (1 − 3e-33) would otherwise count as a full 1 and
     fire a drastic product that the definition leaves at 0 (issue 11)."""
-    return cast(Array, np.where(c > 0, np.minimum(v, BELOW_ONE), v))
+    return np.where(c > 0, np.minimum(v, BELOW_ONE), v)
 
 
 def complement(x: Array) -> Array:
