@@ -161,3 +161,25 @@ def test_the_generated_c_fires_where_the_engine_does(case) -> None:
     want = system.engine.evaluate(cols)
     got = native.evaluate(cols)
     assert np.allclose(got["y"], want["y"], rtol=0, atol=1e-9), text
+
+
+SELDOM_BESIDE_A_PEAK = """system h { }
+input x0 [-0.56, 3.14] { t0 t1 t2 t3 = partition(triangle) }
+output y0 [-20, 20] default -10 { t0 = constant(-13.9) }
+rules { if x0 is not seldom t1 then y0 is t0 }
+"""
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="issue 11 (open): the engine's triangle degree one ulp "
+                   "beside its peak is 1.0, the correctly rounded degree 1 - 2^-53; a square-root "
+                   "hedge near 1 (seldom's upper branch, 1 - sqrt((1 - mu)/2)) turns that ulp "
+                   "into 7.45e-9. Needs the degree near 1 as 1 - (b - x)/(b - a), in every backend")
+def test_seldom_beside_a_peak_fires_as_the_reference_says() -> None:
+    """Found by test_differential's hypothesis test once it was strict: x0 one ulp below t1's
+    peak 0.67333…, where the reference (degree rounded once, then exact) gives 2^-27."""
+    system = fuzzydsl.loads(SELDOM_BESIDE_A_PEAK)
+    peak = system.inputs[0].terms[1].params[1]
+    for x in (math.nextafter(peak, -math.inf), math.nextafter(peak, math.inf)):
+        want = Reference(system).evaluate({"x0": x}).firing[0]
+        got = system.engine.evaluate({"x0": x}, firing=True).firing[0]
+        assert abs(Fraction(float(got)) - want) <= 1e-9, (x, float(got), float(want))

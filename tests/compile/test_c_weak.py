@@ -4,11 +4,12 @@ The engine defuzzifies such points with the levels scaled by a power of two (exa
 ``engine/outputs.py``, ``WEAK_LEVEL``): without it, products of subnormal degrees round onto a
 few values and mean/smallest/largest of maximum pick a plateau that is not there (issue 11,
 ``tests/fuzz/known/c-45.fz``). The C makes the same rescale; this test holds it to the engine on
-random sampled systems evaluated at tiny inputs (subnormal, and normal but below 2^-900), where
-the strengths are the input's own tiny degrees. Aggregation is max (exact in both), and the
-implication min or prod: prod's product is rounded once, the same double in both. It fails
-if the C skips the rescale (seen: 35 of the 60 systems), scales after a prod implication, or
-scales on the wrong condition.
+random sampled systems evaluated at tiny inputs (normal but below 2^-900), where the strengths
+are the input's own tiny degrees. Aggregation is max (exact in both), and the implication min or
+prod: prod's product is rounded once, the same double in both. It fails if the C skips the
+rescale (seen: 35 of the 60 systems), scales after a prod implication, or scales on the wrong
+condition. At subnormal inputs the strengths are below the smallest normal double, which the
+language defines as not fired (``norms.flush``): the engine and the C both give the default.
 """
 
 from __future__ import annotations
@@ -31,7 +32,10 @@ pytestmark = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc
 
 SEEDS = range(60)
 DEFUZZ = ("mom", "som", "lom", "centroid")
-TINY = [5e-324, 1e-323, 3e-323, 2.5e-322, 1e-320, 1e-310, 2.0 ** -1000, 1e-300, 2.0 ** -901]
+#: inputs whose strengths (x / peak · weight, peak ≤ 1, weight ≥ 0.3) are normal, below 2^-900
+TINY = [1e-306, 1e-300, 2.0 ** -1000, 2.0 ** -950, 1e-280, 2.0 ** -901]
+#: inputs whose strengths (x / peak, peak ≥ 0.1) are below the smallest normal double
+SUBNORMAL = [5e-324, 1e-323, 3e-323, 2.5e-322, 1e-320, 1e-310, 1e-309]
 
 
 def _system(seed: int) -> str:
@@ -56,9 +60,10 @@ def _system(seed: int) -> str:
 @pytest.mark.parametrize("seed", SEEDS)
 def test_c_rescales_weak_levels_as_the_engine_does(seed: int) -> None:
     system = fuzzydsl.loads(_system(seed))
-    X = {"x": np.array(TINY)}
+    X = {"x": np.array(TINY + SUBNORMAL)}
     want = Engine(system).evaluate(X)["y"]
     got = Engine(system, backend="c").evaluate(X)["y"]
-    # a weight times the smallest subnormal can round to 0: that point then fires no rule
-    assert np.count_nonzero(want != 0.123456789) >= len(TINY) - 1, "the points fire, weakly"
+    weak = slice(0, len(TINY))
+    assert np.all(want[weak] != 0.123456789), "the points fire, weakly"
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * 2, err_msg=_system(seed))
+    assert np.all(want[len(TINY):] == 0.123456789), "a subnormal strength does not fire"

@@ -4,7 +4,7 @@ family in a checked case, skipping where the family's tool is missing."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Iterable
 
 import pytest
 
@@ -17,12 +17,13 @@ OF_FAMILY = {"spec": ("spec", "load"), "engine": ("engine", "reference"),
              "peer": ("peer",)}
 
 
-def params(systems: int, c_every: int, lut_every: int, known: dict[tuple[int, str], str],
-           prefix: str = "") -> list[Any]:
-    """The (seed, family) cases: C every ``c_every``-th seed and the LUT every
-    ``lut_every``-th (compilation dominates); a ``known`` case is xfail(strict=True)."""
+def params(seeds: int | Iterable[int], c_every: int, lut_every: int,
+           known: dict[tuple[int, str], str], prefix: str = "") -> list[Any]:
+    """The (seed, family) cases of the seeds (a count: 0, 1, ...): C every ``c_every``-th seed
+    and the LUT every ``lut_every``-th (compilation dominates); a ``known`` case is
+    xfail(strict=True)."""
     out = []
-    for seed in range(systems):
+    for seed in range(seeds) if isinstance(seeds, int) else seeds:
         for fam in FAMILIES:
             if fam == "c" and seed % c_every:
                 continue

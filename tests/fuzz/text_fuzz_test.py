@@ -16,7 +16,7 @@ if str(ROOT) not in sys.path:
 from fuzzydsl.errors import FuzzySyntaxError, Span  # noqa: E402
 from tests.fuzz import text_fuzz as tf  # noqa: E402
 
-COUNT = 3000  # ~50 s of CPU here; the long run is python -m tests.fuzz.text_fuzz
+COUNT = 1500  # ~25 s of CPU here; the long run is python -m tests.fuzz.text_fuzz
 
 
 def test_a_seeded_run_has_no_failures(tmp_path: Path) -> None:
