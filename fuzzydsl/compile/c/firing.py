@@ -133,11 +133,15 @@ class Firing(GenBase):
         """q − p of either sign, taken in the target type as ``_width``."""
         return self._width(p, q) if q >= p else f"(-{self._width(q, p)})"
 
+    def complement(self, e: str) -> str:
+        """``norms.complement``: 1 − e, below 1 wherever e > 0."""
+        self.needs.update(("not", "below1"))
+        return f"fz_not({e})"
+
     def hedge(self, name: str, e: str) -> str:
         n = self.num
         if name == "not":
-            self.needs.update(("not", "below1"))
-            return f"fz_not({e})"
+            return self.complement(e)
         if name == "any":
             return n(1)
         self.needs.add(f"h_{name}")
@@ -254,8 +258,7 @@ class Firing(GenBase):
                 if op == OP_LOAD:
                     stack.append(self.rows[(int(a), int(b), int(c))])
                 elif op == OP_NOT:
-                    self.needs.update(("not", "below1"))
-                    stack.append(f"fz_not({stack.pop()})")
+                    stack.append(self.complement(stack.pop()))
                 else:
                     na = int(a)
                     args = stack[-na:]

@@ -148,12 +148,12 @@ class SequentialFiring(Outputs):
         return e if rule.weight == 1.0 else f"{self.num(rule.weight)} * {e}"
 
     def _degree(self, e: Expression, ops: tuple[str, str, str]) -> str:
-        """Sequential._degree: not is 1 − x (below 1 where x > 0: fz_not), and/or fold the block's norms left to right."""
+        """Sequential._degree: not is 1 − x (below 1 where x > 0: fz_not), and/or fold the
+        block's norms left to right."""
         if isinstance(e, Is):
             return self._literal(e)
         if isinstance(e, Not):
-            self.needs.update(("not", "below1"))
-            return f"fz_not({self._degree(e.operand, ops)})"
+            return self.complement(self._degree(e.operand, ops))
         assert isinstance(e, (And, Or))
         knd, name = ("t", ops[0]) if isinstance(e, And) else ("s", ops[1])
         result = self._degree(e.operands[0], ops)
@@ -180,10 +180,7 @@ class SequentialFiring(Outputs):
         for h in reversed(p.hedges):
             if h != "any":
                 mu = self.hedge(h, mu)
-        if p.negated:
-            self.needs.update(("not", "below1"))
-            return f"fz_not({mu})"
-        return mu
+        return self.complement(mu) if p.negated else mu
 
     # -- outputs ----------------------------------------------------------------------------------
 
